@@ -1,0 +1,190 @@
+#include "io/config.hpp"
+
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace ffibvs::io {
+
+struct Config::Impl {
+  toml::table root;
+  std::string source;
+  mutable std::set<std::string, std::less<>> used;
+};
+
+namespace {
+
+// Splits "a.b[2].c" into a toml path; toml++ understands this syntax directly.
+toml::node_view<const toml::node> lookup(const toml::table& root, std::string_view key) {
+  return root.at_path(key);
+}
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date/time";
+  }
+}
+
+void collect_leaves(const toml::node& n, const std::string& path,
+                    std::vector<std::pair<std::string, int>>& out) {
+  if (const auto* t = n.as_table()) {
+    if (t->empty() && !path.empty()) out.emplace_back(path, static_cast<int>(n.source().begin.line));
+    for (const auto& [k, v] : *t)
+      collect_leaves(v, path.empty() ? std::string(k.str()) : path + "." + std::string(k.str()), out);
+  } else if (const auto* a = n.as_array(); a && !a->empty() && a->front().is_table()) {
+    for (std::size_t i = 0; i < a->size(); ++i)
+      collect_leaves(*a->get(i), path + "[" + std::to_string(i) + "]", out);
+  } else {
+    out.emplace_back(path, static_cast<int>(n.source().begin.line));
+  }
+}
+
+}  // namespace
+
+Config::Config(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Config::~Config() = default;
+
+Config Config::load(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw ConfigError(file.string() + ": no such config file");
+  auto impl = std::make_shared<Impl>();
+  impl->source = file.string();
+  try {
+    impl->root = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(impl->source + ":" + std::to_string(e.source().begin.line) +
+                      ": TOML syntax error: " + std::string(e.description()));
+  }
+  return Config(std::move(impl));
+}
+
+Config Config::parse(std::string_view text, std::string source_name) {
+  auto impl = std::make_shared<Impl>();
+  impl->source = std::move(source_name);
+  try {
+    impl->root = toml::parse(text, impl->source);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(impl->source + ":" + std::to_string(e.source().begin.line) +
+                      ": TOML syntax error: " + std::string(e.description()));
+  }
+  return Config(std::move(impl));
+}
+
+const std::string& Config::source_name() const { return impl_->source; }
+
+std::string Config::where(std::string_view key) const {
+  const auto n = lookup(impl_->root, key);
+  if (!n) return impl_->source;
+  return impl_->source + ":" + std::to_string(n.node()->source().begin.line);
+}
+
+void Config::fail(std::string_view key, const std::string& what) const {
+  throw ConfigError(where(key) + ": " + std::string(key) + " = " + what);
+}
+
+bool Config::has(std::string_view key) const {
+  const bool h = static_cast<bool>(lookup(impl_->root, key));
+  if (h) impl_->used.emplace(key);
+  return h;
+}
+
+void Config::touch(std::string_view key) const { impl_->used.emplace(std::string(key) + ".*"); }
+
+double Config::number(std::string_view key, double fallback) const {
+  const auto n = lookup(impl_->root, key);
+  if (!n) return fallback;
+  impl_->used.emplace(key);
+  if (const auto v = n.value_exact<double>()) return *v;
+  if (const auto v = n.value_exact<int64_t>()) return static_cast<double>(*v);
+  fail(key, type_name(*n.node()) + ": expected a number");
+}
+
+int Config::integer(std::string_view key, int fallback) const {
+  const auto n = lookup(impl_->root, key);
+  if (!n) return fallback;
+  impl_->used.emplace(key);
+  if (const auto v = n.value_exact<int64_t>()) {
+    if (*v < INT32_MIN || *v > INT32_MAX) fail(key, std::to_string(*v) + ": out of integer range");
+    return static_cast<int>(*v);
+  }
+  fail(key, type_name(*n.node()) + ": expected an integer");
+}
+
+bool Config::boolean(std::string_view key, bool fallback) const {
+  const auto n = lookup(impl_->root, key);
+  if (!n) return fallback;
+  impl_->used.emplace(key);
+  if (const auto v = n.value_exact<bool>()) return *v;
+  fail(key, type_name(*n.node()) + ": expected true or false");
+}
+
+std::string Config::string(std::string_view key, std::string fallback) const {
+  const auto n = lookup(impl_->root, key);
+  if (!n) return fallback;
+  impl_->used.emplace(key);
+  if (const auto v = n.value_exact<std::string>()) return *v;
+  fail(key, type_name(*n.node()) + ": expected a string");
+}
+
+std::vector<double> Config::numbers(std::string_view key, std::vector<double> fallback) const {
+  const auto n = lookup(impl_->root, key);
+  if (!n) return fallback;
+  impl_->used.emplace(key);
+  const auto* a = n.as_array();
+  if (!a) fail(key, type_name(*n.node()) + ": expected an array of numbers");
+  std::vector<double> out;
+  out.reserve(a->size());
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::node& e = *a->get(i);
+    if (const auto v = e.value_exact<double>()) out.push_back(*v);
+    else if (const auto w = e.value_exact<int64_t>()) out.push_back(static_cast<double>(*w));
+    else fail(key, "element " + std::to_string(i) + " is " + type_name(e) + ": expected a number");
+  }
+  return out;
+}
+
+std::size_t Config::array_size(std::string_view key) const {
+  const auto n = lookup(impl_->root, key);
+  if (!n) return 0;
+  impl_->used.emplace(key);
+  const auto* a = n.as_array();
+  if (!a) fail(key, type_name(*n.node()) + ": expected an array");
+  return a->size();
+}
+
+void Config::reject_unknown() const {
+  std::vector<std::pair<std::string, int>> leaves;
+  collect_leaves(impl_->root, "", leaves);
+  const auto known = [&](std::string p) {
+    if (impl_->used.count(p)) return true;
+    // A table marked whole by touch() covers everything under it.
+    for (auto cut = p.find_last_of(".["); cut != std::string::npos; cut = p.find_last_of(".[")) {
+      p.resize(cut);
+      if (impl_->used.count(p + ".*")) return true;
+    }
+    return false;
+  };
+  std::ostringstream msg;
+  int unknown = 0;
+  for (const auto& [path, line] : leaves)
+    if (!known(path))
+      msg << (unknown++ ? "\n" : "") << impl_->source << ":" << line << ": unknown key " << path;
+  if (unknown) throw ConfigError(msg.str());
+}
+
+void Config::validated(const std::function<void()>& f) const {
+  try {
+    f();
+  } catch (const InvalidParameter& e) {
+    throw ConfigError(where(e.key()) + ": " + e.what());
+  }
+}
+
+}  // namespace ffibvs::io

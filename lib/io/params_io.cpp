@@ -1,0 +1,188 @@
+#include "io/params_io.hpp"
+
+#include <string>
+
+namespace ffibvs::io {
+
+namespace {
+
+std::string k(std::string_view a, std::string_view b) { return check::join_key(a, b); }
+
+void read(const Config& c, std::string_view key, double& v) { v = c.number(key, v); }
+void read(const Config& c, std::string_view key, bool& v) { v = c.boolean(key, v); }
+void read(const Config& c, std::string_view key, int& v) { v = c.integer(key, v); }
+
+Vec3 read_vec3(const Config& c, std::string_view key, const Vec3& fallback) {
+  if (!c.has(key)) return fallback;
+  const auto v = c.numbers(key, {});
+  if (v.size() != 3) c.fail(key, std::to_string(v.size()) + " numbers: expected 3");
+  return Vec3(v[0], v[1], v[2]);
+}
+
+Vec2 read_vec2(const Config& c, std::string_view key, const Vec2& fallback) {
+  if (!c.has(key)) return fallback;
+  const auto v = c.numbers(key, {});
+  if (v.size() != 2) c.fail(key, std::to_string(v.size()) + " numbers: expected 2");
+  return Vec2(v[0], v[1]);
+}
+
+camera::PinholeParams read_camera(const Config& c, const camera::PinholeParams& def) {
+  camera::PinholeParams p = def;
+  const bool by_hfov = c.has("camera.hfov_rad");
+  const bool by_f = c.has("camera.fx_px");
+  if (by_hfov && by_f) c.fail("camera.fx_px", "given together with camera.hfov_rad: give one");
+  read(c, "camera.width_px", p.width_px);
+  read(c, "camera.height_px", p.height_px);
+  if (by_hfov) {
+    const double hfov = c.number("camera.hfov_rad", 0);
+    c.validated([&] { p = camera::pinhole_from_hfov(hfov, p.width_px, p.height_px); });
+  } else {
+    p.cx_px = 0.5 * p.width_px;
+    p.cy_px = 0.5 * p.height_px;
+  }
+  read(c, "camera.fx_px", p.fx_px);
+  p.fy_px = by_f ? p.fx_px : p.fy_px;
+  read(c, "camera.fy_px", p.fy_px);
+  read(c, "camera.cx_px", p.cx_px);
+  read(c, "camera.cy_px", p.cy_px);
+  read(c, "camera.distortion.k1", p.distortion.k1);
+  read(c, "camera.distortion.k2", p.distortion.k2);
+  read(c, "camera.distortion.p1", p.distortion.p1);
+  read(c, "camera.distortion.p2", p.distortion.p2);
+  read(c, "camera.distortion.k3", p.distortion.k3);
+  c.validated([&] { p.validate("camera"); });
+  return p;
+}
+
+void read_ibvs(const Config& c, stack::StackParams& s) {
+  ibvs::IbvsParams& p = s.ibvs;
+  read(c, "ibvs.k_per_px", p.k_per_px);
+  read(c, "ibvs.c0_px", p.c0_px);
+  read(c, "ibvs.adaptive_gain", p.adaptive_gain);
+  read(c, "ibvs.square_compensation", p.square_compensation);
+  p.depth = c.choice("ibvs.depth", p.depth,
+                     {{"marker_geometry", ibvs::DepthSource::MarkerGeometry},
+                      {"altitude", ibvs::DepthSource::Altitude}});
+  read(c, "ibvs.max_vxy_mps", p.max_vxy_mps);
+  read(c, "ibvs.max_vz_mps", p.max_vz_mps);
+  read(c, "ibvs.max_yaw_rate_radps", p.max_yaw_rate_radps);
+  read(c, "ibvs.min_singular_ratio", p.min_singular_ratio);
+  c.validated([&] { p.validate("ibvs"); });
+  for (int l = 1; l <= 3; ++l) {
+    const std::string pre = "ibvs.level" + std::to_string(l);
+    ibvs::LevelParams& lp = s.levels[static_cast<std::size_t>(l - 1)];
+    read(c, k(pre, "lambda"), lp.lambda);
+    read(c, k(pre, "desired_altitude_m"), lp.desired_altitude_m);
+    read(c, k(pre, "completion_threshold_px"), lp.completion_threshold_px);
+    lp.side_m = s.pad.feature_side_m(l);  // one home: the pad layout
+    c.validated([&] { lp.validate(pre); });
+  }
+}
+
+void read_mission(const Config& c, mission::MissionParams& m) {
+  read(c, "mission.rendezvous_height_m", m.rendezvous_height_m);
+  read(c, "mission.rendezvous_radius_m", m.rendezvous_radius_m);
+  read(c, "mission.rendezvous_zone_height_m", m.rendezvous_zone_height_m);
+  read(c, "mission.rendezvous_dwell_s", m.rendezvous_dwell_s);
+  read(c, "mission.hold_to_rising_s", m.hold_to_rising_s);
+  read(c, "mission.lost_reset_s", m.lost_reset_s);
+  read(c, "mission.level_complete_s", m.level_complete_s);
+  read(c, "mission.rising_speed_mps", m.rising_speed_mps);
+  read(c, "mission.landing_descent_rate_mps", m.landing_descent_rate_mps);
+  read(c, "mission.guidance.kp_horizontal_per_s", m.guidance.kp_horizontal_per_s);
+  read(c, "mission.guidance.kp_vertical_per_s", m.guidance.kp_vertical_per_s);
+  read(c, "mission.guidance.max_horizontal_speed_mps", m.guidance.max_horizontal_speed_mps);
+  read(c, "mission.guidance.max_vertical_speed_mps", m.guidance.max_vertical_speed_mps);
+  c.validated([&] { m.validate("mission"); });
+}
+
+pad::PadLayout read_pad(const Config& c) {
+  pad::PadLayout p = pad::PadLayout::paper_default();
+  p.dictionary = c.string("pad.dictionary", p.dictionary);
+  const std::size_t n = c.array_size("pad.tags");
+  if (n > 0) {
+    p.tags.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::string pre = "pad.tags[" + std::to_string(i) + "]";
+      pad::Tag t;
+      t.id = c.integer(k(pre, "id"), -1);
+      t.level = c.integer(k(pre, "level"), 0);
+      t.slot = c.integer(k(pre, "slot"), 0);
+      t.centre_D_m = read_vec2(c, k(pre, "centre_D_m"), Vec2::Zero());
+      t.size_m = c.number(k(pre, "size_m"), 0.0);
+      p.tags.push_back(t);
+    }
+  }
+  c.validated([&] { p.validate("pad"); });
+  return p;
+}
+
+void read_estimator(const Config& c, estimation::EstimatorParams& e);
+
+}  // namespace
+
+stack::StackParams read_stack_params(const Config& c) {
+  stack::StackParams s;
+  s.pad = read_pad(c);
+  s.camera = read_camera(c, s.camera);
+  s.mount = c.choice("camera.mount", s.mount,
+                     {{"body_down", stack::CameraMount::BodyDown},
+                      {"gimbal_level", stack::CameraMount::GimbalLevel}});
+  s.p_B_cam_m = read_vec3(c, "camera.p_B_cam_m", s.p_B_cam_m);
+  read_ibvs(c, s);
+  read_mission(c, s.mission);
+  read_estimator(c, s.estimator);
+  read(c, "stack.frame_timeout_s", s.frame_timeout_s);
+  read(c, "stack.rendezvous_yaw_gain_per_s", s.rendezvous_yaw_gain_per_s);
+  const std::initializer_list<std::pair<const char*, stack::ShipVelocitySource>> sources{
+      {"fused", stack::ShipVelocitySource::Fused}, {"gps", stack::ShipVelocitySource::Gps}};
+  s.hold_velocity = c.choice("stack.hold_velocity", s.hold_velocity, sources);
+  s.landing_velocity = c.choice("stack.landing_velocity", s.landing_velocity, sources);
+  c.validated([&] { s.validate(""); });
+  return s;
+}
+
+namespace {
+
+void read_gps(const Config& c, const std::string& pre, sim::GpsErrorParams& g) {
+  read(c, k(pre, "k_per_s"), g.k_per_s);
+  read(c, k(pre, "sigma_ne_m"), g.sigma_ne_m);
+  read(c, k(pre, "sigma_d_m"), g.sigma_d_m);
+  read(c, k(pre, "ts_ref_s"), g.ts_ref_s);
+  read(c, k(pre, "sigma_vel_mps"), g.sigma_vel_mps);
+  read(c, k(pre, "rate_hz"), g.rate_hz);
+  read(c, k(pre, "latency_s"), g.latency_s);
+  c.validated([&] { g.validate(pre); });
+}
+
+}  // namespace
+
+sim::KinematicScenario read_kinematic_scenario(const Config& c) {
+  sim::KinematicScenario s;
+  read(c, "scenario.ship.speed_mps", s.ship.speed_mps);
+  read(c, "scenario.ship.heading_rad", s.ship.heading_rad);
+  if (c.boolean("scenario.ship.calm", false))
+    for (auto& d : s.ship.dof)
+      for (auto& sin : d) sin.amplitude = 0.0;
+  s.p_S_pad_m = read_vec3(c, "scenario.p_S_pad_m", s.p_S_pad_m);
+  s.p_start_from_pad_W_m = read_vec3(c, "scenario.p_start_from_pad_W_m", s.p_start_from_pad_W_m);
+  read(c, "scenario.start_yaw_rad", s.start_yaw_rad);
+  read(c, "scenario.uav.velocity_tau_s", s.uav.velocity_tau_s);
+  read(c, "scenario.uav.max_tilt_rad", s.uav.max_tilt_rad);
+  read(c, "scenario.uav.max_vertical_accel_mps2", s.uav.max_vertical_accel_mps2);
+  read_gps(c, "scenario.ship_gps", s.ship_gps);
+  read_gps(c, "scenario.uav_gps", s.uav_gps);
+  read(c, "scenario.uav_attitude_noise_rad", s.uav_attitude_noise_rad);
+  read(c, "scenario.camera.rate_hz", s.camera.rate_hz);
+  read(c, "scenario.camera.latency_s", s.camera.latency_s);
+  read(c, "scenario.camera.pixel_noise_px", s.camera.pixel_noise_px);
+  read(c, "scenario.camera.min_tag_px", s.camera.min_tag_px);
+  read(c, "scenario.camera.frame_drop_probability", s.camera.frame_drop_probability);
+  read(c, "scenario.control_rate_hz", s.control_rate_hz);
+  read(c, "scenario.integration_step_s", s.integration_step_s);
+  read(c, "scenario.timeout_s", s.timeout_s);
+  c.validated([&] { s.validate("scenario"); });
+  return s;
+}
+
+}  // namespace ffibvs::io

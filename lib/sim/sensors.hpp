@@ -1,0 +1,81 @@
+#pragma once
+/// \file sensors.hpp
+/// Sensor models of the simulator: GPS/INS errors (first-order Gauss–Markov position error, white
+/// velocity error) and a feature-level camera that projects every tag corner of the pad.
+/// Each model owns its random stream, seeded explicitly; nothing here reads a clock.
+
+#include <cstdint>
+#include <random>
+#include <string_view>
+
+#include "camera/pinhole.hpp"
+#include "pad/pad.hpp"
+#include "sim/ship_motion.hpp"
+#include "stack/measurements.hpp"
+
+namespace ffibvs::sim {
+
+/// GPS/INS error model. Position error per axis: v[k+1] = exp(-k Ts) v[k] + eta[k] with
+/// eta ~ N(0, sigma^2) at the reference sample time Ts_ref; for another Ts the driving noise is
+/// rescaled so that the stationary variance sigma^2 / (1 - exp(-2 k Ts_ref)) is unchanged.
+/// Defaults: Beard & McLain, Small Unmanned Aircraft (k = 1/1100 s^-1, sigma_n = sigma_e = 0.21 m,
+/// sigma_d = 0.40 m at Ts_ref = 1 s); velocity error white, 0.05 m/s (the paper).
+struct GpsErrorParams {
+  double k_per_s = 1.0 / 1100.0;        ///< Inverse correlation time [1/s].
+  double sigma_ne_m = 0.21;             ///< Driving noise, north and east, at Ts_ref [m].
+  double sigma_d_m = 0.40;              ///< Driving noise, down, at Ts_ref [m].
+  double ts_ref_s = 1.0;                ///< Sample time the sigmas refer to [s].
+  double sigma_vel_mps = 0.05;          ///< White velocity error per axis [m/s].
+  double rate_hz = 10.0;                ///< Output rate [Hz].
+  double latency_s = 0.0;               ///< Delay from measurement to arrival [s].
+  void validate(std::string_view prefix) const;
+  /// Stationary standard deviation of the position error per axis (north/east, down) [m].
+  double stationary_sigma_ne_m() const;
+  double stationary_sigma_d_m() const;
+};
+
+/// A first-order Gauss–Markov process in 3 axes, sampled at a fixed Ts.
+class GaussMarkov3 {
+ public:
+  /// Starts from a draw of the stationary distribution.
+  GaussMarkov3(const GpsErrorParams& p, double ts_s, std::mt19937_64& rng);
+  /// Advances one sample and returns the new error [m].
+  const Vec3& next(std::mt19937_64& rng);
+  const Vec3& value() const { return v_; }
+
+ private:
+  double phi_;
+  Vec3 sigma_eta_;
+  Vec3 v_;
+  std::normal_distribution<double> n_{0.0, 1.0};
+};
+
+/// Feature-level camera: projects every corner of every tag, adds pixel noise, drops tags that
+/// leave the image or are smaller than min_tag_px, drops whole frames with a probability.
+struct FeatureCameraParams {
+  double rate_hz = 10.0;            ///< Frame rate [Hz] (the paper's 10 Hz).
+  double latency_s = 0.0;           ///< Exposure-to-arrival delay [s].
+  double pixel_noise_px = 0.5;      ///< Corner noise, per coordinate, standard deviation [px].
+  double min_tag_px = 15.0;         ///< Smallest tag side that is still detected [px].
+  double frame_drop_probability = 0.0;
+  void validate(std::string_view prefix) const;
+};
+
+/// Projects the pad into the camera and returns the detections of one frame.
+class FeatureCamera {
+ public:
+  FeatureCamera(const camera::PinholeParams& cam, const Mat3& R_B_C, const Vec3& p_B_cam_m,
+                const FeatureCameraParams& p);
+  /// Detections of the pad (deck state d) seen from a UAV at p_W_uav with attitude R_W_B.
+  /// Returns false when the frame is dropped.
+  bool capture(double t_s, const pad::PadLayout& pad, const DeckState& d, const Vec3& p_W_uav_m,
+               const Mat3& R_W_B, std::mt19937_64& rng, pad::CameraFrame& out) const;
+
+ private:
+  camera::PinholeCamera cam_;
+  Mat3 R_B_C_;
+  Vec3 p_B_cam_;
+  FeatureCameraParams p_;
+};
+
+}  // namespace ffibvs::sim

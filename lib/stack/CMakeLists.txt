@@ -1,0 +1,2 @@
+add_library(ffibvs_stack STATIC landing_stack.cpp)
+target_link_libraries(ffibvs_stack PUBLIC ffibvs_camera ffibvs_ibvs ffibvs_estimation ffibvs_mission ffibvs_pad)

@@ -1,0 +1,30 @@
+#pragma once
+/// \file measurements.hpp
+/// The timestamped measurements the landing stack consumes. The simulator generates them,
+/// replay reads them from logs; the stack never asks where they came from.
+
+#include "core/frames.hpp"
+#include "pad/pad.hpp"
+
+namespace ffibvs::stack {
+
+/// The ship's GPS/INS, mounted at the pad centre: pad position, velocity and heading.
+struct ShipNavSample {
+  double t_s = 0.0;                 ///< Measurement time [s].
+  Vec3 p_W_m = Vec3::Zero();        ///< Pad position in W (NED) [m].
+  Vec3 v_W_mps = Vec3::Zero();      ///< Pad velocity in W [m/s].
+  double heading_rad = 0.0;         ///< Ship yaw [rad].
+};
+
+/// The UAV's own navigation solution (GPS/INS).
+struct UavNavSample {
+  double t_s = 0.0;                 ///< Measurement time [s].
+  Vec3 p_W_m = Vec3::Zero();        ///< UAV position in W [m].
+  Vec3 v_W_mps = Vec3::Zero();      ///< UAV velocity in W [m/s].
+  Euler attitude_rad;               ///< Roll, pitch, yaw of B in W [rad].
+};
+
+/// One camera frame's tag detections (see pad::CameraFrame).
+using CameraFrame = pad::CameraFrame;
+
+}  // namespace ffibvs::stack

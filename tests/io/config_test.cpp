@@ -1,0 +1,75 @@
+#include <gtest/gtest.h>
+
+#include "io/config.hpp"
+
+using namespace ffibvs;
+using namespace ffibvs::io;
+
+namespace {
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Config, TypedGettersAndDefaults) {
+  const Config c = Config::parse("a = 1.5\nb = 2\n[s]\nname = \"x\"\nflag = true\nv = [1, 2.5]\n", "t.toml");
+  EXPECT_DOUBLE_EQ(c.number("a", 0), 1.5);
+  EXPECT_DOUBLE_EQ(c.number("b", 0), 2.0);  // integers read as numbers
+  EXPECT_EQ(c.integer("b", 0), 2);
+  EXPECT_EQ(c.string("s.name", ""), "x");
+  EXPECT_TRUE(c.boolean("s.flag", false));
+  EXPECT_EQ(c.numbers("s.v", {}), (std::vector<double>{1, 2.5}));
+  EXPECT_DOUBLE_EQ(c.number("missing", 7), 7);
+  EXPECT_NO_THROW(c.reject_unknown());
+}
+
+TEST(Config, WrongTypeNamesFileLineAndKey) {
+  const Config c = Config::parse("[ibvs]\n\nk = \"fast\"\n", "x.toml");
+  const std::string m = message_of([&] { (void)c.number("ibvs.k", 0); });
+  EXPECT_NE(m.find("x.toml:3"), std::string::npos) << m;
+  EXPECT_NE(m.find("ibvs.k"), std::string::npos) << m;
+  EXPECT_NE(m.find("expected a number"), std::string::npos) << m;
+  EXPECT_NE(message_of([&] { (void)c.integer("ibvs.k", 0); }), "");
+}
+
+TEST(Config, UnknownKeysAreReportedWithTheirLines) {
+  const Config c = Config::parse("a = 1\n[t]\nknown = 2\ntypo = 3\n[[arr]]\nx = 1\n[[arr]]\ny = 2\n", "u.toml");
+  (void)c.number("a", 0);
+  (void)c.number("t.known", 0);
+  (void)c.array_size("arr");
+  (void)c.number("arr[0].x", 0);
+  const std::string m = message_of([&] { c.reject_unknown(); });
+  EXPECT_NE(m.find("u.toml:4: unknown key t.typo"), std::string::npos) << m;
+  EXPECT_NE(m.find("u.toml:8: unknown key arr[1].y"), std::string::npos) << m;
+  EXPECT_EQ(m.find("t.known"), std::string::npos) << m;
+  c.touch("t");
+  (void)c.number("arr[1].y", 0);
+  EXPECT_NO_THROW(c.reject_unknown());
+}
+
+TEST(Config, SyntaxErrorAndMissingFile) {
+  EXPECT_NE(message_of([] { (void)Config::parse("a = \n", "bad.toml"); }).find("bad.toml:1"), std::string::npos);
+  EXPECT_NE(message_of([] { (void)Config::load("/nonexistent/c.toml"); }).find("/nonexistent/c.toml"),
+            std::string::npos);
+}
+
+TEST(Config, ValidatedTurnsInvalidParameterIntoALocatedError) {
+  const Config c = Config::parse("[camera]\nhfov_rad = 4.0\n", "cam.toml");
+  const double h = c.number("camera.hfov_rad", 1);
+  const std::string m = message_of([&] {
+    c.validated([&] { check::open("camera", "hfov_rad", h, 0, 3.14159); });
+  });
+  EXPECT_EQ(m, "cam.toml:2: camera.hfov_rad = 4: allowed (0, 3.14159)");
+}
+
+TEST(Config, ChoiceListsAllowedNames) {
+  enum class R { A, B };
+  const Config c = Config::parse("rule = \"c\"\n", "e.toml");
+  const std::string m = message_of([&] { (void)c.choice("rule", R::A, {{"a", R::A}, {"b", R::B}}); });
+  EXPECT_NE(m.find("allowed one of a, b"), std::string::npos) << m;
+}

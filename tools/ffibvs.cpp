@@ -1,0 +1,38 @@
+// ffibvs: the command-line front door. Each verb lives in tools/verbs/; this file only dispatches
+// and turns errors into messages and exit codes.
+
+#include <iostream>
+
+#include "core/error.hpp"
+#include "verbs/verb.hpp"
+
+int main(int argc, char** argv) {
+  using namespace ffibvs::tools;
+  CLI::App app{"ffibvs " FFIBVS_VERSION
+               ": vision-based autonomous landing of multirotors on a moving ship deck "
+               "(FF-IBVS, constant-crackle Kalman filters, landing state machine)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(FFIBVS_VERSION));
+  std::function<int()> action;
+  for (const Verb& v : all_verbs()) {
+    auto run = v.add(app);
+    app.get_subcommand(v.name)->callback([&action, run] { action = run; });
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+  }
+  try {
+    return action ? action() : kExitBadInput;
+  } catch (const ffibvs::InputError& e) {
+    std::cerr << "ffibvs: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const ffibvs::InvalidParameter& e) {
+    std::cerr << "ffibvs: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "ffibvs: error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}

@@ -1,0 +1,84 @@
+// ffibvs demo: the README's main job. Runs kinematic closed-loop landings of the full landing
+// stack (estimator + FF-IBVS + state machine) on the Table-1 ship and prints the outcome.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "io/params_io.hpp"
+#include "verbs/verb.hpp"
+
+namespace ffibvs::tools {
+
+Verb demo_verb() {
+  return {"demo", [](CLI::App& app) -> std::function<int()> {
+            auto* cmd = app.add_subcommand(
+                "demo", "Kinematic closed-loop landings of the full landing stack on the paper's "
+                        "Table-1 ship: prints each run's state timeline and touchdown error");
+            struct Opts {
+              std::string config = "configs/default.toml";
+              int runs = -1;
+              long long seed = -1;
+              bool verbose = false;
+            };
+            auto o = std::make_shared<Opts>();
+            cmd->add_option("--config,-c", o->config, "TOML config file")->capture_default_str();
+            cmd->add_option("--runs,-n", o->runs, "number of landings (default: [demo] runs)")
+                ->check(CLI::Range(1, 100000));
+            cmd->add_option("--seed,-s", o->seed, "seed of run 1; run i uses seed+i-1 (default: [demo] seed)")
+                ->check(CLI::NonNegativeNumber);
+            cmd->add_flag("--verbose,-v", o->verbose, "print every state transition");
+            return [o] {
+              const io::Config c = io::Config::load(o->config);
+              const stack::StackParams sp = io::read_stack_params(c);
+              sim::KinematicScenario sc = io::read_kinematic_scenario(c);
+              const int runs = o->runs > 0 ? o->runs : c.integer("demo.runs", 10);
+              const long long seed0 = o->seed >= 0 ? o->seed : c.integer("demo.seed", 1);
+              if (runs < 1) c.fail("demo.runs", std::to_string(runs) + ": allowed [1, 100000]");
+              if (seed0 < 0) c.fail("demo.seed", std::to_string(seed0) + ": allowed [0, 2^31)");
+              c.reject_unknown();
+
+              std::printf("ffibvs demo: %d kinematic landings, seeds %lld..%lld, config %s\n", runs,
+                          seed0, seed0 + runs - 1, o->config.c_str());
+              std::printf("%6s %7s %9s %10s %10s  %s\n", "seed", "landed", "t_td [s]", "error [m]",
+                          "vz_rel", "states");
+              const auto t0 = std::chrono::steady_clock::now();
+              int landed = 0;
+              double sum = 0, sum2 = 0, worst = 0, sim_s = 0;
+              for (int i = 0; i < runs; ++i) {
+                sc.seed = static_cast<std::uint64_t>(seed0 + i);
+                const sim::LandingResult r = sim::run_kinematic_landing(sp, sc);
+                std::string states;
+                for (const auto& tr : r.transitions) {
+                  if (!states.empty()) states += " > ";
+                  states += mission::to_string(tr.state);
+                }
+                std::printf("%6llu %7s %9.2f %10.3f %10.2f  %s\n",
+                            static_cast<unsigned long long>(r.seed), r.landed ? "yes" : "NO",
+                            r.t_touchdown_s, r.touchdown_error_m, r.vz_rel_mps,
+                            o->verbose ? "" : states.c_str());
+                if (o->verbose)
+                  for (const auto& tr : r.transitions)
+                    std::printf("         %8.2f s  %-10s (%s)\n", tr.t_s, mission::to_string(tr.state),
+                                mission::to_string(tr.reason));
+                sim_s += r.landed ? r.t_touchdown_s : sc.timeout_s;
+                if (r.landed && r.in_landing_state) {
+                  ++landed;
+                  sum += r.touchdown_error_m;
+                  sum2 += r.touchdown_error_m * r.touchdown_error_m;
+                  worst = std::max(worst, r.touchdown_error_m);
+                }
+              }
+              const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+              const double mean = landed ? sum / landed : NAN;
+              const double sd = landed > 1 ? std::sqrt(std::max(0.0, (sum2 - landed * mean * mean) / (landed - 1))) : 0.0;
+              std::printf("\nlanded %d/%d in the Landing state; touchdown error mean %.3f m, std %.3f m, "
+                          "max %.3f m (paper, Gazebo: 0.52 / 0.15 / 0.77 m)\n",
+                          landed, runs, mean, sd, worst);
+              std::printf("simulated %.0f s in %.2f s wall (%.0fx realtime)\n", sim_s, wall, sim_s / wall);
+              return landed == runs ? kExitOk : kExitFailure;
+            };
+          }};
+}
+
+}  // namespace ffibvs::tools
