@@ -117,7 +117,28 @@ pad::PadLayout read_pad(const Config& c) {
   return p;
 }
 
-void read_estimator(const Config& c, estimation::EstimatorParams& e);
+void read_source(const Config& c, const std::string& pre, estimation::SourceParams& p) {
+  read(c, k(pre, "q_psd"), p.q_psd);
+  read(c, k(pre, "r_pos_m2"), p.r_pos_m2);
+  read(c, k(pre, "r_vel_m2s2"), p.r_vel_m2s2);
+  read(c, k(pre, "r_pseudo"), p.r_pseudo);
+  read(c, k(pre, "timeout_s"), p.timeout_s);
+  read(c, k(pre, "gate_nis"), p.gate_nis);
+  read(c, k(pre, "init_pos_var_m2"), p.init_pos_var_m2);
+  read(c, k(pre, "init_vel_var"), p.init_vel_var);
+  read(c, k(pre, "init_higher_var"), p.init_higher_var);
+  c.validated([&] { p.validate(pre); });
+}
+
+void read_estimator(const Config& c, estimation::EstimatorParams& e) {
+  e.fusion = c.choice("estimator.fusion", e.fusion,
+                      {{"paper", estimation::FusionRule::Paper},
+                       {"bar_shalom_campo", estimation::FusionRule::BarShalomCampo},
+                       {"covariance_intersection", estimation::FusionRule::CovarianceIntersection}});
+  read_source(c, "estimator.gps", e.gps);
+  read_source(c, "estimator.camera", e.camera);
+  c.validated([&] { e.validate("estimator"); });
+}
 
 }  // namespace
 
@@ -165,6 +186,7 @@ sim::KinematicScenario read_kinematic_scenario(const Config& c) {
     for (auto& d : s.ship.dof)
       for (auto& sin : d) sin.amplitude = 0.0;
   s.p_S_pad_m = read_vec3(c, "scenario.p_S_pad_m", s.p_S_pad_m);
+  s.deck_half_size_m = read_vec2(c, "scenario.deck_half_size_m", s.deck_half_size_m);
   s.p_start_from_pad_W_m = read_vec3(c, "scenario.p_start_from_pad_W_m", s.p_start_from_pad_W_m);
   read(c, "scenario.start_yaw_rad", s.start_yaw_rad);
   read(c, "scenario.uav.velocity_tau_s", s.uav.velocity_tau_s);
@@ -173,6 +195,7 @@ sim::KinematicScenario read_kinematic_scenario(const Config& c) {
   read_gps(c, "scenario.ship_gps", s.ship_gps);
   read_gps(c, "scenario.uav_gps", s.uav_gps);
   read(c, "scenario.uav_attitude_noise_rad", s.uav_attitude_noise_rad);
+  read(c, "scenario.gps_common_mode_fraction", s.gps_common_mode_fraction);
   read(c, "scenario.camera.rate_hz", s.camera.rate_hz);
   read(c, "scenario.camera.latency_s", s.camera.latency_s);
   read(c, "scenario.camera.pixel_noise_px", s.camera.pixel_noise_px);

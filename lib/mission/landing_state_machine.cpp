@@ -62,6 +62,11 @@ std::optional<E> parse_enum(std::string_view name, const std::array<E, N>& all) 
   return std::nullopt;
 }
 
+// "More than duration", strictly, with a tolerance against the rounding of step times.
+bool longer_than(double elapsed_s, double duration_s) {
+  return elapsed_s > duration_s + kTimeTolerance_s;
+}
+
 State ibvs_state(int level) {
   return level == 1 ? State::Ibvs1 : level == 2 ? State::Ibvs2 : State::Ibvs3;
 }
@@ -190,7 +195,7 @@ MissionOutput LandingStateMachine::step(const MissionInput& in) {
         t_dwell_start_s_ = kNaN;  // leaving the zone or losing level 1 restarts the dwell
       } else {
         if (std::isnan(t_dwell_start_s_)) t_dwell_start_s_ = t;
-        if (t - t_dwell_start_s_ > params_.rendezvous_dwell_s)
+        if (longer_than(t - t_dwell_start_s_, params_.rendezvous_dwell_s))
           enter(State::Ibvs1, Reason::DwellInZone, t);
       }
       break;
@@ -208,7 +213,7 @@ MissionOutput LandingStateMachine::step(const MissionInput& in) {
           t_complete_start_s_ = kNaN;
         } else {
           if (std::isnan(t_complete_start_s_)) t_complete_start_s_ = t;
-          if (t - t_complete_start_s_ > params_.level_complete_s)
+          if (longer_than(t - t_complete_start_s_, params_.level_complete_s))
             enter(level_ == 3 ? State::Landing : ibvs_state(level_ + 1), Reason::LevelComplete,
                   t);
         }
@@ -222,10 +227,10 @@ MissionOutput LandingStateMachine::step(const MissionInput& in) {
         enter(ibvs_state(level_), Reason::MarkersReacquired, t);
       } else {
         const double lost_s = t - t_lost_s_;
-        if (lost_s > params_.lost_reset_s) {
+        if (longer_than(lost_s, params_.lost_reset_s)) {
           enter(State::Rendezvous, Reason::LostTooLongReset, t);
           reset_now = true;
-        } else if (state_ == State::Hold && lost_s > params_.hold_to_rising_s) {
+        } else if (state_ == State::Hold && longer_than(lost_s, params_.hold_to_rising_s)) {
           enter(State::Rising, Reason::LostTooLongRising, t);
         }
       }

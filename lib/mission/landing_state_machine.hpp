@@ -11,8 +11,10 @@
 ///    and the timer's condition holds, including the step that entered the state (the input of a
 ///    transition step also starts the new state's timers; it never makes a second transition).
 ///  - A timed transition fires at the first step where (t - timer start) > duration, strictly
-///    (the paper's "more than 3 s").  Elapsed time is t - start, never a sum of step sizes, so
-///    irregular step times give the same decisions.
+///    (the paper's "more than 3 s"), with a tolerance kTimeTolerance_s: a step nominally at
+///    exactly the duration (10 Hz stamps like 0.7 + 3.0, off by rounding) never fires.  Elapsed
+///    time is t - start, never a sum of step sizes, so irregular step times give the same
+///    decisions.
 ///  - A condition that stops holding for one step stops its timer; it restarts from scratch.
 
 #include <array>
@@ -24,6 +26,9 @@
 #include "mission/mission_params.hpp"
 
 namespace ffibvs::mission {
+
+/// Timed transitions need elapsed > duration + kTimeTolerance_s [s] (rounding of step stamps).
+inline constexpr double kTimeTolerance_s = 1e-9;
 
 /// The seven states of the paper's landing procedure.
 enum class State { Rendezvous, Ibvs1, Ibvs2, Ibvs3, Hold, Rising, Landing };

@@ -18,9 +18,12 @@ void KinematicScenario::validate(std::string_view prefix) const {
   uav_gps.validate(check::join_key(prefix, "uav_gps"));
   camera.validate(check::join_key(prefix, "camera"));
   check::non_negative(prefix, "uav_attitude_noise_rad", uav_attitude_noise_rad);
+  check::closed(prefix, "gps_common_mode_fraction", gps_common_mode_fraction, 0.0, 1.0);
   check::open(prefix, "control_rate_hz", control_rate_hz, 0.0, 1000.0);
   check::open(prefix, "integration_step_s", integration_step_s, 0.0, 0.1);
   check::positive(prefix, "timeout_s", timeout_s);
+  check::positive(prefix, "deck_half_size_m[0]", deck_half_size_m.x());
+  check::positive(prefix, "deck_half_size_m[1]", deck_half_size_m.y());
 }
 
 namespace {
@@ -46,7 +49,7 @@ Euler tilt_for_acceleration(const Vec3& a_W, double yaw) {
 
 LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
                                     const KinematicScenario& sc,
-                                    std::vector<stack::StackStep>* steps) {
+                                    std::vector<KinematicSample>* trace) {
   sc.validate("scenario");
   LandingResult res;
   res.seed = sc.seed;
@@ -65,6 +68,10 @@ LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
   const double dt_gps_ship = 1.0 / sc.ship_gps.rate_hz, dt_gps_uav = 1.0 / sc.uav_gps.rate_hz;
   const double dt_cam = 1.0 / sc.camera.rate_hz;
   GaussMarkov3 ship_err(sc.ship_gps, dt_gps_ship, rng), uav_err(sc.uav_gps, dt_gps_uav, rng);
+  // The common part follows the UAV receiver's model, sampled at the UAV rate.
+  GaussMarkov3 common_err(sc.uav_gps, dt_gps_uav, rng);
+  const double w_common = std::sqrt(sc.gps_common_mode_fraction);
+  const double w_own = std::sqrt(1.0 - sc.gps_common_mode_fraction);
 
   DeckState deck = deck_from_ship(ship.state(0.0), sc.p_S_pad_m);
   Vec3 p_uav = deck.p_W_pad_m + sc.p_start_from_pad_W_m;
@@ -84,7 +91,7 @@ LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
   while (t < sc.timeout_s) {
     // Sensors (sampled at their own rates; latency ignored here, the simulator models it).
     if (t + eps >= t_next_ship) {
-      const Vec3& e = ship_err.next(rng);
+      const Vec3 e = w_own * ship_err.next(rng) + w_common * common_err.value();
       stack::ShipNavSample s;
       s.t_s = t;
       s.p_W_m = deck.p_W_pad_m + e;
@@ -94,7 +101,7 @@ LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
       t_next_ship += dt_gps_ship;
     }
     if (t + eps >= t_next_uav) {
-      const Vec3& e = uav_err.next(rng);
+      const Vec3 e = w_own * uav_err.next(rng) + w_common * common_err.next(rng);
       stack::UavNavSample u;
       u.t_s = t;
       u.p_W_m = p_uav + e;
@@ -115,7 +122,7 @@ LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
         last_state = st.mission.state;
         res.transitions.push_back({t, st.mission.state, st.mission.reason});
       }
-      if (steps) steps->push_back(st);
+      if (trace) trace->push_back(KinematicSample{st, p_uav, v_uav, deck});
       t_next_ctrl += dt_ctrl;
     }
 
@@ -133,7 +140,10 @@ LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
 
     deck = deck_from_ship(ship.state(t), sc.p_S_pad_m);
     const double h_now = height_above_deck(deck, p_uav);
-    if (h_now <= 0.0) {
+    const Vec3 r_D_now = deck.R_W_D.transpose() * (p_uav - deck.p_W_pad_m);
+    const bool over_deck = std::abs(r_D_now.x()) <= sc.deck_half_size_m.x() &&
+                           std::abs(r_D_now.y()) <= sc.deck_half_size_m.y();
+    if (h_now <= 0.0 && h_prev > 0.0 && over_deck) {
       // Contact between the last two steps: interpolate the crossing.
       const double f = h_prev / (h_prev - h_now);
       const double t_c = t - h + f * h;

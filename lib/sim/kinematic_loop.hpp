@@ -27,12 +27,19 @@ struct KinematicUavParams {
 struct KinematicScenario {
   TableMotionParams ship = TableMotionParams::paper_table1();
   Vec3 p_S_pad_m{-20.0, 0.0, -3.0};  ///< Pad on the stern, 3 m above the motion centre [m].
+  /// Extent of the landing deck around the pad in D (half length along x, half width along y):
+  /// only a crossing of the deck plane inside it is a touchdown [m].
+  Vec2 deck_half_size_m{6.0, 5.0};
   /// UAV start relative to the pad in W: the paper's 67.9 m horizontal, 16.2 m above the deck.
   Vec3 p_start_from_pad_W_m{-48.0, -48.0, -16.2};
   double start_yaw_rad = 0.0;
   KinematicUavParams uav;
   GpsErrorParams ship_gps;
   GpsErrorParams uav_gps;
+  /// Share of the position-error variance common to both receivers (same satellites, same
+  /// atmosphere): each receiver's error is sqrt(f) * common + sqrt(1 - f) * its own, both
+  /// Gauss-Markov with that receiver's parameters. 0 = independent receivers.
+  double gps_common_mode_fraction = 0.0;
   double uav_attitude_noise_rad = 0.005;
   FeatureCameraParams camera;
   double control_rate_hz = 10.0;     ///< Landing-stack rate (the paper's 10 Hz).
@@ -61,9 +68,17 @@ struct LandingResult {
   std::vector<TransitionRecord> transitions;
 };
 
-/// Runs one landing; `steps`, if given, receives every stack step.
+/// One control tick: what the stack decided and the truth it faced.
+struct KinematicSample {
+  stack::StackStep step;
+  Vec3 p_W_uav_m = Vec3::Zero();   ///< True UAV position [m].
+  Vec3 v_W_uav_mps = Vec3::Zero(); ///< True UAV velocity [m/s].
+  DeckState deck;                  ///< True deck state.
+};
+
+/// Runs one landing; `trace`, if given, receives every control tick.
 LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
                                     const KinematicScenario& scenario,
-                                    std::vector<stack::StackStep>* steps = nullptr);
+                                    std::vector<KinematicSample>* trace = nullptr);
 
 }  // namespace ffibvs::sim

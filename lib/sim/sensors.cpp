@@ -68,7 +68,7 @@ bool FeatureCamera::capture(double t_s, const pad::PadLayout& pad, const DeckSta
       const Vec3 p_D(tag.centre_D_m.x() + 0.5 * tag.size_m * sx[k],
                      tag.centre_D_m.y() + 0.5 * tag.size_m * sy[k], 0.0);
       const Vec3 p_C = R_C_W * (d.p_W_pad_m + d.R_W_D * p_D - p_W_cam);
-      Vec2 px;
+      Vec2 px = Vec2::Zero();
       ok = cam_.project(p_C, px) && cam_.in_image(px);
       det.corners_px[static_cast<std::size_t>(k)] = px;
     }

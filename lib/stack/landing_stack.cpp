@@ -132,7 +132,7 @@ StackStep LandingStack::step(double t_s) {
     return out;
   }
 
-  const Vec2 p_pad_NE = out.estimate.p_NE_m;
+  const Vec2 p_pad_NE = out.estimate.fused.p_NE_m;
   const double z_pad = have_ship_ ? ship_.p_W_m.z() : nav_.p_W_m.z();
   const Vec3 p_uav_from_pad(nav_.p_W_m.x() - p_pad_NE.x(), nav_.p_W_m.y() - p_pad_NE.y(),
                             nav_.p_W_m.z() - z_pad);
@@ -145,10 +145,10 @@ StackStep LandingStack::step(double t_s) {
   out.mission = machine_.step(min);
 
   const auto velocity = [&](ShipVelocitySource s) -> Vec2 {
-    if (s == ShipVelocitySource::Gps && out.estimate.gps_live) return out.estimate.gps_v_NE_mps;
-    return out.estimate.v_NE_mps;
+    if (s == ShipVelocitySource::Gps && out.estimate.gps.live) return out.estimate.gps.estimate.v_NE_mps;
+    return out.estimate.fused.v_NE_mps;
   };
-  const Vec2 v_ff = out.estimate.v_NE_mps;
+  const Vec2 v_ff = out.estimate.fused.v_NE_mps;
   const double yaw = nav_.attitude_rad.yaw;
 
   using mission::VelocitySource;

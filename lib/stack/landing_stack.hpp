@@ -84,6 +84,9 @@ class LandingStack {
   /// Runs the estimator, the state machine and the controller at time t [s].
   StackStep step(double t_s);
 
+  /// Starts the state machine in `state` at t (e.g. IBVS 2, as the paper's flight (a) starts).
+  void start_in(double t_s, mission::State state) { machine_.reset(t_s, state); }
+
   const StackParams& params() const { return p_; }
   /// Desired square side of a level in the virtual image [px].
   double desired_side_px(int level) const { return desired_side_px_[static_cast<std::size_t>(level - 1)]; }

@@ -91,7 +91,9 @@ TEST(RendezvousCommand, ConvergesToTheRendezvousPointOfAMovingShip) {
       EXPECT_NEAR(e_after.y(), (1.0 - kp * dt) * e_before.y(), 1e-9);
       ++checked_steps;
     }
-    if (!sat_v) EXPECT_NEAR(e_after.z(), (1.0 - kv * dt) * e_before.z(), 1e-9);
+    if (!sat_v) {
+      EXPECT_NEAR(e_after.z(), (1.0 - kv * dt) * e_before.z(), 1e-9);
+    }
   }
   EXPECT_TRUE(saturated_seen);
   EXPECT_GT(checked_steps, 100);

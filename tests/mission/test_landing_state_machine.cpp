@@ -241,10 +241,11 @@ TEST(LandingStateMachine, TransitionTable) {
     EXPECT_EQ(o.reset, r.reset);
     EXPECT_EQ(o.velocity_source, velocity_source_of(r.state));
     EXPECT_EQ(s.sm.state(), r.state);
-    if (r.transition)
+    if (r.transition) {
       EXPECT_EQ(o.t_last_transition_s, in.t_s);
-    else
+    } else {
       EXPECT_EQ(o.t_last_transition_s, t_last_before);
+    }
   }
 }
 
@@ -290,16 +291,22 @@ std::vector<TimerCase> timer_cases() {
   return c;
 }
 
-enum class Pattern { TenHz, EightHzExact, Irregular };
+enum class Pattern { TenHz, TenHzAccumulated, EightHzExact, Irregular };
 
 // Offsets from t0 to step at; the last one is the first past the duration.
 std::vector<double> offsets(Pattern p, double duration, std::mt19937_64& rng) {
   std::vector<double> o;
   switch (p) {
-    case Pattern::TenHz:  // ..., D - 0.1, D + 0.1 (D itself is not exact in 0.1 steps)
-      for (int k = 1; k * 0.1 < duration - 0.05; ++k) o.push_back(k * 0.1);
+    case Pattern::TenHz:  // ..., D - 0.1, D nominally (inexact in binary), D + 0.1
+      for (int k = 1; k * 0.1 < duration + 0.05; ++k) o.push_back(k * 0.1);
       o.push_back(duration + 0.1);
       break;
+    case Pattern::TenHzAccumulated: {  // t += 0.1 as a naive loop does: rounding drifts
+      double x = 0.0;
+      for (int k = 1; k <= static_cast<int>(std::lround(duration * 10.0)); ++k) o.push_back(x += 0.1);
+      o.push_back(x += 0.1);
+      break;
+    }
     case Pattern::EightHzExact:  // ..., D exactly (strict: no transition), D + 0.125
       for (int k = 1; k * kDt8 <= duration; ++k) o.push_back(k * kDt8);
       o.push_back(duration + kDt8);
@@ -318,7 +325,8 @@ std::vector<double> offsets(Pattern p, double duration, std::mt19937_64& rng) {
 TEST(LandingStateMachine, EveryTimingBoundaryJustUnderAndJustOver) {
   std::mt19937_64 rng(20240611);
   for (const TimerCase& c : timer_cases()) {
-    for (Pattern p : {Pattern::TenHz, Pattern::EightHzExact, Pattern::Irregular}) {
+    for (Pattern p : {Pattern::TenHz, Pattern::TenHzAccumulated, Pattern::EightHzExact,
+                      Pattern::Irregular}) {
       for (int rep = 0; rep < (p == Pattern::Irregular ? 20 : 1); ++rep) {
         SCOPED_TRACE(c.name + " pattern " + std::to_string(static_cast<int>(p)) + " rep " +
                      std::to_string(rep));
@@ -470,6 +478,20 @@ TEST(LandingStateMachine, LevelEnteredWithoutItsMarkersCountsTheLossFromEntry) {
   EXPECT_EQ(s.step(lost(t_entry + 3.125)).state, State::Rising);
 }
 
+// ... but once the level is seen in the new state, a later loss counts from that later loss.
+TEST(LandingStateMachine, LevelEnteredWithoutItsMarkersThenSeenForgetsTheEntryLoss) {
+  Sim s;
+  to_ibvs(s, 1);
+  const auto only1 = [](double t) { return make(t, kLow, {true, false, false}, {kSmall, kNaN, kNaN}); };
+  s.until(State::Ibvs2, s.t + kDt8, kDt8, only1);
+  const double t_entry = s.t;
+  for (int k = 1; k <= 8; ++k) ASSERT_EQ(s.step(servo(t_entry + kDt8 * k, 2, kBig)).state, State::Ibvs2);
+  const double t_loss = t_entry + 2.0;
+  ASSERT_EQ(s.step(lost(t_loss)).state, State::Hold);
+  EXPECT_EQ(s.step(lost(t_loss + 2.95)).state, State::Hold);  // 4.95 s after the entry
+  EXPECT_EQ(s.step(lost(t_loss + 3.05)).state, State::Rising);
+}
+
 // Reset: back to Rendezvous with reset = true on that step only; everything starts over.
 TEST(LandingStateMachine, ResetGoesBackToRendezvousAndStartsOver) {
   Sim s;
@@ -613,6 +635,7 @@ TEST(LandingStateMachine, RandomRunObeysTheDiagram) {
   std::mt19937_64 rng(123456789);
   std::uniform_real_distribution<double> dt(0.05, 0.15), regime_len(0.3, 6.5);
   std::uniform_int_distribution<int> regime_pick(0, 6), level_pick(1, 3);
+  std::bernoulli_distribution coin(0.7);
   using Edge = std::tuple<State, State, Reason>;
   const std::set<Edge> allowed = [] {
     std::set<Edge> e{{State::Rendezvous, State::Ibvs1, Reason::DwellInZone},
@@ -635,7 +658,10 @@ TEST(LandingStateMachine, RandomRunObeysTheDiagram) {
   double t = 0.0;
   int landings = 0;
   while (landings < 60 && t < 1e6) {
-    const int regime = regime_pick(rng), lvl = level_pick(rng);
+    // The level of the situation: mostly the one the machine is on (so that landings happen).
+    const int current = sm.last_output().ibvs_level;
+    const int regime = regime_pick(rng);
+    const int lvl = (current != 0 && coin(rng)) ? current : level_pick(rng);
     const double t_end = t + regime_len(rng);
     for (; t < t_end; t += dt(rng)) {
       MissionInput in;
@@ -689,11 +715,14 @@ TEST(LandingStateMachine, RandomRunObeysTheDiagram) {
     }
   }
   EXPECT_EQ(landings, 60);
+  RecordProperty("simulated_s", std::to_string(t));
+  RecordProperty("steps", std::to_string(hist.size()));
   // Hold -> Rendezvous directly needs a step gap > lost_reset_s - hold_to_rising_s: not here.
   for (const Edge& e : allowed)
-    if (std::get<0>(e) != State::Hold || std::get<1>(e) != State::Rendezvous)
+    if (std::get<0>(e) != State::Hold || std::get<1>(e) != State::Rendezvous) {
       EXPECT_GT(seen[e], 0) << "edge never seen: " << to_string(std::get<0>(e)) << " -> "
-                          << to_string(std::get<1>(e));
+                            << to_string(std::get<1>(e));
+    }
 }
 
 }  // namespace

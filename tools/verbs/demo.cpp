@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "io/params_io.hpp"
+#include "io/trace_io.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {
@@ -20,6 +21,7 @@ Verb demo_verb() {
               int runs = -1;
               long long seed = -1;
               bool verbose = false;
+              std::string trace;
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("--config,-c", o->config, "TOML config file")->capture_default_str();
@@ -28,12 +30,16 @@ Verb demo_verb() {
             cmd->add_option("--seed,-s", o->seed, "seed of run 1; run i uses seed+i-1 (default: [demo] seed)")
                 ->check(CLI::NonNegativeNumber);
             cmd->add_flag("--verbose,-v", o->verbose, "print every state transition");
+            cmd->add_option("--trace", o->trace,
+                            "write the control ticks of the first run to this CSV (docs/log-format.md)");
             return [o] {
               const io::Config c = io::Config::load(o->config);
               const stack::StackParams sp = io::read_stack_params(c);
               sim::KinematicScenario sc = io::read_kinematic_scenario(c);
-              const int runs = o->runs > 0 ? o->runs : c.integer("demo.runs", 10);
-              const long long seed0 = o->seed >= 0 ? o->seed : c.integer("demo.seed", 1);
+              const int cfg_runs = c.integer("demo.runs", 10);
+              const long long cfg_seed = c.integer("demo.seed", 1);
+              const int runs = o->runs > 0 ? o->runs : cfg_runs;
+              const long long seed0 = o->seed >= 0 ? o->seed : cfg_seed;
               if (runs < 1) c.fail("demo.runs", std::to_string(runs) + ": allowed [1, 100000]");
               if (seed0 < 0) c.fail("demo.seed", std::to_string(seed0) + ": allowed [0, 2^31)");
               c.reject_unknown();
@@ -43,11 +49,14 @@ Verb demo_verb() {
               std::printf("%6s %7s %9s %10s %10s  %s\n", "seed", "landed", "t_td [s]", "error [m]",
                           "vz_rel", "states");
               const auto t0 = std::chrono::steady_clock::now();
-              int landed = 0;
+              int landed = 0, in_landing = 0;
               double sum = 0, sum2 = 0, worst = 0, sim_s = 0;
               for (int i = 0; i < runs; ++i) {
                 sc.seed = static_cast<std::uint64_t>(seed0 + i);
-                const sim::LandingResult r = sim::run_kinematic_landing(sp, sc);
+                std::vector<sim::KinematicSample> trace;
+                const bool tracing = i == 0 && !o->trace.empty();
+                const sim::LandingResult r = sim::run_kinematic_landing(sp, sc, tracing ? &trace : nullptr);
+                if (tracing) io::write_kinematic_trace(o->trace, trace);
                 std::string states;
                 for (const auto& tr : r.transitions) {
                   if (!states.empty()) states += " > ";
@@ -62,7 +71,8 @@ Verb demo_verb() {
                     std::printf("         %8.2f s  %-10s (%s)\n", tr.t_s, mission::to_string(tr.state),
                                 mission::to_string(tr.reason));
                 sim_s += r.landed ? r.t_touchdown_s : sc.timeout_s;
-                if (r.landed && r.in_landing_state) {
+                in_landing += r.landed && r.in_landing_state;
+                if (r.landed) {
                   ++landed;
                   sum += r.touchdown_error_m;
                   sum2 += r.touchdown_error_m * r.touchdown_error_m;
@@ -72,9 +82,10 @@ Verb demo_verb() {
               const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
               const double mean = landed ? sum / landed : NAN;
               const double sd = landed > 1 ? std::sqrt(std::max(0.0, (sum2 - landed * mean * mean) / (landed - 1))) : 0.0;
-              std::printf("\nlanded %d/%d in the Landing state; touchdown error mean %.3f m, std %.3f m, "
-                          "max %.3f m (paper, Gazebo: 0.52 / 0.15 / 0.77 m)\n",
-                          landed, runs, mean, sd, worst);
+              std::printf("\ntouched down %d/%d (%d of them in the Landing state, the others when the "
+                          "heaving deck met the UAV earlier)\ntouchdown error mean %.3f m, std %.3f m, "
+                          "max %.3f m (paper, Gazebo, 10 runs: 0.52 / 0.15 / 0.77 m)\n",
+                          landed, runs, in_landing, mean, sd, worst);
               std::printf("simulated %.0f s in %.2f s wall (%.0fx realtime)\n", sim_s, wall, sim_s / wall);
               return landed == runs ? kExitOk : kExitFailure;
             };
