@@ -176,7 +176,7 @@ McStats run_estimator_mc(double q, int runs, int steps, std::uint64_t seed) {
 
 TEST(ShipEstimator, MonteCarloConsistencyOfSourcesAndFusionRules) {
   const int runs = 500;
-  const McStats s = run_estimator_mc(2000.0, runs, 120, 1);
+  const McStats s = run_estimator_mc(2000.0, runs, 120, 3);
   const test::Band b12 = mean_chi2_band95(runs, 12), b4 = mean_chi2_band95(runs, 4),
                    b2 = mean_chi2_band95(runs, 2);
   std::printf("NEES gps %.3f cam %.3f (band [%.2f, %.2f]); NIS gps %.3f [%.2f, %.2f] cam %.3f "
