@@ -4,6 +4,8 @@
 /// (one axis of the ship estimator: N = Order + 1), returning the fused estimate of the first
 /// K states (K = N for the full state; the estimator asks for K = 2: position and velocity).
 /// The marginal over the first K states is exact: it is the top block of the full fusion.
+/// x1, x2 may hold several axes as columns (N x Axes) that share P1, P2 (and P12): the
+/// factorisations are then done once for all axes.
 ///
 /// Rules (FusionRule):
 ///  - Paper: P = (P1^-1 + P2^-1)^-1, x = P (P1^-1 x1 + P2^-1 x2) (assumes independent errors).
@@ -24,12 +26,13 @@
 ///    scalar concave maximisation exactly (safeguarded Newton).
 /// All fixed-size, no heap allocation.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <string_view>
+
+#include "estimation/small_linalg.hpp"
 
 namespace ffibvs::estimation {
 
@@ -61,10 +64,11 @@ inline bool fusion_rule_from_string(std::string_view s, FusionRule& out) {
   return false;
 }
 
-/// Fused estimate of the first K states.
-template <int K>
+/// Fused estimate of the first K states (of each of `Axes` axes sharing the covariance).
+template <int K, int Axes = 1>
 struct FusedEstimate {
-  Eigen::Matrix<double, K, 1> x = Eigen::Matrix<double, K, 1>::Zero();  ///< fused state
+  /// Fused state, column a = axis a.
+  Eigen::Matrix<double, K, Axes> x = Eigen::Matrix<double, K, Axes>::Zero();
   Eigen::Matrix<double, K, K> P = Eigen::Matrix<double, K, K>::Zero();  ///< its covariance
   /// CI weight of track 1 in [0, 1]; NaN for the other rules.
   double omega = std::numeric_limits<double>::quiet_NaN();
@@ -75,11 +79,11 @@ struct FusedEstimate {
 
 namespace detail {
 
-template <int K, int N>
-FusedEstimate<K> track1_only(const Eigen::Matrix<double, N, 1>& x1,
-                             const Eigen::Matrix<double, N, N>& P1) {
-  FusedEstimate<K> f;
-  f.x = x1.template head<K>();
+template <int K, int N, int Axes>
+FusedEstimate<K, Axes> track1_only(const Eigen::Matrix<double, N, Axes>& x1,
+                                   const Eigen::Matrix<double, N, N>& P1) {
+  FusedEstimate<K, Axes> f;
+  f.x = x1.template topRows<K>();
   f.P = P1.template topLeftCorner<K, K>();
   return f;
 }
@@ -87,59 +91,64 @@ FusedEstimate<K> track1_only(const Eigen::Matrix<double, N, 1>& x1,
 }  // namespace detail
 
 /// Bar-Shalom-Campo fusion with cross-covariance P12 = E[(x1 - x)(x2 - x)^T] (see file comment).
-template <int K, int N>
-FusedEstimate<K> fuse_bar_shalom_campo(const Eigen::Matrix<double, N, 1>& x1,
+template <int K, int N, int Axes>
+FusedEstimate<K, Axes> fuse_bar_shalom_campo(const Eigen::Matrix<double, N, Axes>& x1,
                                        const Eigen::Matrix<double, N, N>& P1,
-                                       const Eigen::Matrix<double, N, 1>& x2,
+                                       const Eigen::Matrix<double, N, Axes>& x2,
                                        const Eigen::Matrix<double, N, N>& P2,
                                        const Eigen::Matrix<double, N, N>& P12) {
   static_assert(K >= 1 && K <= N, "fuse: K must be in [1, N]");
   using MatN = Eigen::Matrix<double, N, N>;
   const MatN D = P1 - P12;
-  MatN U = P1 + P2 - P12 - P12.transpose();
-  const Eigen::LLT<MatN> llt(U);
-  if (llt.info() != Eigen::Success) return detail::track1_only<K, N>(x1, P1);
-  // G_K = D_K U^-1 (first K rows of the gain); solved as G_K^T = U^-1 D_K^T.
-  const Eigen::Matrix<double, N, K> DKt = D.template topRows<K>().transpose();
-  const Eigen::Matrix<double, N, K> GKt = llt.solve(DKt);
-  FusedEstimate<K> f;
-  f.x = x1.template head<K>() + GKt.transpose() * (x2 - x1);
+  const MatN U = P1 + P2 - P12 - P12.transpose();
+  // U = L diag(d) L^T.  With V = L^-1 [D_K^T, x2 - x1] (forward substitution only):
+  //   D_K U^-1 (x2 - x1) = V_D^T diag(1/d) V_x,   D_K U^-1 D_K^T = V_D^T diag(1/d) V_D.
+  MatN L;
+  Eigen::Matrix<double, N, 1> inv_d;
+  if (!detail::ldlt<N>(U, L, inv_d)) return detail::track1_only<K, N, Axes>(x1, P1);
+  Eigen::Matrix<double, N, K + Axes> V;
+  V.template leftCols<K>() = D.template topRows<K>().transpose();
+  V.template rightCols<Axes>() = x2 - x1;
+  detail::solve_unit_lower<N>(L, V);
+  const Eigen::Matrix<double, K, N> VDt_Dinv =
+      V.template leftCols<K>().transpose() * inv_d.asDiagonal();
+  FusedEstimate<K, Axes> f;
+  f.x = x1.template topRows<K>() + VDt_Dinv * V.template rightCols<Axes>();
   const Eigen::Matrix<double, K, K> Pk =
-      P1.template topLeftCorner<K, K>() - GKt.transpose() * DKt;
+      P1.template topLeftCorner<K, K>() - VDt_Dinv * V.template leftCols<K>();
   f.P = 0.5 * (Pk + Pk.transpose());
   f.ok = true;
   return f;
 }
 
 /// The paper's rule (independent tracks): Bar-Shalom-Campo with P12 = 0.
-template <int K, int N>
-FusedEstimate<K> fuse_paper(const Eigen::Matrix<double, N, 1>& x1,
+template <int K, int N, int Axes>
+FusedEstimate<K, Axes> fuse_paper(const Eigen::Matrix<double, N, Axes>& x1,
                             const Eigen::Matrix<double, N, N>& P1,
-                            const Eigen::Matrix<double, N, 1>& x2,
+                            const Eigen::Matrix<double, N, Axes>& x2,
                             const Eigen::Matrix<double, N, N>& P2) {
-  return fuse_bar_shalom_campo<K, N>(x1, P1, x2, P2, Eigen::Matrix<double, N, N>::Zero());
+  return fuse_bar_shalom_campo<K, N, Axes>(x1, P1, x2, P2, Eigen::Matrix<double, N, N>::Zero());
 }
 
 /// Covariance intersection, omega minimising det P (see file comment).
-template <int K, int N>
-FusedEstimate<K> fuse_covariance_intersection(const Eigen::Matrix<double, N, 1>& x1,
+template <int K, int N, int Axes>
+FusedEstimate<K, Axes> fuse_covariance_intersection(const Eigen::Matrix<double, N, Axes>& x1,
                                               const Eigen::Matrix<double, N, N>& P1,
-                                              const Eigen::Matrix<double, N, 1>& x2,
+                                              const Eigen::Matrix<double, N, Axes>& x2,
                                               const Eigen::Matrix<double, N, N>& P2) {
   static_assert(K >= 1 && K <= N, "fuse: K must be in [1, N]");
   using MatN = Eigen::Matrix<double, N, N>;
   using VecN = Eigen::Matrix<double, N, 1>;
-  const Eigen::LLT<MatN> llt2(P2);
-  if (llt2.info() != Eigen::Success) return detail::track1_only<K, N>(x1, P1);
-  const MatN L = llt2.matrixL();
+  MatN L;
+  if (!detail::cholesky<N>(P2, L)) return detail::track1_only<K, N, Axes>(x1, P1);
   // M = L^-1 P1 L^-T (symmetric); its eigenvalues mu are those of P1 relative to P2.
   const MatN X = L.template triangularView<Eigen::Lower>().solve(P1);  // L^-1 P1
   MatN M = L.template triangularView<Eigen::Lower>().solve(X.transpose());
   M = 0.5 * (M + M.transpose()).eval();
   const Eigen::SelfAdjointEigenSolver<MatN> eig(M);
-  if (eig.info() != Eigen::Success) return detail::track1_only<K, N>(x1, P1);
+  if (eig.info() != Eigen::Success) return detail::track1_only<K, N, Axes>(x1, P1);
   const VecN mu = eig.eigenvalues();
-  if (!(mu.minCoeff() > 0.0)) return detail::track1_only<K, N>(x1, P1);
+  if (!(mu.minCoeff() > 0.0)) return detail::track1_only<K, N, Axes>(x1, P1);
   const MatN T = L * eig.eigenvectors();  // P2 = T T^T, P1 = T diag(mu) T^T
   // In the u = T^-1 x basis: P1 -> diag(mu), P2 -> I, and
   //   det P(w) ~ prod_i mu_i / (w + (1-w) mu_i):  maximise g(w) = sum_i log(w + (1-w) mu_i),
@@ -175,18 +184,20 @@ FusedEstimate<K> fuse_covariance_intersection(const Eigen::Matrix<double, N, 1>&
     }
   }
   // Lower-triangular solves give T^-1 x = V^T L^-1 x.
-  const VecN u1 = eig.eigenvectors().transpose() *
-                  L.template triangularView<Eigen::Lower>().solve(x1);
-  const VecN u2 = eig.eigenvectors().transpose() *
-                  L.template triangularView<Eigen::Lower>().solve(x2);
-  VecN d, uf;
+  using State = Eigen::Matrix<double, N, Axes>;
+  const State u1 =
+      eig.eigenvectors().transpose() * L.template triangularView<Eigen::Lower>().solve(x1);
+  const State u2 =
+      eig.eigenvectors().transpose() * L.template triangularView<Eigen::Lower>().solve(x2);
+  VecN d;
+  State uf;
   for (int i = 0; i < N; ++i) {
     const double den = w + (1.0 - w) * mu[i];
     d[i] = mu[i] / den;
-    uf[i] = (w * u1[i] + (1.0 - w) * mu[i] * u2[i]) / den;
+    uf.row(i) = (w * u1.row(i) + ((1.0 - w) * mu[i]) * u2.row(i)) / den;
   }
   const Eigen::Matrix<double, K, N> TK = T.template topRows<K>();
-  FusedEstimate<K> f;
+  FusedEstimate<K, Axes> f;
   f.x = TK * uf;
   const Eigen::Matrix<double, K, K> Pk = TK * d.asDiagonal() * TK.transpose();
   f.P = 0.5 * (Pk + Pk.transpose());
@@ -196,19 +207,20 @@ FusedEstimate<K> fuse_covariance_intersection(const Eigen::Matrix<double, N, 1>&
 }
 
 /// Dispatch on the rule; P12 is used only by BarShalomCampo.
-template <int K, int N>
-FusedEstimate<K> fuse_tracks(FusionRule rule, const Eigen::Matrix<double, N, 1>& x1,
+template <int K, int N, int Axes>
+FusedEstimate<K, Axes> fuse_tracks(FusionRule rule, const Eigen::Matrix<double, N, Axes>& x1,
                              const Eigen::Matrix<double, N, N>& P1,
-                             const Eigen::Matrix<double, N, 1>& x2,
+                             const Eigen::Matrix<double, N, Axes>& x2,
                              const Eigen::Matrix<double, N, N>& P2,
                              const Eigen::Matrix<double, N, N>& P12) {
   switch (rule) {
-    case FusionRule::BarShalomCampo: return fuse_bar_shalom_campo<K, N>(x1, P1, x2, P2, P12);
+    case FusionRule::BarShalomCampo:
+      return fuse_bar_shalom_campo<K, N, Axes>(x1, P1, x2, P2, P12);
     case FusionRule::CovarianceIntersection:
-      return fuse_covariance_intersection<K, N>(x1, P1, x2, P2);
+      return fuse_covariance_intersection<K, N, Axes>(x1, P1, x2, P2);
     case FusionRule::Paper: break;
   }
-  return fuse_paper<K, N>(x1, P1, x2, P2);
+  return fuse_paper<K, N, Axes>(x1, P1, x2, P2);
 }
 
 }  // namespace ffibvs::estimation

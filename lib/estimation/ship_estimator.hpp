@@ -91,10 +91,9 @@ class BasicShipEstimator {
  public:
   using Gps = SourceFilter<Order, PositionVelocityMeasurement>;
   using Camera = SourceFilter<Order, PositionMeasurement>;
-  using AxisKF = DerivativeChainKF<Order>;
-  using Mat = typename AxisKF::Mat;
-  using Vec = typename AxisKF::Vec;
-  static constexpr int N = AxisKF::N;
+  using KF = typename Gps::KF;
+  using Mat = typename KF::Mat;
+  static constexpr int N = KF::N;
 
   /// Validates `params` (key prefix "estimator"; throws InvalidParameter).
   explicit BasicShipEstimator(const EstimatorParams& params = {})
@@ -119,27 +118,20 @@ class BasicShipEstimator {
     }
     started_ = true;
     t_prev_ = t_s;
-    const Mat F = AxisKF::transition(dt);
-    const Mat Qu = AxisKF::process_noise(dt, 1.0);
+    const Mat Qu = KF::process_noise(dt, 1.0);
     const bool bc = params_.fusion == FusionRule::BarShalomCampo;
     const bool both_before = gps_.initialised() && cam_.initialised();
-    const SourceStepReport rg = gps_.step(t_s, F, Qu, bc ? A_gps_ : nullptr);
-    const SourceStepReport rc = cam_.step(t_s, F, Qu, bc ? A_cam_ : nullptr);
-    const bool both = gps_.initialised() && cam_.initialised();
-    if (bc && both) {
-      if (!both_before || rg.initialised || rc.initialised) {
-        P12_[0].setZero();
-        P12_[1].setZero();
-      } else {
-        const Mat Q12 = std::sqrt(params_.gps.q_psd * params_.camera.q_psd) * Qu;
-        for (int a = 0; a < 2; ++a) {
-          Mat Pp = F * P12_[a] * F.transpose();
-          Pp += Q12;
-          const Mat APp = A_gps_[a] * Pp;
-          P12_[a].noalias() = APp * A_cam_[a].transpose();
-        }
-      }
+    const bool track12 = bc && both_before;
+    if (track12) {  // P12 <- F P12 F^T + Q12, then (I - K_gps H_gps) on the left ...
+      P12_ = KF::propagate(dt, P12_);
+      P12_ += std::sqrt(params_.gps.q_psd * params_.camera.q_psd) * Qu;
     }
+    const SourceStepReport rg = gps_.step(t_s, Qu, track12 ? &P12_ : nullptr);
+    Mat P21;
+    if (track12) P21 = P12_.transpose();  // ... and (I - K_cam H_cam)^T on the right
+    const SourceStepReport rc = cam_.step(t_s, Qu, track12 ? &P21 : nullptr);
+    if (track12) P12_ = P21.transpose();
+    if (bc && (!both_before || rg.initialised || rc.initialised)) P12_.setZero();
 
     EstimatorOutput out;
     out.t_s = t_s;
@@ -154,11 +146,10 @@ class BasicShipEstimator {
     out.valid = use_g || use_c;
     out.fused_sources = int(use_g) + int(use_c);
     if (use_g && use_c) {
+      const FusedEstimate<2, 2> f = fuse_tracks<2>(params_.fusion, gps_.filter().x(), gps_.P(),
+                                                   cam_.filter().x(), cam_.P(), P12_);
       for (int a = 0; a < 2; ++a) {
-        const FusedEstimate<2> f = fuse_tracks<2, N>(
-            params_.fusion, gps_.axis(a).x(), gps_.axis(a).P(), cam_.axis(a).x(),
-            cam_.axis(a).P(), P12_[a]);  // P12_ stays 0 unless BarShalomCampo
-        set_axis(out.fused, a, f.x, f.P);
+        set_axis(out.fused, a, f.x.col(a), f.P);
         out.ci_omega[a] = f.omega;
       }
     } else if (use_g) {
@@ -175,9 +166,9 @@ class BasicShipEstimator {
   const EstimatorParams& params() const { return params_; }
   const Gps& gps() const { return gps_; }
   const Camera& camera() const { return cam_; }
-  /// Bar-Shalom-Campo cross-covariance E[e_gps e_cam^T] of axis a (0 N, 1 E); maintained only
-  /// with FusionRule::BarShalomCampo (zero otherwise).
-  const Mat& cross_covariance(int a) const { return P12_[a]; }
+  /// Bar-Shalom-Campo cross-covariance E[e_gps e_cam^T] of each axis' state (the same for
+  /// north and east); maintained only with FusionRule::BarShalomCampo (zero otherwise).
+  const Mat& cross_covariance() const { return P12_; }
 
  private:
   template <class Derived1, class Derived2>
@@ -199,15 +190,13 @@ class BasicShipEstimator {
     s.nis = r.nis;
     s.nis_dof = r.dof;
     if (s.initialised)
-      for (int a = 0; a < 2; ++a) set_axis(s.estimate, a, src.axis(a).x(), src.axis(a).P());
+      for (int a = 0; a < 2; ++a) set_axis(s.estimate, a, src.filter().x().col(a), src.P());
   }
 
   EstimatorParams params_;
   Gps gps_;
   Camera cam_;
-  Mat P12_[2] = {Mat::Zero(), Mat::Zero()};
-  Mat A_gps_[2] = {Mat::Identity(), Mat::Identity()};
-  Mat A_cam_[2] = {Mat::Identity(), Mat::Identity()};
+  Mat P12_ = Mat::Zero();
   bool started_ = false;
   double t_prev_ = 0.0;
 };

@@ -1,8 +1,10 @@
 #pragma once
 /// \file source_filter.hpp
 /// One Kalman filter per measurement source (the GPS/INS filter and the camera filter of the
-/// paper's Fig. 5): two independent DerivativeChainKF<Order>, north and east, on the pad's
-/// horizontal position in W and its derivatives.  Rules (docs/estimation.md, "Source filters"):
+/// paper's Fig. 5): north and east, two independent derivative chains on the pad's horizontal
+/// position in W and its derivatives, held as one DerivativeChainKF<Order, 2> (their
+/// covariances are identical, see derivative_chain_kf.hpp).  Rules (docs/estimation.md,
+/// "Source filters"):
 ///  - Buffering: add() buffers; step(t) uses the buffered measurement if its time t_m <= t
 ///    (a measurement taken between two steps is used at the next one, as in the paper).  Only
 ///    one is kept: if several arrive before a step, the one with the latest t_m is used and the
@@ -26,6 +28,7 @@
 ///    init_vel_var, init_higher_var, ...), then predicted from t_m to t.
 /// Fixed-size, no heap allocation.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -128,17 +131,20 @@ struct SourceStepReport {
   bool live = false;  ///< live after this step
 };
 
-/// Kalman filter of one source: two DerivativeChainKF<Order> (north, east) fed by
+/// Kalman filter of one source: north and east, each a DerivativeChainKF<Order> chain, fed by
 /// `Measurement` (PositionVelocityMeasurement or PositionMeasurement); rules in the file
-/// comment.  Time is the caller's: step(t) must be called with non-decreasing t.
+/// comment.  The two axes share one covariance (same model, noise and schedule: see
+/// derivative_chain_kf.hpp), so they are held as one DerivativeChainKF<Order, 2>.  Time is the
+/// caller's: step(t) must be called with non-decreasing t.
 template <int Order, class Measurement>
 class SourceFilter {
  public:
   using Traits = MeasurementTraits<Measurement>;
-  using AxisKF = DerivativeChainKF<Order>;
-  using Vec = typename AxisKF::Vec;
-  using Mat = typename AxisKF::Mat;
-  static constexpr int N = AxisKF::N;
+  using KF = DerivativeChainKF<Order, 2>;
+  using Vec = typename KF::Vec;
+  using Mat = typename KF::Mat;
+  using State = typename KF::State;
+  static constexpr int N = KF::N;
   static constexpr int kMeas = Traits::kDerivatives;  ///< measured derivatives per axis
   static_assert(Order >= kMeas,
                 "SourceFilter: the pseudo-measured highest derivative must not be measured");
@@ -171,14 +177,15 @@ class SourceFilter {
   /// Advances to t_s [s] (>= time()) and processes the buffered measurement.
   SourceStepReport step(double t_s) {
     const double dt = initialised_ ? t_s - t_state_ : 0.0;
-    return step(t_s, AxisKF::transition(dt), AxisKF::process_noise(dt, 1.0), nullptr);
+    return step(t_s, KF::process_noise(dt, 1.0), nullptr);
   }
 
-  /// As step(t_s), with the transition F = AxisKF::transition(t_s - time()) and unit-PSD noise
-  /// Q_unit = AxisKF::process_noise(t_s - time(), 1) supplied by the caller (shared between
-  /// sources; ignored while uninitialised).  If I_minus_KH is not null it points to two
-  /// matrices (north, east) that receive I - K H of this step's update (I if none).
-  SourceStepReport step(double t_s, const Mat& F, const Mat& Q_unit, Mat* I_minus_KH) {
+  /// As step(t_s), with the unit-PSD process noise Q_unit = KF::process_noise(t_s - time(), 1)
+  /// supplied by the caller (shared between sources; ignored while uninitialised).  If `cross`
+  /// is not null it is a cross-covariance E[e e_other^T] of this filter's (predicted) error
+  /// with another estimate's, replaced by (I - K H) cross for this step's update(s) (left
+  /// unchanged by a (re)initialisation: the caller resets it).
+  SourceStepReport step(double t_s, const Mat& Q_unit, Mat* cross) {
     if (initialised_ && !(t_s >= t_state_))
       throw std::invalid_argument("SourceFilter::step: time went backwards (" +
                                   check::fmt(t_s) + " < " + check::fmt(t_state_) + ")");
@@ -189,24 +196,17 @@ class SourceFilter {
       t_last_used_ = pending_.t_s;
       any_used_ = true;
     }
-    if (I_minus_KH) {
-      I_minus_KH[0].setIdentity();
-      I_minus_KH[1].setIdentity();
-    }
     if (have && (!initialised_ || pending_.t_s - t_last_accepted_ > params_.timeout_s)) {
       initialise(pending_, t_s);
       rep.initialised = true;
     } else if (initialised_) {
       const double dt = t_s - t_state_;
-      const Mat Q = params_.q_psd * Q_unit;
-      for (int a = 0; a < 2; ++a) kf_[a].predict(F, Q);
+      kf_.predict(dt, (params_.q_psd * Q_unit).eval());
       t_state_ = t_s;
       const bool pseudo = pseudo_enabled() && dt > 0.0;
       bool applied = false;
-      if (have) {
-        applied = measurement_update(pending_, t_s, pseudo, rep, I_minus_KH);
-      }
-      if (!applied && pseudo) pseudo_update(I_minus_KH);
+      if (have) applied = measurement_update(pending_, t_s, pseudo, rep, cross);
+      if (!applied && pseudo) pseudo_update(cross);
     }
     live_ = initialised_ && t_s - t_last_accepted_ <= params_.timeout_s;
     rep.live = live_;
@@ -223,8 +223,12 @@ class SourceFilter {
   double time() const { return initialised_ ? t_state_ : std::numeric_limits<double>::quiet_NaN(); }
   /// Time of validity of the last accepted measurement (or the initialising one) [s].
   double last_accepted_time() const { return t_last_accepted_; }
-  /// Axis filter: 0 = north, 1 = east.
-  const AxisKF& axis(int a) const { return kf_[a]; }
+  /// The filter: column 0 = north, 1 = east; one covariance for both.
+  const KF& filter() const { return kf_; }
+  /// State of axis a (0 = north, 1 = east): [p m, p' m/s, ..., p^(Order) m/s^Order] in W.
+  Vec x(int a) const { return kf_.x(a); }
+  /// Error covariance of each axis' state.
+  const Mat& P() const { return kf_.P(); }
   const SourceParams& params() const { return params_; }
   const SourceCounters& counters() const { return counters_; }
   /// True when a measurement is buffered for a coming step.
@@ -241,12 +245,11 @@ class SourceFilter {
     P0(0, 0) = params_.init_pos_var_m2;
     P0(1, 1) = params_.init_vel_var;
     for (int k = 2; k < N; ++k) P0(k, k) = params_.init_higher_var;
-    for (int a = 0; a < 2; ++a) {
-      Vec x0 = Vec::Zero();
-      for (int k = 0; k < kMeas; ++k) x0[k] = Traits::value(m, a, k);
-      kf_[a].reset(x0, P0);
-      if (t_s > m.t_s) kf_[a].predict(t_s - m.t_s, params_.q_psd);
-    }
+    State x0 = State::Zero();
+    for (int a = 0; a < 2; ++a)
+      for (int k = 0; k < kMeas; ++k) x0(k, a) = Traits::value(m, a, k);
+    kf_.reset(x0, P0);
+    if (t_s > m.t_s) kf_.predict(t_s - m.t_s, params_.q_psd);
     t_state_ = t_s;
     t_last_accepted_ = m.t_s;
     initialised_ = true;
@@ -256,69 +259,55 @@ class SourceFilter {
   /// Gate test and update with measurement m taken at m.t_s, applied at t_s; returns true
   /// when the measurement (with the pseudo row if `pseudo`) was applied.
   bool measurement_update(const Measurement& m, double t_s, bool pseudo, SourceStepReport& rep,
-                          Mat* I_minus_KH) {
+                          Mat* cross) {
     // Rows 0..kMeas-1 of F(t_m - t): the measured derivatives at t_m as functions of x(t).
-    Eigen::Matrix<double, kMeas, N> Hm;
-    if (m.t_s == t_s) {
-      Hm.setZero();
-      for (int k = 0; k < kMeas; ++k) Hm(k, k) = 1.0;
+    const std::array<double, N> c = KF::transition_coefficients(m.t_s - t_s);
+    constexpr int M = kMeas + 1;  // measured rows, then the pseudo row
+    Eigen::Matrix<double, M, N> H = Eigen::Matrix<double, M, N>::Zero();
+    for (int k = 0; k < kMeas; ++k)
+      for (int j = k; j < N; ++j) H(k, j) = c[j - k];
+    H(kMeas, N - 1) = 1.0;
+    Eigen::Matrix<double, M, 2> z = Eigen::Matrix<double, M, 2>::Zero();
+    for (int a = 0; a < 2; ++a)
+      for (int k = 0; k < kMeas; ++k) z(k, a) = Traits::value(m, a, k);
+    Eigen::Matrix<double, M, M> R = Eigen::Matrix<double, M, M>::Zero();
+    R(0, 0) = params_.r_pos_m2;
+    if constexpr (kMeas > 1) R(1, 1) = params_.r_vel_m2s2;
+    R(kMeas, kMeas) = params_.r_pseudo;
+    UpdateResult u;
+    if (pseudo) {
+      u = kf_.template update<M, kMeas>(z, H, R, params_.gate_nis, cross);
     } else {
-      Hm = AxisKF::transition(m.t_s - t_s).template topRows<kMeas>();
+      u = kf_.template update<kMeas>(z.template topRows<kMeas>(),
+                                     H.template topRows<kMeas>().eval(),
+                                     R.template topLeftCorner<kMeas, kMeas>(), params_.gate_nis,
+                                     cross);
     }
-    Eigen::Matrix<double, kMeas, kMeas> Rm = Eigen::Matrix<double, kMeas, kMeas>::Zero();
-    Rm(0, 0) = params_.r_pos_m2;
-    if constexpr (kMeas > 1) Rm(1, 1) = params_.r_vel_m2s2;
-    Eigen::Matrix<double, kMeas, 1> zm[2];
-    double nis = 0.0;
-    for (int a = 0; a < 2; ++a) {
-      for (int k = 0; k < kMeas; ++k) zm[a][k] = Traits::value(m, a, k);
-      nis += kf_[a].nis(zm[a], Hm, Rm);
-    }
-    rep.nis = nis;
-    rep.dof = 2 * kMeas;
-    if (!std::isfinite(nis)) return false;  // S not positive definite: not applicable
-    if (detail::gate_enabled(params_.gate_nis) && !(nis <= params_.gate_nis)) {
-      rep.gated = true;
-      ++counters_.gated;
-      return false;
-    }
-    bool ok = true;
-    for (int a = 0; a < 2; ++a) {
-      Mat* ikh = I_minus_KH ? &I_minus_KH[a] : nullptr;
-      if (pseudo) {
-        constexpr int M = kMeas + 1;
-        Eigen::Matrix<double, M, 1> z;
-        z << zm[a], 0.0;
-        Eigen::Matrix<double, M, N> H = Eigen::Matrix<double, M, N>::Zero();
-        H.template topRows<kMeas>() = Hm;
-        H(kMeas, N - 1) = 1.0;
-        Eigen::Matrix<double, M, M> R = Eigen::Matrix<double, M, M>::Zero();
-        R.template topLeftCorner<kMeas, kMeas>() = Rm;
-        R(kMeas, kMeas) = params_.r_pseudo;
-        ok = kf_[a].update(z, H, R, 0.0, ikh).accepted && ok;
-      } else {
-        ok = kf_[a].update(zm[a], Hm, Rm, 0.0, ikh).accepted && ok;
-      }
-    }
-    if (ok) {
+    rep.nis = u.nis;
+    rep.dof = u.dof;
+    if (u.accepted) {
       rep.updated = true;
       ++counters_.accepted;
       t_last_accepted_ = m.t_s;
+      return true;
     }
-    return true;
+    if (std::isfinite(u.nis)) {  // finite NIS and not accepted: the gate rejected it
+      rep.gated = true;
+      ++counters_.gated;
+    }
+    return false;
   }
 
-  void pseudo_update(Mat* I_minus_KH) {
-    const Eigen::Matrix<double, 1, 1> z = Eigen::Matrix<double, 1, 1>::Zero();
+  void pseudo_update(Mat* cross) {
     Eigen::Matrix<double, 1, N> H = Eigen::Matrix<double, 1, N>::Zero();
     H(0, N - 1) = 1.0;
-    const Eigen::Matrix<double, 1, 1> R = Eigen::Matrix<double, 1, 1>::Constant(params_.r_pseudo);
-    for (int a = 0; a < 2; ++a)
-      kf_[a].update(z, H, R, 0.0, I_minus_KH ? &I_minus_KH[a] : nullptr);
+    kf_.template update<1>(Eigen::Matrix<double, 1, 2>::Zero(), H,
+                           Eigen::Matrix<double, 1, 1>::Constant(params_.r_pseudo), 0.0,
+                           cross);
   }
 
   SourceParams params_;
-  AxisKF kf_[2];
+  KF kf_;
   SourceCounters counters_;
   Measurement pending_{};
   bool pending_valid_ = false;

@@ -82,7 +82,7 @@ class StackedCrackleKF {
                       const Eigen::Matrix<double, M, 12>& H,
                       const std::type_identity_t<Eigen::Matrix<double, M, M>>& R,
                       double gate_nis = 0.0) {
-    return detail::joseph_update<12, M>(x_, P_, z, H, R, gate_nis, nullptr);
+    return detail::joseph_update<12, 1, M, M>(x_, P_, z, H, R, gate_nis, nullptr);
   }
 
   const Vec& x() const { return x_; }

@@ -157,6 +157,84 @@ TEST(DerivativeChainKF, PredictIsFPFtPlusQ) {
             1e-12);
 }
 
+TEST(DerivativeChainKF, StructuredPropagateEqualsDenseProducts) {
+  std::mt19937_64 g(7);
+  std::normal_distribution<double> nd;
+  for (double dt : {0.0, 0.1, -0.07, 1.3}) {
+    CrackleKF::Mat A;  // not symmetric (cross-covariances are not)
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) A(i, j) = nd(g);
+    const CrackleKF::Mat F = CrackleKF::transition(dt);
+    const CrackleKF::Mat dense = F * A * F.transpose();
+    EXPECT_LT((CrackleKF::propagate(dt, A) - dense).norm(), 1e-13 * (1.0 + dense.norm()));
+  }
+  using KF3 = DerivativeChainKF<3>;
+  const KF3::Mat A = test::random_spd<4>(g);
+  const KF3::Mat F = KF3::transition(0.4);
+  EXPECT_LT((KF3::propagate(0.4, A) - F * A * F.transpose()).norm(), 1e-13);
+}
+
+// Two axes sharing the covariance = two independent one-axis filters.
+TEST(DerivativeChainKF, TwoAxisFilterEqualsTwoOneAxisFilters) {
+  std::mt19937_64 g(8);
+  std::normal_distribution<double> nd;
+  const CrackleKF::Mat P0 = test::random_spd<6>(g, 0.1, 10.0);
+  CrackleKF::Vec xn, xe;
+  for (int i = 0; i < 6; ++i) {
+    xn[i] = nd(g);
+    xe[i] = nd(g);
+  }
+  DerivativeChainKF<5, 2>::State X0;
+  X0 << xn, xe;
+  DerivativeChainKF<5, 2> both(X0, P0);
+  CrackleKF n(xn, P0), e(xe, P0);
+  Eigen::Matrix<double, 3, 6> H;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 6; ++j) H(i, j) = nd(g);
+  const Eigen::Matrix3d R = test::random_spd<3>(g, 0.1, 1.0);
+  for (int k = 0; k < 50; ++k) {
+    both.predict(0.1, 30.0);
+    n.predict(0.1, 30.0);
+    e.predict(0.1, 30.0);
+    Eigen::Matrix<double, 3, 2> Z;
+    for (int i = 0; i < 3; ++i) Z(i, 0) = nd(g), Z(i, 1) = nd(g);
+    const UpdateResult rb = both.update(Z, H, R);
+    const UpdateResult rn = n.update(Eigen::Vector3d(Z.col(0)), H, R);
+    const UpdateResult re = e.update(Eigen::Vector3d(Z.col(1)), H, R);
+    EXPECT_NEAR(rb.nis, rn.nis + re.nis, 1e-9 * rb.nis);
+    EXPECT_EQ(rb.dof, 6);
+  }
+  EXPECT_LT((both.x(0) - n.x()).norm(), 1e-9 * (1.0 + n.x().norm()));
+  EXPECT_LT((both.x(1) - e.x()).norm(), 1e-9 * (1.0 + e.x().norm()));
+  EXPECT_LT((both.P() - n.P()).norm(), 1e-12 * n.P().norm());
+  EXPECT_EQ(n.P(), e.P());
+}
+
+// NIS over the leading G rows: the NIS of the first G measurements alone.
+TEST(DerivativeChainKF, NisOverLeadingRowsIgnoresTrailingPseudoRows) {
+  std::mt19937_64 g(9);
+  std::normal_distribution<double> nd;
+  const CrackleKF::Mat P0 = test::random_spd<6>(g, 0.1, 10.0);
+  Eigen::Matrix<double, 3, 6> H;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 6; ++j) H(i, j) = nd(g);
+  const Eigen::Vector3d Rd(0.3, 0.2, 5.0);
+  const Eigen::Matrix3d R = Rd.asDiagonal();
+  const Eigen::Vector3d z(nd(g), nd(g), nd(g));
+  CrackleKF kf(CrackleKF::Vec::Zero(), P0), full(CrackleKF::Vec::Zero(), P0);
+  const UpdateResult r = kf.update<3, 2>(z, H, R);
+  const Eigen::Matrix<double, 2, 6> H2 = H.topRows<2>();
+  const Eigen::Matrix2d S2 = H2 * P0 * H2.transpose() + R.topLeftCorner<2, 2>();
+  EXPECT_NEAR(r.nis, z.head<2>().dot(S2.inverse() * z.head<2>()), 1e-12);
+  EXPECT_EQ(r.dof, 2);
+  // The update itself uses all three rows.
+  full.update(z, H, R);
+  EXPECT_LT((kf.P() - full.P()).norm(), 1e-14);
+  // The gate acts on the leading rows only: a huge pseudo-row innovation is not gated.
+  CrackleKF gated(CrackleKF::Vec::Zero(), P0);
+  EXPECT_TRUE((gated.update<3, 2>(Eigen::Vector3d(0.0, 0.0, 1e6), H, R, 1.0).accepted));
+}
+
 TEST(DerivativeChainKF, JosephUpdateEqualsInformationForm) {
   std::mt19937_64 g(2);
   std::normal_distribution<double> nd;
@@ -171,7 +249,7 @@ TEST(DerivativeChainKF, JosephUpdateEqualsInformationForm) {
     Eigen::Vector3d z;
     for (int i = 0; i < 3; ++i) z[i] = nd(g);
     CrackleKF kf(x0, P0);
-    CrackleKF::Mat IKH;
+    CrackleKF::Mat IKH = CrackleKF::Mat::Identity();  // cross = I  ->  I - K H
     const UpdateResult r = kf.update(z, H, R, 0.0, &IKH);
     ASSERT_TRUE(r.accepted);
     EXPECT_EQ(r.dof, 3);
@@ -189,6 +267,50 @@ TEST(DerivativeChainKF, JosephUpdateEqualsInformationForm) {
   }
 }
 
+// Diagonal R takes the sequential scalar path, any other R the joint path: same results.
+TEST(DerivativeChainKF, SequentialScalarUpdatesEqualJointUpdate) {
+  std::mt19937_64 g(12);
+  std::normal_distribution<double> nd;
+  using X2 = Eigen::Matrix<double, 6, 2>;
+  for (int trial = 0; trial < 20; ++trial) {
+    const CrackleKF::Mat P0 = test::random_spd<6>(g, 0.01, 100.0);
+    X2 x0;
+    for (int i = 0; i < 6; ++i) x0(i, 0) = nd(g), x0(i, 1) = nd(g);
+    Eigen::Matrix<double, 3, 6> H;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 6; ++j) H(i, j) = nd(g);
+    if (trial % 2) H.row(2) << 0, 0, 0, 0, 0, 1;  // a unit (pseudo-measurement) row
+    const Eigen::Matrix3d R = Eigen::Vector3d(0.3, 0.05, 7.0).asDiagonal();
+    Eigen::Matrix<double, 3, 2> Z;
+    for (int i = 0; i < 3; ++i) Z(i, 0) = nd(g), Z(i, 1) = nd(g);
+    X2 xs = x0, xj = x0;
+    CrackleKF::Mat Ps = P0, Pj = P0, As = CrackleKF::Mat::Identity(), Aj = As;
+    const UpdateResult rs =
+        detail::joseph_update_sequential<6, 2, 3, 2>(xs, Ps, Z, H, R, 0.0, &As);
+    const UpdateResult rj = detail::joseph_update_joint<6, 2, 3, 2>(xj, Pj, Z, H, R, 0.0, &Aj);
+    ASSERT_TRUE(rs.accepted && rj.accepted);
+    EXPECT_NEAR(rs.nis, rj.nis, 1e-10 * rj.nis);
+    EXPECT_EQ(rs.dof, 4);
+    EXPECT_LT((xs - xj).norm(), 1e-10 * (1.0 + xj.norm()));
+    EXPECT_LT((Ps - Pj).norm(), 1e-10 * Pj.norm());
+    EXPECT_LT((As - Aj).norm(), 1e-10 * (1.0 + Aj.norm()));
+    // The dispatcher picks the sequential path for this R.
+    X2 xd = x0;
+    CrackleKF::Mat Pd = P0;
+    detail::joseph_update<6, 2, 3, 2>(xd, Pd, Z, H, R, 0.0, nullptr);
+    EXPECT_EQ(xd, xs);
+    // Gated after its first row was applied: everything restored.
+    X2 xg = x0;
+    CrackleKF::Mat Pg = P0, Ag = CrackleKF::Mat::Identity();
+    const UpdateResult rg =
+        detail::joseph_update_sequential<6, 2, 3, 2>(xg, Pg, Z, H, R, 0.5 * rs.nis, &Ag);
+    EXPECT_FALSE(rg.accepted);
+    EXPECT_EQ(xg, x0);
+    EXPECT_EQ(Pg, P0);
+    EXPECT_EQ(Ag, CrackleKF::Mat::Identity());
+  }
+}
+
 TEST(DerivativeChainKF, GateRejectsLargeNisAndLeavesStateUntouched) {
   CrackleKF::Vec x0 = CrackleKF::Vec::Zero();
   CrackleKF kf(x0, CrackleKF::Mat::Identity());
@@ -196,13 +318,13 @@ TEST(DerivativeChainKF, GateRejectsLargeNisAndLeavesStateUntouched) {
   H(0, 0) = 1.0;
   const Eigen::Matrix<double, 1, 1> R = Eigen::Matrix<double, 1, 1>::Constant(1.0);
   // S = 2, z = 4 -> NIS = 8 > 6.63 (chi2_1 99 %).
-  CrackleKF::Mat IKH = CrackleKF::Mat::Zero();
+  CrackleKF::Mat IKH = CrackleKF::Mat::Identity();
   UpdateResult r = kf.update(Eigen::Matrix<double, 1, 1>::Constant(4.0), H, R, 6.63, &IKH);
   EXPECT_FALSE(r.accepted);
   EXPECT_NEAR(r.nis, 8.0, 1e-14);
   EXPECT_EQ(kf.x(), x0);
   EXPECT_EQ(kf.P(), CrackleKF::Mat::Identity());
-  EXPECT_EQ(IKH, CrackleKF::Mat::Identity());
+  EXPECT_EQ(IKH, CrackleKF::Mat::Identity());  // cross-covariance left unchanged
   // Same measurement without a gate (0 and inf): accepted.
   CrackleKF kf2(x0, CrackleKF::Mat::Identity());
   EXPECT_TRUE(
@@ -283,6 +405,9 @@ TEST(StackedCrackleKF, PerAxisFiltersEqualStackedForm) {
     xe0[i] = nd(g);
   }
   CrackleKF gn(xn0, P0), ge(xe0, P0), cn(xn0, P0), ce(xe0, P0);
+  DerivativeChainKF<5, 2>::State X2;
+  X2 << xn0, xe0;
+  DerivativeChainKF<5, 2> g2(X2, P0);
   StackedCrackleKF::Vec X0;
   for (int k = 0; k < 6; ++k) {
     X0[2 * k] = xn0[k];
@@ -302,7 +427,7 @@ TEST(StackedCrackleKF, PerAxisFiltersEqualStackedForm) {
   RG.diagonal() << rp, rp, rv, rv, rps, rps;
   Eigen::Matrix4d RC = Eigen::Matrix4d::Zero();
   RC.diagonal() << rc, rc, rps, rps;
-  double worst = 0.0;
+  double worst = 0.0, worst2 = 0.0;
   auto compare = [&](const CrackleKF& n, const CrackleKF& e, const StackedCrackleKF& s) {
     for (int i = 0; i < 6; ++i) {
       worst = std::max(worst, std::abs(n.x()[i] - s.x()[2 * i]) / (1.0 + std::abs(n.x()[i])));
@@ -325,12 +450,19 @@ TEST(StackedCrackleKF, PerAxisFiltersEqualStackedForm) {
     ce.predict(dt, q);
     sg.predict(dt, q);
     sc.predict(dt, q);
+    g2.predict(dt, q);
     const double pn = 5.0 * k * dt + nd(g), pe = nd(g), vn = 5.0 + nd(g), ve = nd(g);
     gn.update(Eigen::Vector3d(pn, vn, 0.0), Hg, Rg);
     ge.update(Eigen::Vector3d(pe, ve, 0.0), Hg, Rg);
     Eigen::Matrix<double, 6, 1> zg;
     zg << pn, pe, vn, ve, 0.0, 0.0;
     sg.update(zg, StackedCrackleKF::H_vel(), RG);
+    Eigen::Matrix<double, 3, 2> Zg;
+    Zg << pn, pe, vn, ve, 0.0, 0.0;
+    g2.update(Zg, Hg, Rg);
+    worst2 = std::max(worst2, (g2.x(0) - gn.x()).norm() / (1.0 + gn.x().norm()));
+    worst2 = std::max(worst2, (g2.x(1) - ge.x()).norm() / (1.0 + ge.x().norm()));
+    worst2 = std::max(worst2, (g2.P() - gn.P()).norm() / gn.P().norm());
     const double cpn = pn + 0.1 * nd(g), cpe = pe + 0.1 * nd(g);
     cn.update(Eigen::Vector2d(cpn, 0.0), Hc, Rc);
     ce.update(Eigen::Vector2d(cpe, 0.0), Hc, Rc);
@@ -340,6 +472,7 @@ TEST(StackedCrackleKF, PerAxisFiltersEqualStackedForm) {
   }
   std::printf("per-axis vs stacked: worst normalised difference %.3g\n", worst);
   EXPECT_LT(worst, 1e-10);
+  EXPECT_LT(worst2, 1e-10);  // and the two-axis shared-covariance filter
 
   // Fusion: per-axis paper rule (inverse-free form) vs the paper's literal 12x12 formula.
   StackedCrackleKF::Vec Xf;

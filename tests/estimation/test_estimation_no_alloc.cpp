@@ -14,6 +14,12 @@ namespace {
 std::atomic<long> g_news{0};
 }
 
+// The replacements below pair malloc / aligned_alloc with free, which is correct; GCC's
+// new/delete pairing heuristic cannot see that through the replaced operators.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 void* operator new(std::size_t n) {
   ++g_news;
   if (void* p = std::malloc(n ? n : 1)) return p;

@@ -42,22 +42,22 @@ TEST(SourceFilter, InitialisesFromFirstMeasurementWithDocumentedPrior) {
   EXPECT_DOUBLE_EQ(f.time(), 0.1);
   Vec6 xn = Vec6::Zero();
   xn << 10.0, 5.0, 0, 0, 0, 0;
-  EXPECT_EQ(f.axis(0).x(), xn);
-  EXPECT_DOUBLE_EQ(f.axis(1).x()[0], -3.0);
-  EXPECT_DOUBLE_EQ(f.axis(1).x()[1], 1.0);
+  EXPECT_EQ(f.x(0), xn);
+  EXPECT_DOUBLE_EQ(f.x(1)[0], -3.0);
+  EXPECT_DOUBLE_EQ(f.x(1)[1], 1.0);
   Mat6 P0 = Mat6::Zero();
   P0.diagonal() << p.init_pos_var_m2, p.init_vel_var, p.init_higher_var, p.init_higher_var,
       p.init_higher_var, p.init_higher_var;
-  EXPECT_EQ(f.axis(0).P(), P0);
+  EXPECT_EQ(f.P(), P0);
   EXPECT_EQ(f.counters().initialisations, 1u);
 
   // Camera: velocity 0 with init_vel_var.
   CameraFilter c(SourceParams::camera_defaults());
   c.add(cam(0.0, 1.0, 2.0));
   c.step(0.0);
-  EXPECT_DOUBLE_EQ(c.axis(0).x()[0], 1.0);
-  EXPECT_DOUBLE_EQ(c.axis(0).x()[1], 0.0);
-  EXPECT_DOUBLE_EQ(c.axis(1).P()(1, 1), SourceParams::camera_defaults().init_vel_var);
+  EXPECT_DOUBLE_EQ(c.x(0)[0], 1.0);
+  EXPECT_DOUBLE_EQ(c.x(0)[1], 0.0);
+  EXPECT_DOUBLE_EQ(c.P()(1, 1), SourceParams::camera_defaults().init_vel_var);
 }
 
 TEST(SourceFilter, InitialisationIsPredictedToTheStepTime) {
@@ -73,8 +73,8 @@ TEST(SourceFilter, InitialisationIsPredictedToTheStepTime) {
       p.init_higher_var, p.init_higher_var;
   ref.reset(x0, P0);
   ref.predict(0.05, p.q_psd);
-  EXPECT_NEAR(f.axis(0).x()[0], 10.2, 1e-12);
-  EXPECT_LT((f.axis(0).P() - ref.P()).norm(), 1e-12);
+  EXPECT_NEAR(f.x(0)[0], 10.2, 1e-12);
+  EXPECT_LT((f.P() - ref.P()).norm(), 1e-12);
   EXPECT_DOUBLE_EQ(f.time(), 1.0);
   EXPECT_DOUBLE_EQ(f.last_accepted_time(), 0.95);
 }
@@ -85,7 +85,7 @@ TEST(SourceFilter, MeasurementStepEqualsPredictPlusStackedPseudoUpdate) {
   GpsFilter f(p);
   f.add(gps(0.0, 0.0, 0.0, 5.0, 0.0));
   f.step(0.0);
-  CrackleKF ref(f.axis(0).x(), f.axis(0).P());
+  CrackleKF ref(f.x(0), f.P());
   f.add(gps(0.1, 0.52, 0.01, 5.1, 0.02));
   const SourceStepReport r = f.step(0.1);
   EXPECT_TRUE(r.updated);
@@ -94,8 +94,8 @@ TEST(SourceFilter, MeasurementStepEqualsPredictPlusStackedPseudoUpdate) {
   H(0, 0) = H(1, 1) = H(2, 5) = 1.0;
   const Eigen::Matrix3d R = Eigen::Vector3d(p.r_pos_m2, p.r_vel_m2s2, p.r_pseudo).asDiagonal();
   ref.update(Eigen::Vector3d(0.52, 5.1, 0.0), H, R);
-  EXPECT_LT((f.axis(0).x() - ref.x()).norm(), 1e-12);
-  EXPECT_LT((f.axis(0).P() - ref.P()).norm(), 1e-12);
+  EXPECT_LT((f.x(0) - ref.x()).norm(), 1e-12);
+  EXPECT_LT((f.P() - ref.P()).norm(), 1e-12);
 }
 
 TEST(SourceFilter, PseudoMeasurementAloneWhenNothingArrived) {
@@ -105,7 +105,7 @@ TEST(SourceFilter, PseudoMeasurementAloneWhenNothingArrived) {
   f.step(0.0);
   f.add(gps(0.1, 0.5, 0.0, 5.0, 0.0));
   f.step(0.1);
-  CrackleKF ref(f.axis(0).x(), f.axis(0).P());
+  CrackleKF ref(f.x(0), f.P());
   const SourceStepReport r = f.step(0.2);  // nothing arrived
   EXPECT_FALSE(r.updated);
   EXPECT_TRUE(std::isnan(r.nis));
@@ -115,12 +115,12 @@ TEST(SourceFilter, PseudoMeasurementAloneWhenNothingArrived) {
   H(0, 5) = 1.0;
   ref.update(Eigen::Matrix<double, 1, 1>::Zero(), H,
              Eigen::Matrix<double, 1, 1>::Constant(p.r_pseudo));
-  EXPECT_LT((f.axis(0).x() - ref.x()).norm(), 1e-12);
-  EXPECT_LT((f.axis(0).P() - ref.P()).norm(), 1e-12);
+  EXPECT_LT((f.x(0) - ref.x()).norm(), 1e-12);
+  EXPECT_LT((f.P() - ref.P()).norm(), 1e-12);
   // A second step at the same time changes nothing (dt = 0: no pseudo-measurement again).
-  const Mat6 P = f.axis(0).P();
+  const Mat6 P = f.P();
   f.step(0.2);
-  EXPECT_EQ(f.axis(0).P(), P);
+  EXPECT_EQ(f.P(), P);
 }
 
 TEST(SourceFilter, InfinitePseudoVarianceDisablesThePseudoMeasurement) {
@@ -129,11 +129,11 @@ TEST(SourceFilter, InfinitePseudoVarianceDisablesThePseudoMeasurement) {
   GpsFilter f(p);
   f.add(gps(0.0, 0.0, 0.0, 5.0, 0.0));
   f.step(0.0);
-  CrackleKF ref(f.axis(0).x(), f.axis(0).P());
+  CrackleKF ref(f.x(0), f.P());
   f.step(0.1);
   ref.predict(0.1, p.q_psd);
-  EXPECT_EQ(f.axis(0).x(), ref.x());
-  EXPECT_LT((f.axis(0).P() - ref.P()).norm(), 1e-12);
+  EXPECT_EQ(f.x(0), ref.x());
+  EXPECT_LT((f.P() - ref.P()).norm(), 1e-12);
   // With a measurement: only [p, v] rows.
   f.add(gps(0.2, 1.0, 0.0, 5.0, 0.0));
   f.step(0.2);
@@ -142,7 +142,7 @@ TEST(SourceFilter, InfinitePseudoVarianceDisablesThePseudoMeasurement) {
   H(0, 0) = H(1, 1) = 1.0;
   ref.update(Eigen::Vector2d(1.0, 5.0), H,
              Eigen::Vector2d(p.r_pos_m2, p.r_vel_m2s2).asDiagonal().toDenseMatrix());
-  EXPECT_LT((f.axis(0).x() - ref.x()).norm(), 1e-12);
+  EXPECT_LT((f.x(0) - ref.x()).norm(), 1e-12);
 }
 
 TEST(SourceFilter, LatestOfSeveralIsUsedOthersCountedSuperseded) {
@@ -160,8 +160,8 @@ TEST(SourceFilter, LatestOfSeveralIsUsedOthersCountedSuperseded) {
   b.step(0.1);
   EXPECT_EQ(a.counters().superseded, 2u);
   EXPECT_EQ(b.counters().superseded, 0u);
-  EXPECT_EQ(a.axis(0).x(), b.axis(0).x());
-  EXPECT_EQ(a.axis(1).P(), b.axis(1).P());
+  EXPECT_EQ(a.x(0), b.x(0));
+  EXPECT_EQ(a.P(), b.P());
 }
 
 TEST(SourceFilter, FutureMeasurementIsHeldForALaterStep) {
@@ -197,7 +197,7 @@ TEST(SourceFilter, OutOfOrderAndInvalidMeasurementsAreRejectedAndCounted) {
   EXPECT_FALSE(f.has_pending());
   f.step(1.1);
   ref.step(1.1);
-  EXPECT_EQ(f.axis(0).x(), ref.axis(0).x());
+  EXPECT_EQ(f.x(0), ref.x(0));
   // A late measurement that is still newer than the last used is accepted.
   f.add(gps(1.08, 5.4, 0.0, 5.0, 0.0));
   EXPECT_TRUE(f.step(1.2).updated);
@@ -219,11 +219,11 @@ TEST(SourceFilter, MeasurementAgeIsCompensated) {
     g.step(t);
   }
   const double t = 20.0;
-  EXPECT_NEAR(c.axis(0).x()[0], v * t, 0.01);
-  EXPECT_NEAR(c.axis(1).x()[0], -0.5 * v * t, 0.01);
-  EXPECT_NEAR(c.axis(0).x()[1], v, 0.01);
-  EXPECT_NEAR(g.axis(0).x()[0], v * t, 0.01);
-  EXPECT_NEAR(g.axis(1).x()[1], -0.5 * v, 0.01);
+  EXPECT_NEAR(c.x(0)[0], v * t, 0.01);
+  EXPECT_NEAR(c.x(1)[0], -0.5 * v * t, 0.01);
+  EXPECT_NEAR(c.x(0)[1], v, 0.01);
+  EXPECT_NEAR(g.x(0)[0], v * t, 0.01);
+  EXPECT_NEAR(g.x(1)[1], -0.5 * v, 0.01);
 }
 
 TEST(SourceFilter, NisIsReportedAndTheGateRejectsOutliers) {
@@ -242,7 +242,7 @@ TEST(SourceFilter, NisIsReportedAndTheGateRejectsOutliers) {
   const PositionVelocityMeasurement good = gps(2.1, 10.55, 0.05, 5.02, -0.01);
   double nis = 0.0;
   for (int a = 0; a < 2; ++a) {
-    CrackleKF kf(f.axis(a).x(), f.axis(a).P());
+    CrackleKF kf(f.x(a), f.P());
     kf.predict(0.1, p.q_psd);
     Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
     H(0, 0) = H(1, 1) = 1.0;
@@ -268,8 +268,8 @@ TEST(SourceFilter, NisIsReportedAndTheGateRejectsOutliers) {
   EXPECT_GT(r.nis, p.gate_nis);
   EXPECT_EQ(f.counters().gated, 1u);
   ref.step(2.2);  // nothing arrived: pseudo only
-  EXPECT_EQ(f.axis(0).x(), ref.axis(0).x());
-  EXPECT_EQ(f.axis(0).P(), ref.axis(0).P());
+  EXPECT_EQ(f.x(0), ref.x(0));
+  EXPECT_EQ(f.P(), ref.P());
   // Gated measurements do not keep the source live.
   EXPECT_DOUBLE_EQ(f.last_accepted_time(), 2.1);
 }
@@ -295,8 +295,8 @@ TEST(SourceFilter, TimeoutMakesTheSourceNonLiveAndANewMeasurementReinitialises) 
   EXPECT_TRUE(r.initialised);
   EXPECT_TRUE(r.live);
   EXPECT_EQ(f.counters().initialisations, 2u);
-  EXPECT_DOUBLE_EQ(f.axis(0).x()[0], 15.0);
-  EXPECT_DOUBLE_EQ(f.axis(0).P()(1, 1), p.init_vel_var);
+  EXPECT_DOUBLE_EQ(f.x(0)[0], 15.0);
+  EXPECT_DOUBLE_EQ(f.P()(1, 1), p.init_vel_var);
   // A measurement within the timeout does not re-initialise.
   f.add(cam(3.4, 17.0, 0.0));
   EXPECT_FALSE(f.step(3.4).initialised);
@@ -321,7 +321,7 @@ TEST(SourceFilter, GateLockoutRecoversThroughTimeout) {
     reinit = f.step(0.1 * k).initialised;
   }
   EXPECT_TRUE(reinit);
-  EXPECT_DOUBLE_EQ(f.axis(0).x()[0], 50.0);
+  EXPECT_DOUBLE_EQ(f.x(0)[0], 50.0);
   EXPECT_GE(f.counters().gated, 5u);
 }
 

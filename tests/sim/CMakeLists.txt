@@ -6,3 +6,7 @@ ffibvs_add_test(test_sim_ship_dynamics SOURCES ship_dynamics_test.cpp LIBS ffibv
 # The lead's tests of model A, sensors (link the full simulation library).
 ffibvs_add_test(test_sim_ship_motion SOURCES ship_motion_test.cpp LIBS ffibvs_sim)
 ffibvs_add_test(test_sim_sensors SOURCES sensors_test.cpp LIBS ffibvs_sim)
+
+# The closed-loop simulator: quadrotor, world (plant, sensors, closed loop), Monte Carlo.
+ffibvs_add_test(test_sim_quadrotor SOURCES quadrotor_test.cpp LIBS ffibvs_sim)
+ffibvs_add_test(test_sim_world SOURCES world_test.cpp LIBS ffibvs_sim)

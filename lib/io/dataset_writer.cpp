@@ -1,0 +1,173 @@
+#include "io/dataset_writer.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "io/log_format.hpp"
+
+namespace ffibvs::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+template <std::size_t N>
+std::string header(const std::array<std::string_view, N>& cols) {
+  std::string h;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (i) h += ',';
+    h += cols[i];
+  }
+  return h + '\n';
+}
+
+// Appends printf-formatted text to s (numbers with enough digits to round-trip doubles).
+template <class... A>
+void add(std::string& s, const char* fmt, A... a) {
+  char buf[512];
+  const int n = std::snprintf(buf, sizeof buf, fmt, a...);
+  s.append(buf, static_cast<std::size_t>(std::max(0, n)));
+}
+
+std::string num(double v) {
+  if (std::isnan(v)) return "";  // empty cell = not available (documented)
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+void write_text(const fs::path& file, const std::string& text) {
+  std::ofstream f(file, std::ios::binary);
+  if (!f) throw InputError(file.string() + ": cannot open for writing");
+  f << text;
+  if (!f.flush()) throw InputError(file.string() + ": write failed");
+}
+
+}  // namespace
+
+void write_file_atomic(const fs::path& file, const std::string& text) {
+  const fs::path tmp = file.string() + ".partial";
+  write_text(tmp, text);
+  fs::rename(tmp, file);
+}
+
+void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
+                         const sim::WorldOutcome& out, const DatasetMeta& meta) {
+  if (fs::exists(dir)) throw InputError(dir.string() + ": exists; refusing to overwrite a dataset");
+  const fs::path tmp = dir.string() + ".partial";
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  if (!fs::create_directories(tmp, ec)) throw InputError(tmp.string() + ": cannot create: " + ec.message());
+
+  {
+    std::string s = header(logfmt::kShipNavColumns);
+    for (const auto& d : rec.ship_nav) {
+      const auto& m = d.m;
+      s += num(m.t_s) + ',' + num(d.t_delivered_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
+           ',' + num(m.p_W_m.z()) + ',' + num(m.v_W_mps.x()) + ',' + num(m.v_W_mps.y()) + ',' +
+           num(m.v_W_mps.z()) + ',' + num(m.heading_rad) + ",sim\n";
+    }
+    write_text(tmp / logfmt::kShipNavFile, s);
+  }
+  {
+    std::string s = header(logfmt::kUavNavColumns);
+    for (const auto& d : rec.uav_nav) {
+      const auto& m = d.m;
+      s += num(m.t_s) + ',' + num(d.t_delivered_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
+           ',' + num(m.p_W_m.z()) + ',' + num(m.v_W_mps.x()) + ',' + num(m.v_W_mps.y()) + ',' +
+           num(m.v_W_mps.z()) + ',' + num(m.attitude_rad.roll) + ',' + num(m.attitude_rad.pitch) +
+           ',' + num(m.attitude_rad.yaw) + '\n';
+    }
+    write_text(tmp / logfmt::kUavNavFile, s);
+  }
+  {
+    std::string s = header(logfmt::kDetectionsColumns);
+    for (const auto& d : rec.camera) {
+      const auto& f = d.m;
+      const std::string t = num(f.t_s) + ',' + num(d.t_delivered_s) + ',';
+      if (f.count == 0) s += t + "-1,,,,,,,,\n";
+      for (int k = 0; k < f.count; ++k) {
+        const auto& det = f.detections[static_cast<std::size_t>(k)];
+        s += t + std::to_string(det.id);
+        for (const auto& c : det.corners_px) s += ',' + num(c.x()) + ',' + num(c.y());
+        s += '\n';
+      }
+    }
+    write_text(tmp / logfmt::kDetectionsFile, s);
+  }
+  {
+    std::string s = header(logfmt::kCommandsColumns);
+    std::string t = header(logfmt::kTruthColumns);
+    for (const auto& r : rec.ticks) {
+      const auto& st = r.step;
+      const auto& e = st.estimate;
+      const int lvl = st.mission.ibvs_level;
+      const double side_err = lvl >= 1 ? st.side_error_px[static_cast<std::size_t>(lvl - 1)] : NAN;
+      s += num(st.t_s) + ',' + mission::to_string(st.mission.state) + ',' +
+           mission::to_string(st.mission.velocity_source) + ',' + std::to_string(lvl) + ',' +
+           num(st.command_W[0]) + ',' + num(st.command_W[1]) + ',' + num(st.command_W[2]) + ',' +
+           num(st.command_W[3]) + ',' + num(e.fused.p_NE_m.x()) + ',' + num(e.fused.p_NE_m.y()) + ',' +
+           num(e.fused.v_NE_mps.x()) + ',' + num(e.fused.v_NE_mps.y()) + ',' +
+           num(e.fused.P_v_m2s2(0, 0)) + ',' + num(e.fused.P_v_m2s2(1, 1)) + ',' +
+           std::to_string(e.gps.live) + ',' + std::to_string(e.camera.live) + ',' + num(e.gps.nis) +
+           ',' + num(e.camera.nis) + ',' + std::to_string(st.level_visible[0]) + ',' +
+           std::to_string(st.level_visible[1]) + ',' + std::to_string(st.level_visible[2]) + ',' +
+           num(side_err) + ',' + num(st.ibvs_active ? st.ibvs.condition_number : NAN) + ',' +
+           num(st.ibvs_active ? st.ibvs.ad_z : NAN) + '\n';
+      const auto& d = r.deck;
+      const auto& u = r.uav;
+      t += num(r.t_s) + ',' + num(d.p_W_pad_m.x()) + ',' + num(d.p_W_pad_m.y()) + ',' +
+           num(d.p_W_pad_m.z()) + ',' + num(d.v_W_pad_mps.x()) + ',' + num(d.v_W_pad_mps.y()) + ',' +
+           num(d.v_W_pad_mps.z()) + ',' + num(d.attitude_rad.roll) + ',' + num(d.attitude_rad.pitch) +
+           ',' + num(d.attitude_rad.yaw) + ',' + num(u.p_W_m.x()) + ',' + num(u.p_W_m.y()) + ',' +
+           num(u.p_W_m.z()) + ',' + num(u.v_W_mps.x()) + ',' + num(u.v_W_mps.y()) + ',' +
+           num(u.v_W_mps.z()) + ',' + num(u.attitude_rad.roll) + ',' + num(u.attitude_rad.pitch) +
+           ',' + num(u.attitude_rad.yaw) + ',' + num(r.ship.p_W_m.x()) + ',' + num(r.ship.p_W_m.y()) +
+           ',' + num(r.ship.p_W_m.z()) + ',' + num(r.ship.attitude_rad.roll) + ',' +
+           num(r.ship.attitude_rad.pitch) + ',' + num(r.ship.attitude_rad.yaw) + '\n';
+    }
+    write_text(tmp / logfmt::kCommandsFile, s);
+    write_text(tmp / logfmt::kTruthFile, t);
+  }
+  {
+    std::string s = header(logfmt::kEventsColumns);
+    for (const auto& tr : rec.transitions)
+      s += num(tr.t_s) + ',' + mission::to_string(tr.state) + ',' + mission::to_string(tr.reason) + '\n';
+    write_text(tmp / logfmt::kEventsFile, s);
+  }
+  {
+    nlohmann::json j;
+    j["termination"] = sim::to_string(out.termination);
+    j["touchdown"] = out.touchdown;
+    j["success"] = out.success;
+    j["in_landing_state"] = out.in_landing_state;
+    j["t_end_s"] = out.t_end_s;
+    if (out.touchdown) {
+      j["t_touchdown_s"] = out.td.t_s;
+      j["touchdown_x_D_m"] = out.td.touchdown_D_m.x();
+      j["touchdown_y_D_m"] = out.td.touchdown_D_m.y();
+      j["touchdown_error_m"] = out.td.error_m;
+      j["vz_rel_mps"] = out.td.vz_rel_mps;
+      j["deck_roll_rad"] = out.td.deck_attitude_rad.roll;
+      j["deck_pitch_rad"] = out.td.deck_attitude_rad.pitch;
+      j["leg"] = out.td.leg;
+    }
+    write_text(tmp / logfmt::kTouchdownFile, j.dump(2) + "\n");
+  }
+  {
+    nlohmann::json j;
+    j["format_version"] = logfmt::kFormatVersion;
+    j["kind"] = meta.kind;
+    j["tool_version"] = meta.tool_version;
+    j["seed"] = meta.seed;
+    j["config_file"] = meta.config_file;
+    j["config"] = meta.config_text;
+    write_text(tmp / logfmt::kMetaFile, j.dump(2) + "\n");  // last: its presence marks completeness
+  }
+  fs::rename(tmp, dir);
+}
+
+}  // namespace ffibvs::io

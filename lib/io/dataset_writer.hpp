@@ -1,0 +1,31 @@
+#pragma once
+/// \file dataset_writer.hpp
+/// Writes a dataset directory (docs/log-format.md) from a simulated run. The directory is built
+/// under "<dir>.partial" and renamed to <dir> only when every file is complete, so an interrupted
+/// run never leaves a dataset that looks complete.
+
+#include <filesystem>
+#include <string>
+
+#include "sim/world.hpp"
+
+namespace ffibvs::io {
+
+/// What meta.json records besides the format version.
+struct DatasetMeta {
+  std::string kind = "sim";     ///< "sim", "synth" or "recorded".
+  std::string tool_version;     ///< ffibvs version that wrote it.
+  std::uint64_t seed = 0;       ///< Seed of the run (every random draw derives from it).
+  std::string config_file;      ///< Path of the config used.
+  std::string config_text;      ///< Its full text, so the run can be reproduced.
+};
+
+/// Writes the run's measurements, commands, events, truth and touchdown outcome to `dir`.
+/// Throws InputError if `dir` exists or a file cannot be written.
+void write_world_dataset(const std::filesystem::path& dir, const sim::WorldRecord& rec,
+                         const sim::WorldOutcome& outcome, const DatasetMeta& meta);
+
+/// Writes `text` to `file` atomically: a temporary sibling renamed over the target on success.
+void write_file_atomic(const std::filesystem::path& file, const std::string& text);
+
+}  // namespace ffibvs::io

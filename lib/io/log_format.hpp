@@ -1,0 +1,56 @@
+#pragma once
+/// \file log_format.hpp
+/// The dataset directory format, recorded and synthetic alike (docs/log-format.md explains every
+/// file and column). This header is the one home of the file names and column lists; writers and
+/// readers both use it.
+
+#include <array>
+#include <string_view>
+
+namespace ffibvs::io::logfmt {
+
+inline constexpr int kFormatVersion = 1;
+
+/// Times: `t_s` is the time of validity of a measurement (exposure, GNSS epoch); `t_rx_s` the time
+/// it reached the landing stack (after latency and link). Replay feeds each row at its `t_rx_s`.
+inline constexpr std::string_view kShipNavFile = "ship_nav.csv";
+inline constexpr std::array<std::string_view, 10> kShipNavColumns{
+    "t_s", "t_rx_s", "n_m", "e_m", "d_m", "vn_mps", "ve_mps", "vd_mps", "heading_rad", "source"};
+
+inline constexpr std::string_view kUavNavFile = "uav_nav.csv";
+inline constexpr std::array<std::string_view, 11> kUavNavColumns{
+    "t_s", "t_rx_s", "n_m", "e_m", "d_m", "vn_mps", "ve_mps", "vd_mps", "roll_rad", "pitch_rad",
+    "yaw_rad"};
+
+/// One row per detected tag; a frame with no detection has one row with tag_id = -1 and empty
+/// corners, so "no tag seen" and "no frame" differ.
+inline constexpr std::string_view kDetectionsFile = "detections.csv";
+inline constexpr std::array<std::string_view, 11> kDetectionsColumns{
+    "t_s", "t_rx_s", "tag_id", "u0_px", "v0_px", "u1_px", "v1_px", "u2_px", "v2_px", "u3_px",
+    "v3_px"};
+
+/// The stack's output at every control tick.
+inline constexpr std::string_view kCommandsFile = "commands.csv";
+inline constexpr std::array<std::string_view, 24> kCommandsColumns{
+    "t_s", "state", "velocity_source", "ibvs_level", "cmd_vn_mps", "cmd_ve_mps", "cmd_vd_mps",
+    "cmd_yaw_rate_radps", "est_n_m", "est_e_m", "est_vn_mps", "est_ve_mps", "est_var_vn_m2s2",
+    "est_var_ve_m2s2", "gps_live", "cam_live", "nis_gps", "nis_cam", "vis1", "vis2", "vis3",
+    "side_err_px", "ibvs_cond", "ibvs_ad_z"};
+
+/// State-machine transitions.
+inline constexpr std::string_view kEventsFile = "events.csv";
+inline constexpr std::array<std::string_view, 3> kEventsColumns{"t_s", "state", "reason"};
+
+/// Ground truth (synthetic datasets; optional in recorded ones).
+inline constexpr std::string_view kTruthFile = "truth.csv";
+inline constexpr std::array<std::string_view, 25> kTruthColumns{
+    "t_s",         "pad_n_m",      "pad_e_m",     "pad_d_m",       "pad_vn_mps",
+    "pad_ve_mps",  "pad_vd_mps",   "deck_roll_rad", "deck_pitch_rad", "deck_yaw_rad",
+    "uav_n_m",     "uav_e_m",      "uav_d_m",     "uav_vn_mps",    "uav_ve_mps",
+    "uav_vd_mps",  "uav_roll_rad", "uav_pitch_rad", "uav_yaw_rad", "ship_n_m",
+    "ship_e_m",    "ship_d_m",     "ship_roll_rad", "ship_pitch_rad", "ship_yaw_rad"};
+
+inline constexpr std::string_view kTouchdownFile = "touchdown.json";
+inline constexpr std::string_view kMetaFile = "meta.json";
+
+}  // namespace ffibvs::io::logfmt

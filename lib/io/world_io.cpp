@@ -1,0 +1,145 @@
+#include "io/world_io.hpp"
+
+#include <string>
+
+namespace ffibvs::io {
+
+namespace {
+
+std::string k(std::string_view a, std::string_view b) { return check::join_key(a, b); }
+void read(const Config& c, std::string_view key, double& v) { v = c.number(key, v); }
+void read(const Config& c, std::string_view key, int& v) { v = c.integer(key, v); }
+void read(const Config& c, std::string_view key, bool& v) { v = c.boolean(key, v); }
+
+template <int N>
+void read_vec(const Config& c, std::string_view key, Eigen::Matrix<double, N, 1>& v) {
+  if (!c.has(key)) return;
+  const auto a = c.numbers(key, {});
+  if (a.size() != static_cast<std::size_t>(N))
+    c.fail(key, std::to_string(a.size()) + " numbers: expected " + std::to_string(N));
+  for (int i = 0; i < N; ++i) v[i] = a[static_cast<std::size_t>(i)];
+}
+
+void read_gps(const Config& c, const std::string& pre, sim::GpsErrorParams& g) {
+  read(c, k(pre, "k_per_s"), g.k_per_s);
+  read(c, k(pre, "sigma_ne_m"), g.sigma_ne_m);
+  read(c, k(pre, "sigma_d_m"), g.sigma_d_m);
+  read(c, k(pre, "ts_ref_s"), g.ts_ref_s);
+  read(c, k(pre, "sigma_vel_mps"), g.sigma_vel_mps);
+  read(c, k(pre, "rate_hz"), g.rate_hz);
+  read(c, k(pre, "latency_s"), g.latency_s);
+}
+
+std::vector<sim::TimeWindow> read_windows(const Config& c, const std::string& key) {
+  std::vector<sim::TimeWindow> out;
+  const std::size_t n = c.array_size(key);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string e = key + "[" + std::to_string(i) + "]";
+    sim::TimeWindow w;
+    w.t0_s = c.number(k(e, "t0_s"), 0.0);
+    w.t1_s = c.number(k(e, "t1_s"), 0.0);
+    if (!(w.t1_s >= w.t0_s)) c.fail(k(e, "t1_s"), check::fmt(w.t1_s) + ": allowed >= t0_s");
+    out.push_back(w);
+  }
+  return out;
+}
+
+}  // namespace
+
+sim::WorldParams read_world_params(const Config& c) {
+  sim::WorldParams w;
+  w.ship_model = c.choice("world.ship_model", w.ship_model,
+                          {{"table", sim::ShipModel::TableA}, {"waves", sim::ShipModel::WavesB}});
+  // Model A.
+  read(c, "world.ship_a.speed_mps", w.ship_a.speed_mps);
+  read(c, "world.ship_a.heading_rad", w.ship_a.heading_rad);
+  double scale = 1.0;
+  read(c, "world.ship_a.amplitude_scale", scale);
+  if (!(scale >= 0.0 && scale <= 10.0)) c.fail("world.ship_a.amplitude_scale", check::fmt(scale) + ": allowed [0, 10]");
+  for (auto& d : w.ship_a.dof)
+    for (auto& s : d) s.amplitude *= scale;
+  // Model B.
+  if (c.has("world.ship_b.sea_state")) {
+    const int ss = c.integer("world.ship_b.sea_state", 4);
+    if (ss < 0 || ss > 7) c.fail("world.ship_b.sea_state", std::to_string(ss) + ": allowed 0..7");
+    const auto spectrum = c.choice("world.ship_b.spectrum", sim::SpectrumKind::Ittc,
+                                   {{"ittc", sim::SpectrumKind::Ittc}, {"jonswap", sim::SpectrumKind::Jonswap}});
+    w.ship_b = sim::WaveMotionParams::from_sea_state(ss, spectrum);
+  }
+  read(c, "world.ship_b.hs_m", w.ship_b.sea.hs_m);
+  read(c, "world.ship_b.period_s", w.ship_b.sea.period_s);
+  read(c, "world.ship_b.gamma", w.ship_b.sea.gamma);
+  read(c, "world.ship_b.n_components", w.ship_b.waves.n_components);
+  read(c, "world.ship_b.wave_heading_rad", w.ship_b.waves.wave_heading_rad);
+  read(c, "world.ship_b.speed_mps", w.ship_b.speed_mps);
+  read(c, "world.ship_b.heading_rad", w.ship_b.heading_rad);
+  read_vec<3>(c, "world.p_S_pad_m", w.p_S_pad_m);
+  read_vec<2>(c, "world.deck_half_size_m", w.deck_half_size_m);
+  read(c, "world.freeboard_m", w.freeboard_m);
+  // Vehicle and wind.
+  read(c, "world.uav.mass_kg", w.uav.mass_kg);
+  read(c, "world.uav.thrust_to_weight", w.uav.thrust_to_weight);
+  read(c, "world.uav.max_tilt_rad", w.uav.max_tilt_rad);
+  read(c, "world.uav.attitude_tau_s", w.uav.attitude_tau_s);
+  read(c, "world.uav.yaw_rate_tau_s", w.uav.yaw_rate_tau_s);
+  read(c, "world.uav.thrust_tau_s", w.uav.thrust_tau_s);
+  read(c, "world.uav.max_horizontal_speed_mps", w.uav.max_horizontal_speed_mps);
+  read(c, "world.uav.max_climb_speed_mps", w.uav.max_climb_speed_mps);
+  read(c, "world.uav.max_descent_speed_mps", w.uav.max_descent_speed_mps);
+  read_vec<3>(c, "world.uav.drag_per_s", w.uav.drag_per_s);
+  read_vec<3>(c, "world.uav.vel_p_per_s", w.uav.vel_p_per_s);
+  read_vec<3>(c, "world.uav.vel_i_per_s2", w.uav.vel_i_per_s2);
+  read_vec<3>(c, "world.wind.mean_W_mps", w.wind.mean_W_mps);
+  read(c, "world.wind.gust_sigma_horizontal_mps", w.wind.gust_sigma_horizontal_mps);
+  read(c, "world.wind.gust_sigma_vertical_mps", w.wind.gust_sigma_vertical_mps);
+  read(c, "world.wind.gust_tau_s", w.wind.gust_tau_s);
+  // Start.
+  read_vec<3>(c, "world.p_start_from_pad_W_m", w.p_start_from_pad_W_m);
+  read(c, "world.start_yaw_rad", w.start_yaw_rad);
+  if (c.has("world.start_state")) {
+    const std::string s = c.string("world.start_state", "");
+    const auto st = mission::parse_state(s);
+    if (!st) c.fail("world.start_state", "\"" + s + "\": allowed Rendezvous, Ibvs1, Ibvs2, Ibvs3, Landing");
+    w.start_state = *st;
+  }
+  // Sensors and link.
+  read_gps(c, "world.ship_nav", w.ship_nav.gps);
+  read(c, "world.ship_nav.heading_noise_rad", w.ship_nav.heading_noise_rad);
+  w.ship_nav.dropouts = read_windows(c, "world.ship_nav.dropouts");
+  read(c, "world.link.latency_s", w.link.latency_s);
+  read(c, "world.link.loss_probability", w.link.loss_probability);
+  read_gps(c, "world.uav_nav", w.uav_nav.gps);
+  read(c, "world.uav_nav.attitude_noise_rad", w.uav_nav.attitude_noise_rad);
+  w.uav_nav.dropouts = read_windows(c, "world.uav_nav.dropouts");
+  read(c, "world.gps_common_mode_fraction", w.gps_common_mode_fraction);
+  read(c, "world.camera.rate_hz", w.camera.camera.rate_hz);
+  read(c, "world.camera.latency_s", w.camera.camera.latency_s);
+  read(c, "world.camera.pixel_noise_px", w.camera.camera.pixel_noise_px);
+  read(c, "world.camera.min_tag_px", w.camera.camera.min_tag_px);
+  read(c, "world.camera.frame_drop_probability", w.camera.camera.frame_drop_probability);
+  const std::size_t n_occ = c.array_size("world.camera.occlusions");
+  for (std::size_t i = 0; i < n_occ; ++i) {
+    const std::string e = "world.camera.occlusions[" + std::to_string(i) + "]";
+    sim::TagOcclusion o;
+    o.tag_id = c.integer(k(e, "tag_id"), -1);
+    o.t0_s = c.number(k(e, "t0_s"), 0.0);
+    o.t1_s = c.number(k(e, "t1_s"), 0.0);
+    w.camera.occlusions.push_back(o);
+  }
+  // Loop and integration.
+  read(c, "world.control_rate_hz", w.control_rate_hz);
+  read(c, "world.command_latency_s", w.command_latency_s);
+  read(c, "world.timeout_s", w.timeout_s);
+  w.cvode.method = c.choice("world.cvode.method", w.cvode.method,
+                            {{"adams", sim::CvodeOptions::Adams}, {"bdf", sim::CvodeOptions::Bdf}});
+  read(c, "world.cvode.rtol", w.cvode.rtol);
+  read(c, "world.cvode.atol", w.cvode.atol);
+  read(c, "world.cvode.max_step_s", w.cvode.max_step_s);
+  read(c, "world.success.max_error_m", w.success.max_error_m);
+  read(c, "world.success.max_vz_rel_mps", w.success.max_vz_rel_mps);
+  read(c, "world.success.require_landing_state", w.success.require_landing_state);
+  c.validated([&] { w.validate("world"); });
+  return w;
+}
+
+}  // namespace ffibvs::io

@@ -1,0 +1,98 @@
+#include "sim/monte_carlo.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+namespace ffibvs::sim {
+
+MonteCarloSummary summarize(const std::vector<WorldOutcome>& outcomes) {
+  MonteCarloSummary s;
+  s.runs = static_cast<int>(outcomes.size());
+  double sum = 0.0, t_sum = 0.0;
+  for (const WorldOutcome& o : outcomes) {
+    s.sim_seconds += o.t_end_s;
+    s.successes += o.success;
+    s.sea += o.termination == Termination::Sea;
+    s.deck_collisions += o.termination == Termination::DeckCollision;
+    s.timeouts += o.termination == Termination::Timeout;
+    if (!o.touchdown) continue;
+    ++s.touchdowns;
+    s.touchdowns_in_landing += o.in_landing_state;
+    sum += o.td.error_m;
+    t_sum += o.td.t_s;
+    s.touchdown_error_max_m = std::max(s.touchdown_error_max_m, o.td.error_m);
+    s.touchdown_vz_rel_max_mps = std::max(s.touchdown_vz_rel_max_mps, std::abs(o.td.vz_rel_mps));
+  }
+  s.success_rate = s.runs > 0 ? static_cast<double>(s.successes) / s.runs : 0.0;
+  if (s.touchdowns == 0) {
+    s.touchdown_error_mean_m = std::numeric_limits<double>::quiet_NaN();
+    s.mean_time_to_land_s = std::numeric_limits<double>::quiet_NaN();
+    return s;
+  }
+  s.touchdown_error_mean_m = sum / s.touchdowns;
+  s.mean_time_to_land_s = t_sum / s.touchdowns;
+  double ss = 0.0;
+  for (const WorldOutcome& o : outcomes)
+    if (o.touchdown) ss += (o.td.error_m - s.touchdown_error_mean_m) * (o.td.error_m - s.touchdown_error_mean_m);
+  s.touchdown_error_std_m = s.touchdowns > 1 ? std::sqrt(ss / (s.touchdowns - 1)) : 0.0;
+  return s;
+}
+
+MonteCarloResult run_monte_carlo(const stack::StackParams& stack_params, const WorldParams& world,
+                                 int runs, std::uint64_t seed, int threads,
+                                 const MonteCarloProgress& progress,
+                                 const std::function<double()>& now) {
+  if (runs < 0) throw std::invalid_argument("run_monte_carlo: runs = " + std::to_string(runs) + " < 0");
+  if (threads < 1) throw std::invalid_argument("run_monte_carlo: threads = " + std::to_string(threads) + " < 1");
+  world.validate("world");  // the stack's parameters are validated by each run's LandingStack
+  const double t0 = now ? now() : 0.0;
+
+  MonteCarloResult res;
+  res.outcomes.resize(static_cast<std::size_t>(runs));
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(runs));
+  std::atomic<int> next{0};
+  std::mutex progress_mutex;
+  int done = 0;
+  const auto worker = [&] {
+    for (;;) {
+      const int i = next.fetch_add(1);
+      if (i >= runs) return;
+      const auto k = static_cast<std::size_t>(i);
+      try {
+        res.outcomes[k] = run_world(stack_params, world, seed + static_cast<std::uint64_t>(i));
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      ++done;
+      if (progress) progress(done, runs);
+    }
+  };
+  const int n_threads = std::max(1, std::min(threads, runs));
+  if (n_threads == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(static_cast<std::size_t>(n_threads));
+    for (int i = 0; i < n_threads; ++i) pool.emplace_back(worker);
+    for (std::thread& th : pool) th.join();
+  }
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+
+  res.summary = summarize(res.outcomes);
+  if (now) {
+    res.summary.wall_seconds = now() - t0;
+    res.summary.realtime_factor =
+        res.summary.wall_seconds > 0.0 ? res.summary.sim_seconds / res.summary.wall_seconds : 0.0;
+  }
+  return res;
+}
+
+}  // namespace ffibvs::sim

@@ -1,0 +1,754 @@
+#include "sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "core/error.hpp"
+
+namespace ffibvs::sim {
+
+// ---------------------------------------------------------------------------------------------
+// Parameters
+
+namespace {
+
+void validate_window(const std::string& key, double t0, double t1) {
+  check::finite(key, "t0_s", t0);
+  if (!(t1 >= t0 && std::isfinite(t1)))
+    throw InvalidParameter(check::join_key(key, "t1_s"), check::fmt(t1), "[t0_s, inf)");
+}
+
+void validate_windows(std::string_view prefix, const char* name, const std::vector<TimeWindow>& w) {
+  for (std::size_t i = 0; i < w.size(); ++i)
+    validate_window(check::join_key(prefix, std::string(name) + "[" + std::to_string(i) + "]"),
+                    w[i].t0_s, w[i].t1_s);
+}
+
+bool in_any(const std::vector<TimeWindow>& w, double t) {
+  for (const TimeWindow& x : w)
+    if (x.contains(t)) return true;
+  return false;
+}
+
+}  // namespace
+
+void ShipNavParams::validate(std::string_view prefix) const {
+  gps.validate(check::join_key(prefix, "gps"));
+  check::non_negative(prefix, "heading_noise_rad", heading_noise_rad);
+  validate_windows(prefix, "dropouts", dropouts);
+}
+
+void LinkParams::validate(std::string_view prefix) const {
+  check::closed(prefix, "latency_s", latency_s, 0.0, 10.0);
+  check::closed(prefix, "loss_probability", loss_probability, 0.0, 1.0);
+}
+
+void UavNavParams::validate(std::string_view prefix) const {
+  gps.validate(check::join_key(prefix, "gps"));
+  check::non_negative(prefix, "attitude_noise_rad", attitude_noise_rad);
+  validate_windows(prefix, "dropouts", dropouts);
+}
+
+void CameraSensorParams::validate(std::string_view prefix) const {
+  camera.validate(check::join_key(prefix, "camera"));
+  for (std::size_t i = 0; i < occlusions.size(); ++i)
+    validate_window(check::join_key(prefix, "occlusions[" + std::to_string(i) + "]"),
+                    occlusions[i].t0_s, occlusions[i].t1_s);
+}
+
+void SuccessCriteria::validate(std::string_view prefix) const {
+  check::positive(prefix, "max_error_m", max_error_m);
+  check::positive(prefix, "max_vz_rel_mps", max_vz_rel_mps);
+}
+
+void WorldParams::validate(std::string_view prefix) const {
+  if (ship_model != ShipModel::TableA && ship_model != ShipModel::WavesB)
+    throw InvalidParameter(check::join_key(prefix, "ship_model"),
+                           std::to_string(static_cast<int>(ship_model)), "TableA or WavesB");
+  ship_a.validate(check::join_key(prefix, "ship_a"));
+  ship_b.validate(check::join_key(prefix, "ship_b"));
+  check::finite(prefix, "p_S_pad_m", p_S_pad_m.norm());
+  check::positive(prefix, "deck_half_size_m[0]", deck_half_size_m.x());
+  check::positive(prefix, "deck_half_size_m[1]", deck_half_size_m.y());
+  check::positive(prefix, "freeboard_m", freeboard_m);
+  uav.validate(check::join_key(prefix, "uav"));
+  wind.validate(check::join_key(prefix, "wind"));
+  check::finite(prefix, "p_start_from_pad_W_m", p_start_from_pad_W_m.norm());
+  check::finite(prefix, "start_yaw_rad", start_yaw_rad);
+  check::finite(prefix, "v_start_W_mps", v_start_W_mps.norm());
+  if (start_state == mission::State::Hold || start_state == mission::State::Rising)
+    throw InvalidParameter(check::join_key(prefix, "start_state"), mission::to_string(start_state),
+                           "Rendezvous, Ibvs1, Ibvs2, Ibvs3 or Landing");
+  ship_nav.validate(check::join_key(prefix, "ship_nav"));
+  link.validate(check::join_key(prefix, "link"));
+  uav_nav.validate(check::join_key(prefix, "uav_nav"));
+  check::closed(prefix, "gps_common_mode_fraction", gps_common_mode_fraction, 0.0, 1.0);
+  camera.validate(check::join_key(prefix, "camera"));
+  check::open(prefix, "control_rate_hz", control_rate_hz, 0.0, 1000.0);
+  check::closed(prefix, "command_latency_s", command_latency_s, 0.0, 10.0);
+  check::positive(prefix, "timeout_s", timeout_s);
+  cvode.validate(check::join_key(prefix, "cvode"));
+  success.validate(check::join_key(prefix, "success"));
+}
+
+std::uint64_t stream_seed(std::uint64_t run_seed, RandomStream s) {
+  const auto mix = [](std::uint64_t x) {  // splitmix64 finaliser
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+  };
+  return mix(mix(run_seed) ^ (static_cast<std::uint64_t>(s) * 0xD1B54A32D192ED03ull));
+}
+
+const char* to_string(Termination t) {
+  switch (t) {
+    case Termination::Touchdown: return "Touchdown";
+    case Termination::Sea: return "Sea";
+    case Termination::DeckCollision: return "DeckCollision";
+    case Termination::Timeout: return "Timeout";
+  }
+  return "?";
+}
+
+bool is_success(const WorldOutcome& o, const SuccessCriteria& c) {
+  return o.touchdown && o.td.error_m <= c.max_error_m && std::abs(o.td.vz_rel_mps) <= c.max_vz_rel_mps &&
+         (!c.require_landing_state || o.in_landing_state);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The plant
+
+namespace {
+
+constexpr int kUav = QuadrotorState::kStates;
+constexpr int kRoots = 5;  // four legs, then the sea surface
+
+double sum_sin(const std::array<Sinusoid, 3>& s, double scale, double t, double& rate) {
+  double x = 0.0;
+  rate = 0.0;
+  for (const Sinusoid& c : s) {
+    const double w = 2.0 * kPi / c.period_s;
+    x += scale * c.amplitude * std::sin(w * t + c.phase_rad);
+    rate += scale * c.amplitude * w * std::cos(w * t + c.phase_rad);
+  }
+  return x;
+}
+
+constexpr int kMaxStates = kUav + ShipDynamics::kStates;
+
+/// CVODE integrates the state in scaled units z = scale * y (y in SI), so that one absolute
+/// tolerance suits every component: with atol = 1e-3, positions and velocities are held to
+/// 1 mm and 1 mm/s, the UAV's angles to 1e-4 rad, the ship's heave to 0.01 mm and its angles
+/// to 1e-6 rad per step (see docs/simulator.md).
+constexpr std::array<double, kMaxStates> kScale = [] {
+  std::array<double, kMaxStates> a{};
+  for (double& x : a) x = 1.0;
+  a[QuadrotorState::kRoll] = a[QuadrotorState::kPitch] = a[QuadrotorState::kYaw] = 10.0;
+  a[kUav + ShipDynamics::kZ] = a[kUav + ShipDynamics::kDofs + ShipDynamics::kZ] = 100.0;
+  for (int j : {ShipDynamics::kPhi, ShipDynamics::kTheta}) a[kUav + j] = a[kUav + ShipDynamics::kDofs + j] = 1000.0;
+  return a;
+}();
+
+/// The CVODE system: UAV states [0, 17), model B ship states [17, 23), scaled by kScale.
+struct WorldSystem {
+  Quadrotor uav;
+  QuadrotorInput input{};
+  bool model_b = false;
+  TableShipMotion ship_a;
+  ShipDynamics ship_b{};
+  WaveMotionParams ship_b_params{};
+  double hscale = 1.0;
+  Vec3 p_S_pad = Vec3::Zero();
+  double z_sea = 0.0;
+  std::array<std::array<double, 3>, kDofs> omega_a{};  ///< Model A: 2 pi / period [rad/s].
+
+  int size() const { return model_b ? kMaxStates : kUav; }
+  int n_roots() const { return kRoots; }
+
+  /// SI state y from the scaled state z.
+  void to_si(const double* z, double* y) const {
+    for (int i = 0, n = size(); i < n; ++i) y[i] = z[i] / kScale[static_cast<std::size_t>(i)];
+  }
+  void to_scaled(const double* y, double* z) const {
+    for (int i = 0, n = size(); i < n; ++i) z[i] = y[i] * kScale[static_cast<std::size_t>(i)];
+  }
+
+  void rhs(double t, const double* z, double* zdot) const {
+    double y[kMaxStates], ydot[kMaxStates];
+    to_si(z, y);
+    uav.rhs(y, input, ydot);
+    if (model_b) ship_b.rhs(t, y + kUav, ydot + kUav);
+    to_scaled(ydot, zdot);
+  }
+
+  /// Ship state at t from the SI state y (model B: its integrated heave/roll/pitch).
+  ShipState ship_state(double t, const double* y) const {
+    if (!model_b) return ship_a.state(t);
+    // As WaveShipMotion::state: heave/roll/pitch integrated, surge/sway/yaw in closed form.
+    const double* s = y + kUav;
+    double d_surge = 0, d_sway = 0, d_yaw = 0;
+    const double surge = sum_sin(ship_b_params.surge, hscale, t, d_surge);
+    const double sway = sum_sin(ship_b_params.sway, hscale, t, d_sway);
+    const double yaw = sum_sin(ship_b_params.yaw, hscale, t, d_yaw);
+    const double c = std::cos(ship_b_params.heading_rad), sn = std::sin(ship_b_params.heading_rad);
+    const Vec3 along(c, sn, 0), across(-sn, c, 0), down(0, 0, 1);
+    constexpr int D = ShipDynamics::kDofs;
+    ShipState st;
+    st.p_W_m = ship_b_params.p0_W_m + (ship_b_params.speed_mps * t + surge) * along + sway * across +
+               s[ShipDynamics::kZ] * down;
+    st.v_W_mps = (ship_b_params.speed_mps + d_surge) * along + d_sway * across +
+                 s[D + ShipDynamics::kZ] * down;
+    st.attitude_rad = Euler{s[ShipDynamics::kPhi], s[ShipDynamics::kTheta], ship_b_params.heading_rad + yaw};
+    st.euler_rates_radps = Vec3(s[D + ShipDynamics::kPhi], s[D + ShipDynamics::kTheta], d_yaw);
+    return st;
+  }
+
+  /// Deck pose only (no velocities): what the root functions need.
+  void deck_pose(double t, const double* y, Vec3& p_W_pad, Mat3& R_W_D) const {
+    if (!model_b) {
+      // Model A positions and angles: Table 1's sinusoids without their rates.
+      const TableMotionParams& a = ship_a.params();
+      double x[kDofs];
+      for (std::size_t d = 0; d < static_cast<std::size_t>(kDofs); ++d) {
+        x[d] = 0.0;
+        for (std::size_t k = 0; k < 3; ++k)
+          x[d] += a.dof[d][k].amplitude * std::sin(omega_a[d][k] * t + a.dof[d][k].phase_rad);
+      }
+      const double ch = std::cos(a.heading_rad), sh = std::sin(a.heading_rad);
+      const double along = a.speed_mps * t + x[kSurge];
+      R_W_D = rotation_from_euler(Euler{x[kRoll], x[kPitch], a.heading_rad + x[kYaw]});
+      p_W_pad = a.p0_W_m + Vec3(along * ch - x[kSway] * sh, along * sh + x[kSway] * ch, x[kHeave]) + R_W_D * p_S_pad;
+      return;
+    }
+    const ShipState s = ship_state(t, y);
+    R_W_D = rotation_from_euler(s.attitude_rad);
+    p_W_pad = s.p_W_m + R_W_D * p_S_pad;
+  }
+
+  void roots(double t, const double* z, double* g) const {
+    double y[kMaxStates];
+    to_si(z, y);
+    Vec3 p_pad;
+    Mat3 R_W_D;
+    deck_pose(t, y, p_pad, R_W_D);
+    const Vec3 n_W = R_W_D.col(2);  // deck normal, down into the deck
+    const Mat3 R_W_B = rotation_from_euler(Euler{y[QuadrotorState::kRoll], y[QuadrotorState::kPitch],
+                                                 y[QuadrotorState::kYaw]});
+    const Vec3 p(y[0], y[1], y[2]);
+    const auto& legs = uav.params().legs_B_m;
+    for (std::size_t i = 0; i < legs.size(); ++i) g[i] = n_W.dot(p_pad - (p + R_W_B * legs[i]));
+    g[4] = z_sea - p.z();
+  }
+};
+
+WaveMotionParams run_wave_params(const WorldParams& p, std::uint64_t seed) {
+  WaveMotionParams b = p.ship_b;
+  b.waves.seed = stream_seed(seed, RandomStream::Waves);
+  return b;
+}
+
+TableMotionParams run_table_params(const WorldParams& p, std::uint64_t seed) {
+  TableMotionParams a = p.ship_a;
+  a.randomize_phases(stream_seed(seed, RandomStream::ShipPhases));
+  return a;
+}
+
+const WorldParams& validated(const WorldParams& p) {
+  p.validate("world");
+  return p;
+}
+
+}  // namespace
+
+struct WorldPlant::Impl {
+  WorldParams p;
+  TableMotionParams ship_a;
+  WaveMotionParams ship_b;
+  std::mt19937_64 gust_rng;
+  Cvode<WorldSystem> ode;
+  TouchdownInfo td{};
+  long steps_before = 0, rhs_before = 0;  // CVODE's counters restart at every reinit
+  mutable std::array<double, kMaxStates> y_si{};  // SI copy of CVODE's scaled state
+  // CVodeReInit keeps the last stop time, which then equals the current time and makes an
+  // Interpolate call (which sets no new stop time) fail: the first call after a reinit is Exact.
+  bool reinitialised = false;
+
+  Impl(const WorldParams& params, std::uint64_t seed)
+      : p(validated(params)),
+        ship_a(run_table_params(p, seed)),
+        ship_b(run_wave_params(p, seed)),
+        gust_rng(stream_seed(seed, RandomStream::Gust)),
+        ode(make_ode()) {}
+
+  Cvode<WorldSystem> make_ode() {
+    WorldSystem sys{Quadrotor(p.uav, p.wind), QuadrotorInput{}, p.ship_model == ShipModel::WavesB,
+                    TableShipMotion(ship_a), ShipDynamics{}, WaveMotionParams{}, 1.0, p.p_S_pad_m, 0.0, {}};
+    for (std::size_t d = 0; d < static_cast<std::size_t>(kDofs); ++d)
+      for (std::size_t k = 0; k < 3; ++k) sys.omega_a[d][k] = 2.0 * kPi / ship_a.dof[d][k].period_s;
+    std::vector<double> y0(static_cast<std::size_t>(sys.size()), 0.0);
+    if (sys.model_b) {
+      const WaveShipMotion w(ship_b);  // builds the sea, the dynamics and the surge/sway/yaw phases
+      sys.ship_b = w.dynamics();
+      sys.ship_b_params = w.params();
+      sys.hscale = ship_b.sea.hs_m / ship_b.horizontal_reference_hs_m;
+      const auto ys = w.integrator().y();
+      std::copy(ys.begin(), ys.end(), y0.begin() + kUav);
+    }
+    // Sea surface: the pad's mean height (motion centre mean + lever arm) plus the freeboard.
+    const Vec3 p0 = sys.model_b ? ship_b.p0_W_m : ship_a.p0_W_m;
+    sys.z_sea = p0.z() + p.p_S_pad_m.z() + p.freeboard_m;
+    const DeckState d0 = deck_from_ship(sys.ship_state(0.0, y0.data()), p.p_S_pad_m);
+    QuadrotorState q = sys.uav.trim(d0.p_W_pad_m + p.p_start_from_pad_W_m, p.v_start_W_mps, p.start_yaw_rad);
+    q.gust_W_mps = sys.uav.draw_stationary_gust(gust_rng);
+    q.pack(y0.data());
+    sys.input.command_W.head<3>() = p.v_start_W_mps;
+    std::vector<double> z0(y0.size());
+    sys.to_scaled(y0.data(), z0.data());
+    return Cvode<WorldSystem>(std::move(sys), z0, 0.0, p.cvode);
+  }
+
+  const WorldSystem& sys() const { return ode.system(); }
+  /// SI state at t_s().
+  const double* y() const {
+    sys().to_si(ode.y().data(), y_si.data());
+    return y_si.data();
+  }
+  ShipState ship() const { return sys().ship_state(ode.t_s(), y()); }
+  DeckState deck() const { return deck_from_ship(ship(), p.p_S_pad_m); }
+
+  bool over_deck(const Vec3& p_D) const {
+    return std::abs(p_D.x()) <= p.deck_half_size_m.x() && std::abs(p_D.y()) <= p.deck_half_size_m.y();
+  }
+
+  Vec3 leg_D(std::size_t i, const DeckState& d) const {
+    return d.R_W_D.transpose() * (sys().uav.leg_W_m(y(), i) - d.p_W_pad_m);
+  }
+
+  void fill_touchdown(int leg) {
+    const ShipState s = ship();
+    const DeckState d = deck_from_ship(s, p.p_S_pad_m);
+    const QuadrotorState u = QuadrotorState::unpack(y());
+    td = TouchdownInfo{};
+    td.t_s = ode.t_s();
+    td.leg = leg;
+    td.p_D_m = d.R_W_D.transpose() * (u.p_W_m - d.p_W_pad_m);
+    td.touchdown_D_m = td.p_D_m.head<2>();
+    td.error_m = td.touchdown_D_m.norm();
+    // Velocity of the deck point below the UAV centre (rigid deck: v_pad + omega x r).
+    const Vec3 r_W = d.R_W_D * Vec3(td.p_D_m.x(), td.p_D_m.y(), 0.0);
+    const Vec3 omega_W = d.R_W_D * body_rates_from_euler_rates(s.attitude_rad, s.euler_rates_radps);
+    const Vec3 v_deck = d.v_W_pad_mps + omega_W.cross(r_W);
+    td.vz_rel_mps = u.v_W_mps.z() - v_deck.z();
+    td.v_rel_D_mps = d.R_W_D.transpose() * (u.v_W_mps - v_deck);
+    td.deck_attitude_rad = d.attitude_rad;
+    td.uav_attitude_rad = Euler{u.attitude_rad.roll, u.attitude_rad.pitch, wrap_pi(u.attitude_rad.yaw)};
+  }
+
+  PlantEvent advance_to(double t, StopMode mode) {
+    if (reinitialised && t > ode.t_s()) {
+      mode = StopMode::Exact;
+      reinitialised = false;
+    }
+    for (;;) {
+      const AdvanceResult r = ode.advance_to(t, mode);
+      if (!r.root_found) return PlantEvent::None;
+      const auto found = ode.roots_found();
+      if (found[4] < 0) return PlantEvent::Sea;
+      const DeckState d = deck();
+      for (std::size_t i = 0; i < 4; ++i)
+        if (found[i] < 0 && over_deck(leg_D(i, d))) {
+          fill_touchdown(static_cast<int>(i));
+          return PlantEvent::Touchdown;
+        }
+      // A crossing outside the deck area, or upward: not a contact, go on.
+    }
+  }
+};
+
+WorldPlant::WorldPlant(const WorldParams& params, std::uint64_t seed)
+    : impl_(std::make_unique<Impl>(params, seed)) {}
+WorldPlant::~WorldPlant() = default;
+WorldPlant::WorldPlant(WorldPlant&&) noexcept = default;
+WorldPlant& WorldPlant::operator=(WorldPlant&&) noexcept = default;
+
+PlantEvent WorldPlant::advance_to(double t_s, StopMode mode) { return impl_->advance_to(t_s, mode); }
+void WorldPlant::set_input(const QuadrotorInput& u) {
+  impl_->ode.system().input = u;
+  impl_->steps_before += impl_->ode.num_steps();
+  impl_->rhs_before += impl_->ode.num_rhs_evals();
+  impl_->ode.reinit(impl_->ode.t_s(), impl_->ode.y());
+  impl_->reinitialised = true;
+}
+const QuadrotorInput& WorldPlant::input() const { return impl_->sys().input; }
+double WorldPlant::t_s() const { return impl_->ode.t_s(); }
+const double* WorldPlant::y() const { return impl_->y(); }
+QuadrotorState WorldPlant::uav() const { return QuadrotorState::unpack(y()); }
+ShipState WorldPlant::ship() const { return impl_->ship(); }
+DeckState WorldPlant::deck() const { return impl_->deck(); }
+double WorldPlant::leg_height_m(std::size_t i) const {
+  const DeckState d = deck();
+  return -d.R_W_D.col(2).dot(impl_->sys().uav.leg_W_m(y(), i) - d.p_W_pad_m);
+}
+Vec3 WorldPlant::leg_D_m(std::size_t i) const { return impl_->leg_D(i, deck()); }
+bool WorldPlant::over_deck(const Vec3& p_D_m) const { return impl_->over_deck(p_D_m); }
+const TouchdownInfo& WorldPlant::touchdown() const { return impl_->td; }
+Vec3 WorldPlant::draw_gust_input() { return impl_->sys().uav.draw_gust_input(impl_->gust_rng); }
+double WorldPlant::sea_z_W_m() const { return impl_->sys().z_sea; }
+const Quadrotor& WorldPlant::quadrotor() const { return impl_->sys().uav; }
+const WorldParams& WorldPlant::params() const { return impl_->p; }
+const TableMotionParams& WorldPlant::ship_a_params() const { return impl_->ship_a; }
+const WaveMotionParams& WorldPlant::ship_b_params() const { return impl_->ship_b; }
+long WorldPlant::num_steps() const { return impl_->steps_before + impl_->ode.num_steps(); }
+long WorldPlant::num_rhs_evals() const { return impl_->rhs_before + impl_->ode.num_rhs_evals(); }
+
+// ---------------------------------------------------------------------------------------------
+// The closed loop
+
+namespace {
+
+/// Fixed-capacity FIFO (storage allocated once).
+template <class T>
+class Fifo {
+ public:
+  explicit Fifo(std::size_t capacity) : buf_(std::max<std::size_t>(capacity, 1)) {}
+  bool empty() const { return n_ == 0; }
+  const T& front() const { return buf_[head_]; }
+  T& push_slot() {  // the slot to fill; counts as pushed
+    if (n_ == buf_.size()) throw std::logic_error("world: measurement queue overflow");
+    T& s = buf_[(head_ + n_) % buf_.size()];
+    ++n_;
+    return s;
+  }
+  void pop() {
+    head_ = (head_ + 1) % buf_.size();
+    --n_;
+  }
+
+ private:
+  std::vector<T> buf_;
+  std::size_t head_ = 0, n_ = 0;
+};
+
+template <class M>
+struct InFlight {
+  double t_arrival_s = 0.0;
+  M m{};
+};
+
+/// The common part of the two receivers' GPS errors: a Gauss-Markov process with the given
+/// parameters on a fixed grid, linearly interpolated, so that it does not depend on who asks
+/// when (queries must be non-decreasing in time).
+class CommonModeGps {
+ public:
+  static constexpr double kGrid_s = 0.1;
+  CommonModeGps(const GpsErrorParams& p, std::uint64_t seed)
+      : rng_(seed),
+        phi_(std::exp(-p.k_per_s * kGrid_s)),
+        sigma_(p.stationary_sigma_ne_m(), p.stationary_sigma_ne_m(), p.stationary_sigma_d_m()) {
+    for (int i = 0; i < 3; ++i) a_[i] = sigma_[i] * n_(rng_);
+    b_ = next(a_);
+  }
+  Vec3 at(double t) {
+    while (t > static_cast<double>(k_ + 1) * kGrid_s) {
+      a_ = b_;
+      b_ = next(a_);
+      ++k_;
+    }
+    const double f = t / kGrid_s - static_cast<double>(k_);
+    return a_ + f * (b_ - a_);
+  }
+
+ private:
+  Vec3 next(const Vec3& v) {
+    const double s = std::sqrt(1.0 - phi_ * phi_);
+    Vec3 r;
+    for (int i = 0; i < 3; ++i) r[i] = phi_ * v[i] + s * sigma_[i] * n_(rng_);
+    return r;
+  }
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> n_{0.0, 1.0};
+  double phi_;
+  Vec3 sigma_;
+  Vec3 a_ = Vec3::Zero(), b_ = Vec3::Zero();
+  long k_ = 0;
+};
+
+constexpr double kDeliveryTolerance_s = 1e-9;  // rounding of t + L against tick stamps
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::size_t queue_capacity(double latency_s, double rate_hz, double control_rate_hz) {
+  return static_cast<std::size_t>(std::ceil((latency_s + 2.0 / control_rate_hz) * rate_hz)) + 4;
+}
+
+class ClosedLoop {
+ public:
+  ClosedLoop(const stack::StackParams& sp, const WorldParams& wp, std::uint64_t seed, WorldRecord* rec)
+      : p_(validated(wp)),
+        seed_(seed),
+        rec_(rec),
+        plant_(p_, seed),
+        stack_(sp),
+        camera_(stack_.params().camera, R_body_cam_down(), stack_.params().p_B_cam_m, p_.camera.camera),
+        rng_ship_(stream_seed(seed, RandomStream::ShipGps)),
+        rng_uav_(stream_seed(seed, RandomStream::UavGps)),
+        rng_link_(stream_seed(seed, RandomStream::Link)),
+        rng_cam_(stream_seed(seed, RandomStream::Camera)),
+        ship_err_(p_.ship_nav.gps, 1.0 / p_.ship_nav.gps.rate_hz, rng_ship_),
+        uav_err_(p_.uav_nav.gps, 1.0 / p_.uav_nav.gps.rate_hz, rng_uav_),
+        common_(p_.uav_nav.gps, stream_seed(seed, RandomStream::CommonGps)),
+        w_common_(std::sqrt(p_.gps_common_mode_fraction)),
+        w_own_(std::sqrt(1.0 - p_.gps_common_mode_fraction)),
+        q_ship_(queue_capacity(p_.ship_nav.gps.latency_s + p_.link.latency_s, p_.ship_nav.gps.rate_hz,
+                               p_.control_rate_hz)),
+        q_uav_(queue_capacity(p_.uav_nav.gps.latency_s, p_.uav_nav.gps.rate_hz, p_.control_rate_hz)),
+        q_cam_(queue_capacity(p_.camera.camera.latency_s, p_.camera.camera.rate_hz, p_.control_rate_hz)),
+        q_cmd_(queue_capacity(p_.command_latency_s, p_.control_rate_hz, p_.control_rate_hz)) {
+    if (p_.start_state != mission::State::Rendezvous) stack_.start_in(0.0, p_.start_state);
+    state_ = p_.start_state;
+    if (rec_) {
+      const double T = p_.timeout_s;
+      const auto n = [T](double rate) { return static_cast<std::size_t>(std::ceil(T * rate)) + 2; };
+      rec_->ticks.clear();
+      rec_->ship_nav.clear();
+      rec_->uav_nav.clear();
+      rec_->camera.clear();
+      rec_->transitions.clear();
+      rec_->ticks.reserve(n(p_.control_rate_hz));
+      rec_->ship_nav.reserve(n(p_.ship_nav.gps.rate_hz));
+      rec_->uav_nav.reserve(n(p_.uav_nav.gps.rate_hz));
+      rec_->camera.reserve(n(p_.camera.camera.rate_hz));
+      rec_->transitions.reserve(n(p_.control_rate_hz) + 1);
+      rec_->transitions.push_back({0.0, state_, mission::Reason::Start});
+    }
+  }
+
+  WorldOutcome run();
+
+ private:
+  void sample_ship(double t);
+  void sample_uav(double t);
+  void sample_camera(double t);
+  void tick(double t);
+  void deliver(double t);
+  bool deck_collision() const;
+  void finish(WorldOutcome& o, Termination why);
+
+  const WorldParams& p_;
+  std::uint64_t seed_;
+  WorldRecord* rec_;
+  WorldPlant plant_;
+  stack::LandingStack stack_;
+  FeatureCamera camera_;
+  std::mt19937_64 rng_ship_, rng_uav_, rng_link_, rng_cam_;
+  GaussMarkov3 ship_err_, uav_err_;
+  CommonModeGps common_;
+  double w_common_, w_own_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+  std::uniform_real_distribution<double> u01_{0.0, 1.0};
+  Fifo<InFlight<stack::ShipNavSample>> q_ship_;
+  Fifo<InFlight<stack::UavNavSample>> q_uav_;
+  Fifo<InFlight<stack::CameraFrame>> q_cam_;
+  Fifo<InFlight<Vec4>> q_cmd_;
+  pad::CameraFrame frame_{};
+  mission::State state_ = mission::State::Rendezvous;
+  WorldOutcome out_{};
+};
+
+void ClosedLoop::sample_ship(double t) {
+  // Every draw is made whether or not the sample survives (the stream stays aligned in time).
+  const Vec3 own = ship_err_.next(rng_ship_);
+  const Vec3 dv(n01_(rng_ship_), n01_(rng_ship_), n01_(rng_ship_));
+  const double dpsi = n01_(rng_ship_);
+  const bool lost = u01_(rng_link_) < p_.link.loss_probability;
+  if (lost || in_any(p_.ship_nav.dropouts, t)) return;
+  const DeckState d = plant_.deck();
+  auto& slot = q_ship_.push_slot();
+  slot.t_arrival_s = t + p_.ship_nav.gps.latency_s + p_.link.latency_s;
+  slot.m.t_s = t;
+  slot.m.p_W_m = d.p_W_pad_m + w_own_ * own + w_common_ * common_.at(t);
+  slot.m.v_W_mps = d.v_W_pad_mps + p_.ship_nav.gps.sigma_vel_mps * dv;
+  slot.m.heading_rad = wrap_pi(d.attitude_rad.yaw + p_.ship_nav.heading_noise_rad * dpsi);
+}
+
+void ClosedLoop::sample_uav(double t) {
+  const Vec3 own = uav_err_.next(rng_uav_);
+  const Vec3 dv(n01_(rng_uav_), n01_(rng_uav_), n01_(rng_uav_));
+  const Vec3 da(n01_(rng_uav_), n01_(rng_uav_), n01_(rng_uav_));
+  if (in_any(p_.uav_nav.dropouts, t)) return;
+  const QuadrotorState u = plant_.uav();
+  const double s = p_.uav_nav.attitude_noise_rad;
+  auto& slot = q_uav_.push_slot();
+  slot.t_arrival_s = t + p_.uav_nav.gps.latency_s;
+  slot.m.t_s = t;
+  slot.m.p_W_m = u.p_W_m + w_own_ * own + w_common_ * common_.at(t);
+  slot.m.v_W_mps = u.v_W_mps + p_.uav_nav.gps.sigma_vel_mps * dv;
+  slot.m.attitude_rad = Euler{u.attitude_rad.roll + s * da.x(), u.attitude_rad.pitch + s * da.y(),
+                              wrap_pi(u.attitude_rad.yaw + s * da.z())};
+}
+
+void ClosedLoop::sample_camera(double t) {
+  const QuadrotorState u = plant_.uav();
+  const Mat3 R_W_B = stack_.params().mount == stack::CameraMount::GimbalLevel
+                         ? rot_z(u.attitude_rad.yaw)
+                         : rotation_from_euler(u.attitude_rad);
+  if (!camera_.capture(t, stack_.params().pad, plant_.deck(), u.p_W_m, R_W_B, rng_cam_, frame_)) return;
+  if (!p_.camera.occlusions.empty()) {
+    int w = 0;
+    for (int i = 0; i < frame_.count; ++i) {
+      const auto& det = frame_.detections[static_cast<std::size_t>(i)];
+      bool hidden = false;
+      for (const TagOcclusion& o : p_.camera.occlusions)
+        if ((o.tag_id < 0 || o.tag_id == det.id) && t >= o.t0_s && t <= o.t1_s) hidden = true;
+      if (!hidden) frame_.detections[static_cast<std::size_t>(w++)] = det;
+    }
+    frame_.count = w;
+  }
+  auto& slot = q_cam_.push_slot();
+  slot.t_arrival_s = t + p_.camera.camera.latency_s;
+  slot.m = frame_;
+}
+
+void ClosedLoop::deliver(double t) {
+  const double limit = t + kDeliveryTolerance_s;
+  for (;;) {
+    // The earliest arrival first; ties: ship, then UAV, then camera.
+    const double ts = q_ship_.empty() ? kInf : q_ship_.front().t_arrival_s;
+    const double tu = q_uav_.empty() ? kInf : q_uav_.front().t_arrival_s;
+    const double tc = q_cam_.empty() ? kInf : q_cam_.front().t_arrival_s;
+    const double first = std::min({ts, tu, tc});
+    if (!(first <= limit)) return;
+    if (ts == first) {
+      stack_.add(q_ship_.front().m);
+      if (rec_) rec_->ship_nav.push_back({t, q_ship_.front().m});
+      ++out_.ship_samples_delivered;
+      q_ship_.pop();
+    } else if (tu == first) {
+      stack_.add(q_uav_.front().m);
+      if (rec_) rec_->uav_nav.push_back({t, q_uav_.front().m});
+      ++out_.uav_samples_delivered;
+      q_uav_.pop();
+    } else {
+      stack_.add(q_cam_.front().m);
+      if (rec_) rec_->camera.push_back({t, q_cam_.front().m});
+      ++out_.frames_delivered;
+      q_cam_.pop();
+    }
+  }
+}
+
+void ClosedLoop::tick(double t) {
+  deliver(t);
+  const stack::StackStep st = stack_.step(t);
+  ++out_.ticks;
+  if (st.mission.state != state_) {
+    state_ = st.mission.state;
+    ++out_.transitions;
+    if (state_ == mission::State::Hold) ++out_.holds;
+    if (state_ == mission::State::Rising) ++out_.risings;
+    if (st.mission.reset) ++out_.resets;
+    if (state_ == mission::State::Landing && out_.t_landing_state_s < 0.0) out_.t_landing_state_s = t;
+    if (rec_) rec_->transitions.push_back({t, state_, st.mission.reason});
+  }
+  if (rec_) {
+    TickRecord r;
+    r.t_s = t;
+    r.ship = plant_.ship();
+    r.deck = deck_from_ship(r.ship, p_.p_S_pad_m);
+    r.uav = plant_.uav();
+    r.wind_W_mps = plant_.quadrotor().wind_W_mps(plant_.y());
+    r.step = st;
+    rec_->ticks.push_back(r);
+  }
+  auto& slot = q_cmd_.push_slot();
+  slot.t_arrival_s = t + p_.command_latency_s;
+  slot.m = st.command_W;
+}
+
+bool ClosedLoop::deck_collision() const {
+  const DeckState d = plant_.deck();
+  const double* y = plant_.y();
+  for (std::size_t i = 0; i < 4; ++i) {
+    const Vec3 r_D = d.R_W_D.transpose() * (plant_.quadrotor().leg_W_m(y, i) - d.p_W_pad_m);
+    if (r_D.z() > 0.0 && plant_.over_deck(r_D)) return true;  // below the deck plane, over the deck
+  }
+  return false;
+}
+
+void ClosedLoop::finish(WorldOutcome& o, Termination why) {
+  o.seed = seed_;
+  o.termination = why;
+  o.t_end_s = plant_.t_s();
+  o.touchdown = why == Termination::Touchdown;
+  if (o.touchdown) o.td = plant_.touchdown();
+  o.state_at_end = state_;
+  o.in_landing_state = o.touchdown && state_ == mission::State::Landing;
+  o.cvode_steps = plant_.num_steps();
+  o.rhs_evals = plant_.num_rhs_evals();
+  o.success = is_success(o, p_.success);
+}
+
+WorldOutcome ClosedLoop::run() {
+  const auto at = [](long n, double rate) { return static_cast<double>(n) / rate; };
+  long k_ctrl = 0, n_ship = 0, n_uav = 0, n_cam = 0, n_gust = 0;
+  const double T = p_.timeout_s;
+  for (;;) {
+    const double t_ctrl = at(k_ctrl, p_.control_rate_hz);
+    const double t_ship = at(n_ship, p_.ship_nav.gps.rate_hz);
+    const double t_uav = at(n_uav, p_.uav_nav.gps.rate_hz);
+    const double t_cam = at(n_cam, p_.camera.camera.rate_hz);
+    const double t_gust = at(n_gust, p_.wind.gust_update_rate_hz);
+    const double t_cmd = q_cmd_.empty() ? kInf : q_cmd_.front().t_arrival_s;
+    const double t = std::min({t_ctrl, t_ship, t_uav, t_cam, t_gust, t_cmd, T});
+    // The input jumps at gust updates and command arrivals: CVODE must stop exactly there.
+    const bool jump = t_gust == t || t_cmd <= t + kDeliveryTolerance_s || (t_ctrl == t && p_.command_latency_s == 0.0);
+    if (t > plant_.t_s()) {
+      const PlantEvent ev = plant_.advance_to(t, jump ? StopMode::Exact : StopMode::Interpolate);
+      if (ev != PlantEvent::None) {
+        finish(out_, ev == PlantEvent::Touchdown ? Termination::Touchdown : Termination::Sea);
+        return out_;
+      }
+    }
+    // Event order at t: sensors sampled, measurements delivered, stack stepped, inputs applied.
+    if (t_ship == t) sample_ship(t), ++n_ship;
+    if (t_uav == t) sample_uav(t), ++n_uav;
+    if (t_cam == t) sample_camera(t), ++n_cam;
+    const bool is_tick = t_ctrl == t;
+    if (is_tick) tick(t), ++k_ctrl;
+    bool changed = false;
+    QuadrotorInput u = plant_.input();
+    if (t_gust == t) {
+      u.gust_input_W_mps = plant_.draw_gust_input();
+      ++n_gust;
+      changed = true;
+    }
+    while (!q_cmd_.empty() && q_cmd_.front().t_arrival_s <= t + kDeliveryTolerance_s) {
+      u.command_W = q_cmd_.front().m;
+      q_cmd_.pop();
+      changed = true;
+    }
+    if (changed) plant_.set_input(u);
+    if (is_tick && deck_collision()) {
+      finish(out_, Termination::DeckCollision);
+      return out_;
+    }
+    if (t >= T) {
+      finish(out_, Termination::Timeout);
+      return out_;
+    }
+  }
+}
+
+}  // namespace
+
+WorldOutcome run_world(const stack::StackParams& stack_params, const WorldParams& params,
+                       std::uint64_t seed, WorldRecord* record) {
+  ClosedLoop loop(stack_params, params, seed, record);
+  return loop.run();
+}
+
+}  // namespace ffibvs::sim

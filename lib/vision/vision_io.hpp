@@ -1,0 +1,85 @@
+#pragma once
+/// \file vision_io.hpp
+/// The files of the vision front end (the only file I/O in ffibvs_vision): image sequences
+/// (a directory of images or a video) with their timestamps, and the camera-detections CSV.
+/// Every error is an InputError naming the file (and the line and field when there is one).
+///
+/// times.csv: a header line naming the columns, then one row per image. Column `t_s` (exposure
+/// time [s], required, finite, non-decreasing); optional column `image` (file name inside the
+/// image directory). Without `image`, rows go to the images in sorted file-name order (or to the
+/// video's frames in order). Lines starting with '#' and blank lines are skipped.
+///
+/// Detections CSV (docs/vision.md): header
+///   t_s,id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px
+/// one row per detected tag, corners TL, TR, BR, BL in the project's pixel convention; a frame
+/// without any tag is one row with id -1 and empty corner fields; rows of a frame are
+/// consecutive and share t_s.
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "pad/pad.hpp"
+#include "vision/detector.hpp"
+
+namespace ffibvs::vision {
+
+/// The rows of a times.csv.
+struct FrameTimes {
+  std::vector<double> t_s;          ///< One per row [s].
+  std::vector<std::string> image;   ///< File names per row (empty when the column is absent).
+  std::vector<int> line;            ///< Line number of each row (for messages).
+};
+
+/// Reads a times.csv. Throws InputError "<file>:<line>: t_s: ..." for a missing, non-numeric,
+/// non-finite or decreasing time, a missing header column, or a file that cannot be read.
+FrameTimes read_frame_times(const std::filesystem::path& file);
+
+/// A timed sequence of grayscale images: a directory of image files (.png .jpg .jpeg .bmp .tif
+/// .tiff .pgm .ppm, sorted by name) or a video file, paired with a times.csv.
+class ImageSequence {
+ public:
+  /// Opens `images` and pairs it with `times`. Throws InputError naming the path when it does
+  /// not exist or is not a readable video, or when an image has no timestamp (or a timestamp no
+  /// image). width_px/height_px > 0: every image must have that size.
+  ImageSequence(const std::filesystem::path& images, const std::filesystem::path& times,
+                int width_px = 0, int height_px = 0);
+  ~ImageSequence();
+  ImageSequence(ImageSequence&&) noexcept;
+  ImageSequence& operator=(ImageSequence&&) noexcept;
+
+  /// Number of frames (rows of times.csv).
+  std::size_t size() const;
+  /// Reads the next frame as CV_8UC1 (colour converted to gray). Returns false after the last.
+  /// `name` receives the file name or "<video>#<frame index>". Throws InputError naming the
+  /// file for an unreadable or wrongly sized image.
+  bool next(cv::Mat& gray, double& t_s, std::string& name);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Detects every frame of a sequence: the fast path (TrackingDetector) or, with full_frame, the
+/// full-frame detector on each image. `on_frame` (optional) sees each frame's name and
+/// detections as they come. This is the library call behind `ffibvs detect` and replay from images.
+std::vector<pad::CameraFrame> detect_sequence(
+    ImageSequence& seq, const pad::PadLayout& pad, const DetectorParams& params, bool full_frame,
+    const std::function<void(const std::string&, const pad::CameraFrame&, const DetectStats&)>& on_frame = {});
+
+/// The detections CSV text of `frames` (header included).
+std::string detections_csv(const std::vector<pad::CameraFrame>& frames);
+/// Writes detections_csv(frames) to `file` through a temporary name renamed on success.
+void write_detections_csv(const std::filesystem::path& file, const std::vector<pad::CameraFrame>& frames);
+/// Parses detections CSV text; `source` names it in messages ("<source>:<line>: <field>: ...").
+std::vector<pad::CameraFrame> parse_detections_csv(const std::string& text, const std::string& source);
+/// Reads a detections CSV file.
+std::vector<pad::CameraFrame> read_detections_csv(const std::filesystem::path& file);
+
+/// Writes `bytes` to `file` through a temporary name renamed on success (InputError on failure).
+void write_file_atomic(const std::filesystem::path& file, const std::string& bytes);
+
+}  // namespace ffibvs::vision

@@ -1,0 +1,502 @@
+// The world simulator (lib/sim/world.hpp, monte_carlo.hpp):
+//  - touchdown is a CVODE root: within 1 ms of a bisection on the closed form (trimmed constant
+//    descent onto a heaving, rolling, pitching deck); crossings outside the deck area are not
+//    touchdowns (the UAV goes on into the sea);
+//  - a closed-loop landing on a calm sea succeeds in the Landing state;
+//  - determinism (same seed, same records; thread count does not change the Monte Carlo);
+//  - latency delays delivery to the first tick >= t + L; dropouts produce no sample; link loss;
+//  - sources draw from independent streams; the step loop allocates nothing;
+//  - model B: the world's ship equals WaveShipMotion, and the closed loop runs;
+//  - validate() keys.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <new>
+
+#include "core/error.hpp"
+#include "sim/monte_carlo.hpp"
+#include "sim/world.hpp"
+
+namespace {
+std::atomic<long> g_news{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_news;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  ++g_news;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace ffibvs;
+using namespace ffibvs::sim;
+
+namespace {
+
+WorldParams calm_world() {
+  WorldParams w;
+  for (auto& d : w.ship_a.dof)
+    for (auto& s : d) s.amplitude = 0.0;
+  return w;
+}
+
+void no_gusts(WorldParams& w) {
+  w.wind.gust_sigma_horizontal_mps = 0.0;
+  w.wind.gust_sigma_vertical_mps = 0.0;
+}
+
+/// A ship that only heaves, rolls and pitches (one sinusoid each), at rest, pad at the motion
+/// centre; the UAV starts 3 m above the pad trimmed for a 0.5 m/s descent.
+WorldParams descent_world() {
+  WorldParams w;
+  for (auto& d : w.ship_a.dof)
+    for (auto& s : d) s.amplitude = 0.0;
+  w.ship_a.speed_mps = 0.0;
+  w.ship_a.dof[kHeave][0] = Sinusoid{0.8, 5.0, 0.0};
+  w.ship_a.dof[kRoll][0] = Sinusoid{deg2rad(8.0), 6.0, 0.0};
+  w.ship_a.dof[kPitch][0] = Sinusoid{deg2rad(3.0), 4.0, 0.0};
+  w.p_S_pad_m = Vec3(-5.0, 1.0, -2.0);
+  w.p_start_from_pad_W_m = Vec3(0.3, -0.2, -3.0);
+  w.v_start_W_mps = Vec3(0.0, 0.0, 0.5);
+  no_gusts(w);
+  return w;
+}
+
+/// Lowest leg height above the deck plane along its normal, from the closed forms.
+double min_leg_height(const TableShipMotion& ship, const Vec3& p_S_pad, const Vec3& p0, const Vec3& v,
+                      const QuadrotorParams& uav, double t) {
+  const DeckState d = deck_from_ship(ship.state(t), p_S_pad);
+  const Vec3 p = p0 + v * t;  // level, heading 0: legs are offsets in W
+  double h = 1e300;
+  for (const Vec3& l : uav.legs_B_m) h = std::min(h, -d.R_W_D.col(2).dot(p + l - d.p_W_pad_m));
+  return h;
+}
+
+/// The stack as configs/default.toml sets it (the library's own level defaults are tighter:
+/// with them IBVS levels rarely complete at sea state 4).
+stack::StackParams stack_params() {
+  stack::StackParams p;
+  p.ibvs.k_per_px = 0.01;
+  p.levels[0].desired_altitude_m = 7.0;
+  p.levels[0].completion_threshold_px = 30.0;
+  p.levels[1].desired_altitude_m = 4.0;
+  p.levels[1].completion_threshold_px = 25.0;
+  p.levels[2].desired_altitude_m = 1.5;
+  p.levels[2].completion_threshold_px = 30.0;
+  p.p_B_cam_m = Vec3(0.0, 0.0, 0.1);
+  p.estimator.gps.q_psd = 1.0;
+  p.estimator.gps.r_pos_m2 = 25.0;
+  p.estimator.gps.r_vel_m2s2 = 0.0025;
+  p.estimator.camera.q_psd = 1.0;
+  p.estimator.camera.r_pos_m2 = 0.04;
+  return p;
+}
+
+/// Equal, or both NaN.
+bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+}  // namespace
+
+TEST(WorldPlant, TouchdownRootMatchesBisectionOnTheClosedForm) {
+  for (std::uint64_t seed : {1ull, 2ull, 3ull}) {
+    const WorldParams w = descent_world();
+    WorldPlant plant(w, seed);
+    const Vec3 p0 = plant.uav().p_W_m;
+    const PlantEvent ev = plant.advance_to(30.0);
+    ASSERT_EQ(ev, PlantEvent::Touchdown) << "seed " << seed;
+    const TouchdownInfo& td = plant.touchdown();
+
+    // Reference: first zero of the lowest leg height, scanned at 1 ms, then bisected.
+    const TableShipMotion ship(plant.ship_a_params());
+    const auto h = [&](double t) { return min_leg_height(ship, w.p_S_pad_m, p0, w.v_start_W_mps, w.uav, t); };
+    double lo = 0.0, hi = 0.0;
+    ASSERT_GT(h(0.0), 0.0);
+    for (double t = 1e-3; t < 30.0; t += 1e-3)
+      if (h(t) <= 0.0) {
+        lo = t - 1e-3;
+        hi = t;
+        break;
+      }
+    ASSERT_GT(hi, 0.0);
+    for (int i = 0; i < 60; ++i) ((h(0.5 * (lo + hi)) > 0.0) ? lo : hi) = 0.5 * (lo + hi);
+    EXPECT_NEAR(td.t_s, 0.5 * (lo + hi), 1e-3) << "seed " << seed;
+    EXPECT_NEAR(plant.t_s(), td.t_s, 0.0);
+    // The UAV went straight down: touchdown point = start offset seen in the deck plane.
+    const DeckState d = deck_from_ship(ship.state(td.t_s), w.p_S_pad_m);
+    const Vec3 r_D = d.R_W_D.transpose() * (p0 + w.v_start_W_mps * td.t_s - d.p_W_pad_m);
+    EXPECT_NEAR(td.touchdown_D_m.x(), r_D.x(), 1e-6);
+    EXPECT_NEAR(td.touchdown_D_m.y(), r_D.y(), 1e-6);
+    EXPECT_NEAR(td.error_m, r_D.head<2>().norm(), 1e-6);
+    EXPECT_NEAR(td.vz_rel_mps, 0.5 - d.v_W_pad_mps.z() -
+                                   (d.R_W_D * body_rates_from_euler_rates(ship.state(td.t_s).attitude_rad,
+                                                                          ship.state(td.t_s).euler_rates_radps))
+                                       .cross(d.R_W_D * Vec3(r_D.x(), r_D.y(), 0.0)).z(),
+                1e-6);
+    EXPECT_NEAR(plant.leg_height_m(static_cast<std::size_t>(td.leg)), 0.0, 1e-6);
+  }
+}
+
+TEST(WorldPlant, CrossingTheDeckPlaneOutsideTheDeckIsNotATouchdown) {
+  WorldParams w = descent_world();
+  w.p_start_from_pad_W_m = Vec3(0.0, 8.0, -3.0);  // 8 m to starboard: beyond the 5 m half width
+  WorldPlant plant(w, 4);
+  const PlantEvent ev = plant.advance_to(60.0);
+  EXPECT_EQ(ev, PlantEvent::Sea);
+  EXPECT_NEAR(plant.uav().p_W_m.z(), plant.sea_z_W_m(), 1e-6);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_LT(plant.leg_height_m(i), 0.0);  // it did cross
+}
+
+TEST(WorldPlant, InputIsHeldAndTrimmedStartIsSteady) {
+  WorldParams w = calm_world();
+  no_gusts(w);
+  w.v_start_W_mps = Vec3(5.14, 0.0, 0.0);
+  WorldPlant plant(w, 1);
+  const Vec3 p0 = plant.uav().p_W_m;
+  EXPECT_EQ(plant.advance_to(10.0), PlantEvent::None);
+  EXPECT_NEAR((plant.uav().p_W_m - p0 - Vec3(51.4, 0, 0)).norm(), 0.0, 1e-6);
+  QuadrotorInput u = plant.input();
+  u.command_W = Vec4(5.14, 0.0, -1.0, 0.0);  // climb at 1 m/s
+  plant.set_input(u);
+  EXPECT_EQ(plant.advance_to(20.0), PlantEvent::None);
+  EXPECT_NEAR(plant.uav().v_W_mps.z(), -1.0, 1e-3);
+}
+
+TEST(World, CalmSeaClosedLoopLandingSucceedsInTheLandingState) {
+  const WorldParams w = calm_world();
+  WorldRecord rec;
+  const WorldOutcome o = run_world(stack_params(), w, 7, &rec);
+  ASSERT_EQ(o.termination, Termination::Touchdown) << "ended " << to_string(o.termination) << " at " << o.t_end_s;
+  EXPECT_TRUE(o.in_landing_state);
+  EXPECT_LT(o.td.error_m, 0.3);
+  EXPECT_TRUE(o.success);
+  EXPECT_GT(o.td.vz_rel_mps, 0.0);
+  EXPECT_LT(o.td.vz_rel_mps, 1.0);
+  // The whole procedure was flown.
+  bool seen[7] = {};
+  for (const auto& tr : rec.transitions) seen[static_cast<int>(tr.state)] = true;
+  for (auto s : {mission::State::Rendezvous, mission::State::Ibvs1, mission::State::Ibvs2,
+                 mission::State::Ibvs3, mission::State::Landing})
+    EXPECT_TRUE(seen[static_cast<int>(s)]) << mission::to_string(s);
+  EXPECT_EQ(rec.ticks.size(), static_cast<std::size_t>(o.ticks));
+  EXPECT_GT(o.t_landing_state_s, 0.0);
+}
+
+TEST(World, SameSeedGivesIdenticalRecordsAndAnotherSeedDoesNot) {
+  const WorldParams w;  // sea state 4, stern pad, gusts, all sensor errors
+  WorldParams shorter = w;
+  shorter.timeout_s = 40.0;
+  WorldRecord a, b, c;
+  const WorldOutcome oa = run_world(stack_params(), shorter, 11, &a);
+  const WorldOutcome ob = run_world(stack_params(), shorter, 11, &b);
+  run_world(stack_params(), shorter, 12, &c);
+  ASSERT_EQ(a.ticks.size(), b.ticks.size());
+  for (std::size_t k = 0; k < a.ticks.size(); ++k) {
+    ASSERT_EQ(a.ticks[k].uav.p_W_m, b.ticks[k].uav.p_W_m) << k;
+    ASSERT_EQ(a.ticks[k].step.command_W, b.ticks[k].step.command_W) << k;
+    ASSERT_EQ(a.ticks[k].deck.p_W_pad_m, b.ticks[k].deck.p_W_pad_m) << k;
+  }
+  ASSERT_EQ(a.camera.size(), b.camera.size());
+  for (std::size_t k = 0; k < a.camera.size(); ++k) {
+    ASSERT_EQ(a.camera[k].m.count, b.camera[k].m.count);
+    for (int i = 0; i < a.camera[k].m.count; ++i)
+      ASSERT_EQ(a.camera[k].m.detections[static_cast<std::size_t>(i)].corners_px[0],
+                b.camera[k].m.detections[static_cast<std::size_t>(i)].corners_px[0]);
+  }
+  ASSERT_EQ(a.ship_nav.size(), b.ship_nav.size());
+  for (std::size_t k = 0; k < a.ship_nav.size(); ++k) ASSERT_EQ(a.ship_nav[k].m.p_W_m, b.ship_nav[k].m.p_W_m);
+  EXPECT_EQ(oa.t_end_s, ob.t_end_s);
+  EXPECT_EQ(oa.cvode_steps, ob.cvode_steps);
+  // Another seed: other phases, other noise.
+  EXPECT_NE(a.ticks[50].deck.p_W_pad_m, c.ticks[50].deck.p_W_pad_m);
+  EXPECT_NE(a.uav_nav[5].m.p_W_m, c.uav_nav[5].m.p_W_m);
+}
+
+TEST(MonteCarlo, ThreadCountDoesNotChangeTheResults) {
+  WorldParams w;
+  w.timeout_s = 120.0;
+  const MonteCarloResult one = run_monte_carlo(stack_params(), w, 6, 100, 1);
+  int calls = 0, last = 0;
+  const MonteCarloResult three = run_monte_carlo(stack_params(), w, 6, 100, 3, [&](int done, int total) {
+    ++calls;
+    EXPECT_EQ(total, 6);
+    EXPECT_GT(done, last);
+    last = done;
+  });
+  EXPECT_EQ(calls, 6);
+  ASSERT_EQ(one.outcomes.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(one.outcomes[i].seed, 100 + i);
+    EXPECT_EQ(one.outcomes[i].termination, three.outcomes[i].termination);
+    EXPECT_EQ(one.outcomes[i].t_end_s, three.outcomes[i].t_end_s);
+    EXPECT_TRUE(same(one.outcomes[i].td.error_m, three.outcomes[i].td.error_m));
+  }
+  const MonteCarloSummary &s1 = one.summary, &s3 = three.summary;
+  EXPECT_EQ(s1.runs, 6);
+  EXPECT_EQ(s1.successes, s3.successes);
+  EXPECT_EQ(s1.touchdowns, s3.touchdowns);
+  EXPECT_TRUE(same(s1.touchdown_error_mean_m, s3.touchdown_error_mean_m));
+  EXPECT_TRUE(same(s1.touchdown_error_std_m, s3.touchdown_error_std_m));
+  EXPECT_TRUE(same(s1.touchdown_error_max_m, s3.touchdown_error_max_m));
+  EXPECT_TRUE(same(s1.sim_seconds, s3.sim_seconds));
+  EXPECT_EQ(s1.wall_seconds, 0.0);  // no clock given
+  // The summary is the statistics of the outcomes.
+  double sum = 0;
+  int n = 0;
+  for (const auto& o : one.outcomes)
+    if (o.touchdown) sum += o.td.error_m, ++n;
+  ASSERT_GT(n, 0);
+  EXPECT_NEAR(s1.touchdown_error_mean_m, sum / n, 1e-12);
+  // A clock is read twice.
+  double fake = 10.0;
+  const MonteCarloResult timed = run_monte_carlo(stack_params(), w, 1, 100, 1, {}, [&] { return fake += 2.0; });
+  EXPECT_DOUBLE_EQ(timed.summary.wall_seconds, 2.0);
+  EXPECT_DOUBLE_EQ(timed.summary.realtime_factor, timed.summary.sim_seconds / 2.0);
+}
+
+TEST(World, LatencyDelaysDeliveryToTheFirstTickAfterIt) {
+  WorldParams w;
+  w.timeout_s = 30.0;
+  w.camera.camera.latency_s = 0.25;
+  w.uav_nav.gps.latency_s = 0.15;
+  w.uav_nav.gps.rate_hz = 7.0;  // off the tick grid
+  w.ship_nav.gps.latency_s = 0.0;
+  w.link.latency_s = 0.0;
+  WorldRecord rec;
+  run_world(stack_params(), w, 3, &rec);
+  const double dt = 1.0 / w.control_rate_hz;
+  const auto first_tick_after = [&](double t) { return std::ceil((t - 1e-9) / dt) * dt; };
+  ASSERT_GT(rec.camera.size(), 100u);
+  for (const auto& d : rec.camera) {
+    EXPECT_NEAR(d.t_delivered_s, first_tick_after(d.m.t_s + 0.25), 1e-9);
+    EXPECT_GE(d.t_delivered_s - d.m.t_s, 0.25 - 1e-9);
+  }
+  ASSERT_GT(rec.uav_nav.size(), 100u);
+  for (const auto& d : rec.uav_nav) EXPECT_NEAR(d.t_delivered_s, first_tick_after(d.m.t_s + 0.15), 1e-9);
+  for (const auto& d : rec.ship_nav) EXPECT_NEAR(d.t_delivered_s, d.m.t_s, 1e-9);  // zero latency: same tick
+  // Samples carry their own time stamps, on their own grids.
+  EXPECT_NEAR(rec.uav_nav[3].m.t_s, 3.0 / 7.0, 1e-12);
+}
+
+TEST(World, DropoutWindowsProduceNoSamplesAndLinkLossDropsAShare) {
+  WorldParams w;
+  w.timeout_s = 40.0;
+  w.ship_nav.dropouts = {TimeWindow{10.0, 15.0}};
+  w.uav_nav.dropouts = {TimeWindow{20.0, 22.5}, TimeWindow{30.0, 30.0}};
+  w.link.loss_probability = 0.0;
+  WorldRecord rec;
+  run_world(stack_params(), w, 5, &rec);
+  int before = 0, after = 0;
+  for (const auto& d : rec.ship_nav) {
+    EXPECT_FALSE(d.m.t_s >= 10.0 && d.m.t_s <= 15.0) << d.m.t_s;
+    before += d.m.t_s < 10.0;
+    after += d.m.t_s > 15.0;
+  }
+  EXPECT_EQ(before, 100);  // 10 Hz, t = 0 .. 9.9
+  EXPECT_GT(after, 200);
+  for (const auto& d : rec.uav_nav) {
+    EXPECT_FALSE(d.m.t_s >= 20.0 && d.m.t_s <= 22.5) << d.m.t_s;
+    EXPECT_NE(d.m.t_s, 30.0);
+  }
+  EXPECT_EQ(rec.uav_nav.size(), 401u - 26u - 1u);
+
+  WorldParams lossy = w;
+  lossy.ship_nav.dropouts.clear();
+  lossy.link.loss_probability = 0.5;
+  WorldRecord r2;
+  run_world(stack_params(), lossy, 5, &r2);
+  // 401 samples, p = 0.5: 5 sigma = 50.
+  EXPECT_NEAR(static_cast<double>(r2.ship_nav.size()), 200.5, 50.0);
+}
+
+TEST(World, SourcesDrawFromIndependentStreams) {
+  // Changing the camera's rate changes the flight, but not the UAV receiver's own error draws
+  // nor the ship phases: UAV GPS error = sample - truth at the same tick.
+  WorldParams a;
+  a.timeout_s = 30.0;
+  WorldParams b = a;
+  b.camera.camera.rate_hz = 20.0;
+  b.camera.camera.pixel_noise_px = 2.0;
+  WorldRecord ra, rb;
+  run_world(stack_params(), a, 9, &ra);
+  run_world(stack_params(), b, 9, &rb);
+  ASSERT_EQ(ra.uav_nav.size(), rb.uav_nav.size());
+  ASSERT_EQ(ra.ticks.size(), rb.ticks.size());
+  bool flights_differ = false;
+  for (std::size_t k = 0; k < ra.uav_nav.size(); ++k) {
+    ASSERT_EQ(ra.uav_nav[k].m.t_s, ra.ticks[k].t_s);  // 10 Hz, zero latency: one per tick
+    const Vec3 ea = ra.uav_nav[k].m.p_W_m - ra.ticks[k].uav.p_W_m;
+    const Vec3 eb = rb.uav_nav[k].m.p_W_m - rb.ticks[k].uav.p_W_m;
+    EXPECT_NEAR((ea - eb).norm(), 0.0, 1e-9) << k;
+    EXPECT_EQ(ra.ticks[k].deck.p_W_pad_m, rb.ticks[k].deck.p_W_pad_m);
+    flights_differ |= ra.ticks[k].uav.p_W_m != rb.ticks[k].uav.p_W_m;
+  }
+  EXPECT_TRUE(flights_differ);
+  EXPECT_NE(stream_seed(9, RandomStream::Camera), stream_seed(9, RandomStream::UavGps));
+  EXPECT_NE(stream_seed(9, RandomStream::Camera), stream_seed(10, RandomStream::Camera));
+}
+
+TEST(World, OccludedTagsAreNotDeliveredAndFullOcclusionMeansHold) {
+  WorldParams w = calm_world();
+  w.timeout_s = 45.0;
+  w.camera.occlusions = {TagOcclusion{-1, 25.0, 26.5}};  // everything, 1.5 s, during IBVS
+  WorldRecord rec;
+  const WorldOutcome o = run_world(stack_params(), w, 7, &rec);
+  for (const auto& d : rec.camera)
+    if (d.m.t_s >= 25.0 && d.m.t_s <= 26.5) {
+      EXPECT_EQ(d.m.count, 0);
+    }
+  EXPECT_GE(o.holds, 1);
+  bool hold_in_window = false;
+  for (const auto& tr : rec.transitions)
+    hold_in_window |= tr.state == mission::State::Hold && tr.t_s >= 25.0 && tr.t_s <= 26.6;
+  EXPECT_TRUE(hold_in_window);
+}
+
+TEST(World, StepLoopAllocatesNothing) {
+  // Setup allocates; the loop must not: a run twice as long allocates exactly as much.
+  WorldParams w;
+  const auto allocations = [&](double T) {
+    WorldParams x = w;
+    x.timeout_s = T;
+    const long before = g_news.load();
+    const WorldOutcome o = run_world(stack_params(), x, 21, nullptr);
+    EXPECT_EQ(o.termination, Termination::Timeout);
+    return g_news.load() - before;
+  };
+  const long n20 = allocations(20.0), n40 = allocations(40.0);
+  EXPECT_GT(n20, 0);
+  EXPECT_EQ(n20, n40);
+  // With a record the buffers are reserved up front: still no growth with time.
+  const auto with_record = [&](double T) {
+    WorldParams x = w;
+    x.timeout_s = T;
+    WorldRecord rec;
+    const long before = g_news.load();
+    run_world(stack_params(), x, 21, &rec);
+    return g_news.load() - before;
+  };
+  EXPECT_EQ(with_record(20.0), with_record(40.0));
+}
+
+TEST(World, ModelBShipMatchesWaveShipMotionAndTheClosedLoopRuns) {
+  // The same sea through WaveShipMotion (its own CVODE at rtol 1e-8, interpolated output).
+  const auto max_errors = [](const WorldParams& w, std::uint64_t seed, WorldOutcome& o) {
+    WorldRecord rec;
+    o = run_world(stack_params(), w, seed, &rec);
+    WaveMotionParams b = w.ship_b;
+    b.waves.seed = stream_seed(seed, RandomStream::Waves);
+    WaveShipMotion ref(b);
+    Vec3 err = Vec3::Zero();  // heave [m], roll, pitch [rad]
+    double heave_sq = 0, surge_err = 0;
+    for (const TickRecord& r : rec.ticks) {
+      const ShipState s = ref.state(r.t_s);
+      err = err.cwiseMax(Vec3(std::abs(r.ship.p_W_m.z() - s.p_W_m.z()),
+                              std::abs(r.ship.attitude_rad.roll - s.attitude_rad.roll),
+                              std::abs(r.ship.attitude_rad.pitch - s.attitude_rad.pitch)));
+      surge_err = std::max(surge_err, std::abs(r.ship.p_W_m.x() - s.p_W_m.x()));
+      heave_sq += s.p_W_m.z() * s.p_W_m.z();
+    }
+    EXPECT_GT(rec.ticks.size(), 300u);
+    EXPECT_GT(std::sqrt(heave_sq / static_cast<double>(rec.ticks.size())), 0.1);  // a real sea
+    EXPECT_LT(surge_err, 1e-9);  // closed form, same phases
+    return err;
+  };
+  WorldParams w;
+  w.ship_model = ShipModel::WavesB;
+  // Tight tolerances: the embedding is the same system.
+  WorldParams tight = w;
+  tight.timeout_s = 60.0;
+  tight.cvode.rtol = 1e-10;
+  tight.cvode.atol = 1e-8;
+  WorldOutcome o;
+  const Vec3 e_tight = max_errors(tight, 13, o);
+  EXPECT_LT(e_tight.x(), 1e-5);
+  EXPECT_LT(e_tight.y(), 1e-6);
+  EXPECT_LT(e_tight.z(), 1e-6);
+  // Default tolerances: the accuracy docs/simulator.md states, over a whole landing.
+  const Vec3 e = max_errors(w, 13, o);
+  EXPECT_LT(e.x(), 1e-3);
+  EXPECT_LT(e.y(), 1.5e-4);
+  EXPECT_LT(e.z(), 1.5e-4);
+  EXPECT_NE(o.termination, Termination::DeckCollision);
+  EXPECT_GT(o.ticks, 300);  // it flew the approach at least
+}
+
+TEST(World, SuccessCriteria) {
+  WorldOutcome o;
+  o.touchdown = true;
+  o.td.error_m = 0.5;
+  o.td.vz_rel_mps = 1.0;
+  SuccessCriteria c;
+  EXPECT_TRUE(is_success(o, c));
+  c.require_landing_state = true;
+  EXPECT_FALSE(is_success(o, c));
+  o.in_landing_state = true;
+  EXPECT_TRUE(is_success(o, c));
+  o.td.vz_rel_mps = -1.6;
+  EXPECT_FALSE(is_success(o, c));
+  o.td.vz_rel_mps = 1.0;
+  o.td.error_m = 1.4;
+  EXPECT_FALSE(is_success(o, c));
+  o.td.error_m = 0.5;
+  o.touchdown = false;
+  EXPECT_FALSE(is_success(o, c));
+}
+
+TEST(WorldParams, ValidateNamesTheKey) {
+  const auto expect_key = [](const std::function<void(WorldParams&)>& f, const std::string& key) {
+    WorldParams p;
+    f(p);
+    try {
+      p.validate("world");
+      ADD_FAILURE() << "no throw for " << key;
+    } catch (const InvalidParameter& e) {
+      EXPECT_EQ(e.key(), key);
+    }
+  };
+  WorldParams{}.validate("world");
+  expect_key([](auto& p) { p.ship_model = static_cast<ShipModel>(7); }, "world.ship_model");
+  expect_key([](auto& p) { p.ship_a.speed_mps = -1; }, "world.ship_a.speed_mps");
+  expect_key([](auto& p) { p.ship_b.speed_mps = -1; }, "world.ship_b.speed_mps");
+  expect_key([](auto& p) { p.p_S_pad_m.x() = NAN; }, "world.p_S_pad_m");
+  expect_key([](auto& p) { p.deck_half_size_m.x() = 0; }, "world.deck_half_size_m[0]");
+  expect_key([](auto& p) { p.deck_half_size_m.y() = -1; }, "world.deck_half_size_m[1]");
+  expect_key([](auto& p) { p.freeboard_m = 0; }, "world.freeboard_m");
+  expect_key([](auto& p) { p.uav.mass_kg = 0; }, "world.uav.mass_kg");
+  expect_key([](auto& p) { p.wind.gust_tau_s = 0; }, "world.wind.gust_tau_s");
+  expect_key([](auto& p) { p.p_start_from_pad_W_m.z() = INFINITY; }, "world.p_start_from_pad_W_m");
+  expect_key([](auto& p) { p.start_yaw_rad = NAN; }, "world.start_yaw_rad");
+  expect_key([](auto& p) { p.v_start_W_mps.x() = NAN; }, "world.v_start_W_mps");
+  expect_key([](auto& p) { p.start_state = mission::State::Hold; }, "world.start_state");
+  expect_key([](auto& p) { p.ship_nav.gps.rate_hz = 0; }, "world.ship_nav.gps.rate_hz");
+  expect_key([](auto& p) { p.ship_nav.heading_noise_rad = -1; }, "world.ship_nav.heading_noise_rad");
+  expect_key([](auto& p) { p.ship_nav.dropouts = {TimeWindow{5, 4}}; }, "world.ship_nav.dropouts[0].t1_s");
+  expect_key([](auto& p) { p.ship_nav.dropouts = {TimeWindow{0, 1}, TimeWindow{NAN, 4}}; },
+             "world.ship_nav.dropouts[1].t0_s");
+  expect_key([](auto& p) { p.link.latency_s = -0.1; }, "world.link.latency_s");
+  expect_key([](auto& p) { p.link.loss_probability = 1.5; }, "world.link.loss_probability");
+  expect_key([](auto& p) { p.uav_nav.gps.sigma_vel_mps = -1; }, "world.uav_nav.gps.sigma_vel_mps");
+  expect_key([](auto& p) { p.uav_nav.attitude_noise_rad = -1; }, "world.uav_nav.attitude_noise_rad");
+  expect_key([](auto& p) { p.uav_nav.dropouts = {TimeWindow{3, 2}}; }, "world.uav_nav.dropouts[0].t1_s");
+  expect_key([](auto& p) { p.gps_common_mode_fraction = 1.1; }, "world.gps_common_mode_fraction");
+  expect_key([](auto& p) { p.camera.camera.pixel_noise_px = -1; }, "world.camera.camera.pixel_noise_px");
+  expect_key([](auto& p) { p.camera.occlusions = {TagOcclusion{3, 2.0, 1.0}}; }, "world.camera.occlusions[0].t1_s");
+  expect_key([](auto& p) { p.control_rate_hz = 0; }, "world.control_rate_hz");
+  expect_key([](auto& p) { p.command_latency_s = -1; }, "world.command_latency_s");
+  expect_key([](auto& p) { p.timeout_s = 0; }, "world.timeout_s");
+  expect_key([](auto& p) { p.cvode.rtol = 0; }, "world.cvode.rtol");
+  expect_key([](auto& p) { p.success.max_error_m = 0; }, "world.success.max_error_m");
+  expect_key([](auto& p) { p.success.max_vz_rel_mps = -1; }, "world.success.max_vz_rel_mps");
+  EXPECT_THROW(run_monte_carlo(stack_params(), WorldParams{}, 1, 0, 0), std::invalid_argument);
+}

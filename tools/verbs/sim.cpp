@@ -1,0 +1,153 @@
+// ffibvs sim: N closed-loop landings in the CVODE world (run i uses seed S+i), a per-run CSV,
+// summary.json, and full datasets (docs/log-format.md) of the first --record runs.
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "io/dataset_writer.hpp"
+#include "io/params_io.hpp"
+#include "io/world_io.hpp"
+#include "sim/monte_carlo.hpp"
+#include "verbs/verb.hpp"
+
+namespace ffibvs::tools {
+
+namespace {
+
+std::string read_text(const std::string& file) {
+  std::ifstream f(file, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+nlohmann::json summary_json(const sim::MonteCarloSummary& m) {
+  nlohmann::json j;
+  j["runs"] = m.runs;
+  j["successes"] = m.successes;
+  j["success_rate"] = m.success_rate;
+  j["touchdowns"] = m.touchdowns;
+  j["touchdowns_in_landing_state"] = m.touchdowns_in_landing;
+  j["sea"] = m.sea;
+  j["deck_collisions"] = m.deck_collisions;
+  j["timeouts"] = m.timeouts;
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  j["touchdown_error_mean_m"] = num(m.touchdown_error_mean_m);
+  j["touchdown_error_std_m"] = num(m.touchdown_error_std_m);
+  j["touchdown_error_max_m"] = num(m.touchdown_error_max_m);
+  j["touchdown_vz_rel_max_mps"] = num(m.touchdown_vz_rel_max_mps);
+  j["mean_time_to_land_s"] = num(m.mean_time_to_land_s);
+  j["sim_seconds"] = m.sim_seconds;
+  j["wall_seconds"] = m.wall_seconds;
+  j["realtime_factor"] = m.realtime_factor;
+  return j;
+}
+
+}  // namespace
+
+Verb sim_verb() {
+  return {"sim", [](CLI::App& app) -> std::function<int()> {
+            auto* cmd = app.add_subcommand(
+                "sim", "Closed-loop landings in the simulated world (quadrotor, ship, sensors; "
+                       "CVODE): per-run CSV, summary.json and recorded datasets");
+            struct Opts {
+              std::string config, out;
+              int runs = 10, threads = 0, record = 1;
+              unsigned long long seed = 1;
+              bool force = false;
+            };
+            auto o = std::make_shared<Opts>();
+            cmd->add_option("--config,-c", o->config, "TOML config file")->required();
+            cmd->add_option("--out,-o", o->out, "output directory (created)")->required();
+            cmd->add_option("--runs,-n", o->runs, "number of landings")->capture_default_str()->check(CLI::Range(1, 1000000));
+            cmd->add_option("--seed,-s", o->seed, "seed of run 0; run i uses seed+i")->capture_default_str();
+            cmd->add_option("--threads,-j", o->threads, "worker threads (0 = all cores); results do not depend on it")
+                ->capture_default_str()->check(CLI::Range(0, 256));
+            cmd->add_option("--record", o->record, "write a full dataset for the first N runs")
+                ->capture_default_str()->check(CLI::Range(0, 1000000));
+            cmd->add_flag("--force", o->force, "replace an existing output directory's files");
+            return [o] {
+              const io::Config c = io::Config::load(o->config);
+              const stack::StackParams sp = io::read_stack_params(c);
+              const sim::WorldParams wp = io::read_world_params(c);
+              c.touch("demo");
+              c.touch("scenario");
+              c.reject_unknown();
+              namespace fs = std::filesystem;
+              const fs::path out(o->out);
+              if (fs::exists(out / "summary.json") && !o->force)
+                throw InputError(out.string() + ": holds a previous run (summary.json); use --force or another --out");
+              fs::create_directories(out);
+              const int threads = o->threads > 0 ? o->threads
+                                                 : std::max(1u, std::thread::hardware_concurrency());
+              const auto t0 = std::chrono::steady_clock::now();
+              const auto now = [t0] {
+                return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+              };
+              std::fprintf(stderr, "ffibvs sim: %d runs, seeds %llu..%llu, %d threads\n", o->runs, o->seed,
+                           o->seed + static_cast<unsigned long long>(o->runs) - 1, threads);
+              const auto progress = [&](int done, int total) {
+                if (done == total || done % std::max(1, total / 20) == 0)
+                  std::fprintf(stderr, "\r  %d/%d runs (%.1f s)", done, total, now());
+                if (done == total) std::fprintf(stderr, "\n");
+              };
+              const sim::MonteCarloResult mc =
+                  sim::run_monte_carlo(sp, wp, o->runs, o->seed, threads, progress, now);
+
+              // Per-run table.
+              std::string csv =
+                  "run,seed,termination,success,touchdown,in_landing_state,t_end_s,t_touchdown_s,"
+                  "touchdown_x_D_m,touchdown_y_D_m,touchdown_error_m,vz_rel_mps,holds,risings,resets\n";
+              char buf[512];
+              for (std::size_t i = 0; i < mc.outcomes.size(); ++i) {
+                const auto& r = mc.outcomes[i];
+                std::snprintf(buf, sizeof buf, "%zu,%llu,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d\n", i,
+                              static_cast<unsigned long long>(r.seed), sim::to_string(r.termination), r.success,
+                              r.touchdown, r.in_landing_state, r.t_end_s, r.touchdown ? r.td.t_s : NAN,
+                              r.touchdown ? r.td.touchdown_D_m.x() : NAN, r.touchdown ? r.td.touchdown_D_m.y() : NAN,
+                              r.touchdown ? r.td.error_m : NAN, r.touchdown ? r.td.vz_rel_mps : NAN, r.holds,
+                              r.risings, r.resets);
+                csv += buf;
+              }
+              io::write_file_atomic(out / "runs.csv", csv);
+
+              // Datasets of the first runs (re-run with recording: same seed, same result).
+              const std::string config_text = read_text(o->config);
+              for (int i = 0; i < std::min(o->record, o->runs); ++i) {
+                sim::WorldRecord rec;
+                const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(i);
+                const sim::WorldOutcome r = sim::run_world(sp, wp, seed, &rec);
+                char name[32];
+                std::snprintf(name, sizeof name, "run_%04d", i);
+                const fs::path dir = out / name;
+                if (o->force) fs::remove_all(dir);
+                io::write_world_dataset(dir, rec, r, io::DatasetMeta{"sim", FFIBVS_VERSION, seed, o->config, config_text});
+              }
+
+              nlohmann::json j = summary_json(mc.summary);
+              j["seed"] = o->seed;
+              j["threads"] = threads;
+              j["config_file"] = o->config;
+              j["tool_version"] = FFIBVS_VERSION;
+              io::write_file_atomic(out / "summary.json", j.dump(2) + "\n");  // last: marks completion
+
+              const auto& m = mc.summary;
+              std::printf("runs %d, successes %d (%.1f %%), touchdowns %d (%d in Landing), sea %d, timeouts %d\n",
+                          m.runs, m.successes, 100.0 * m.success_rate, m.touchdowns, m.touchdowns_in_landing,
+                          m.sea, m.timeouts);
+              std::printf("touchdown error mean %.3f m, std %.3f m, max %.3f m; max |vz_rel| %.2f m/s; "
+                          "mean time to land %.1f s\n",
+                          m.touchdown_error_mean_m, m.touchdown_error_std_m, m.touchdown_error_max_m,
+                          m.touchdown_vz_rel_max_mps, m.mean_time_to_land_s);
+              std::printf("simulated %.0f s in %.2f s wall (%.0fx realtime); results in %s\n", m.sim_seconds,
+                          m.wall_seconds, m.realtime_factor, out.string().c_str());
+              return kExitOk;
+            };
+          }};
+}
+
+}  // namespace ffibvs::tools
