@@ -3,12 +3,11 @@
 namespace ffibvs::tools {
 
 Verb demo_verb();
-Verb check_verb();
-Verb pad_verb();
-Verb detect_verb();
-Verb bands_verb();
 Verb sim_verb();
+Verb check_verb();
 
-std::vector<Verb> all_verbs() { return {demo_verb(), sim_verb(), check_verb(), pad_verb(), bands_verb(), detect_verb()}; }
+// pad, bands and detect (tools/verbs/{pad,bands,detect}.cpp) are registered here once the vision
+// library (lib/vision) is enabled in the build.
+std::vector<Verb> all_verbs() { return {demo_verb(), sim_verb(), check_verb()}; }
 
 }  // namespace ffibvs::tools
