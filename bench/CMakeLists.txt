@@ -5,7 +5,7 @@ function(ffibvs_add_bench name)
   target_link_libraries(${name} PRIVATE ${B_LIBS} benchmark::benchmark_main ffibvs_warnings)
 endfunction()
 
-foreach(m camera ibvs estimation stack sim)
+foreach(m camera ibvs estimation stack sim vision io replay tune)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
     add_subdirectory(${m})
   endif()

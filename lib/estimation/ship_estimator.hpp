@@ -118,7 +118,11 @@ class BasicShipEstimator {
     }
     started_ = true;
     t_prev_ = t_s;
-    const Mat Qu = KF::process_noise(dt, 1.0);
+    if (dt != Qu_dt_) {  // fixed-rate loops reuse it
+      Qu_ = KF::process_noise(dt, 1.0);
+      Qu_dt_ = dt;
+    }
+    const Mat& Qu = Qu_;
     const bool bc = params_.fusion == FusionRule::BarShalomCampo;
     const bool both_before = gps_.initialised() && cam_.initialised();
     const bool track12 = bc && both_before;
@@ -197,6 +201,8 @@ class BasicShipEstimator {
   Gps gps_;
   Camera cam_;
   Mat P12_ = Mat::Zero();
+  Mat Qu_ = Mat::Zero();  // unit-PSD process noise for Qu_dt_
+  double Qu_dt_ = 0.0;
   bool started_ = false;
   double t_prev_ = 0.0;
 };

@@ -46,6 +46,54 @@ void write_text(const fs::path& file, const std::string& text) {
   if (!f.flush()) throw InputError(file.string() + ": write failed");
 }
 
+std::string ship_nav_csv(const std::vector<sim::Delivered<stack::ShipNavSample>>& rows) {
+  std::string s = header(logfmt::kShipNavColumns);
+  for (const auto& d : rows) {
+    const auto& m = d.m;
+    s += num(m.t_s) + ',' + num(d.t_delivered_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
+         ',' + num(m.p_W_m.z()) + ',' + num(m.v_W_mps.x()) + ',' + num(m.v_W_mps.y()) + ',' +
+         num(m.v_W_mps.z()) + ',' + num(m.heading_rad) + ",sim\n";
+  }
+  return s;
+}
+
+/// One truth.csv row; u == nullptr leaves the UAV columns empty.
+void truth_row(std::string& t, double t_s, const sim::DeckState& d, const sim::QuadrotorState* u,
+               const sim::ShipState& ship) {
+  t += num(t_s) + ',' + num(d.p_W_pad_m.x()) + ',' + num(d.p_W_pad_m.y()) + ',' + num(d.p_W_pad_m.z()) +
+       ',' + num(d.v_W_pad_mps.x()) + ',' + num(d.v_W_pad_mps.y()) + ',' + num(d.v_W_pad_mps.z()) + ',' +
+       num(d.attitude_rad.roll) + ',' + num(d.attitude_rad.pitch) + ',' + num(d.attitude_rad.yaw) + ',';
+  if (u)
+    t += num(u->p_W_m.x()) + ',' + num(u->p_W_m.y()) + ',' + num(u->p_W_m.z()) + ',' + num(u->v_W_mps.x()) +
+         ',' + num(u->v_W_mps.y()) + ',' + num(u->v_W_mps.z()) + ',' + num(u->attitude_rad.roll) + ',' +
+         num(u->attitude_rad.pitch) + ',' + num(u->attitude_rad.yaw) + ',';
+  else
+    t += ",,,,,,,,,";
+  t += num(ship.p_W_m.x()) + ',' + num(ship.p_W_m.y()) + ',' + num(ship.p_W_m.z()) + ',' +
+       num(ship.attitude_rad.roll) + ',' + num(ship.attitude_rad.pitch) + ',' + num(ship.attitude_rad.yaw) +
+       '\n';
+}
+
+fs::path begin_dataset(const fs::path& dir) {
+  if (fs::exists(dir)) throw InputError(dir.string() + ": exists; refusing to overwrite a dataset");
+  const fs::path tmp = dir.string() + ".partial";
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  if (!fs::create_directories(tmp, ec)) throw InputError(tmp.string() + ": cannot create: " + ec.message());
+  return tmp;
+}
+
+nlohmann::json meta_json(const DatasetMeta& meta) {
+  nlohmann::json j;
+  j["format_version"] = logfmt::kFormatVersion;
+  j["kind"] = meta.kind;
+  j["tool_version"] = meta.tool_version;
+  j["seed"] = meta.seed;
+  j["config_file"] = meta.config_file;
+  j["config"] = meta.config_text;
+  return j;
+}
+
 }  // namespace
 
 void write_file_atomic(const fs::path& file, const std::string& text) {
@@ -56,22 +104,8 @@ void write_file_atomic(const fs::path& file, const std::string& text) {
 
 void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
                          const sim::WorldOutcome& out, const DatasetMeta& meta) {
-  if (fs::exists(dir)) throw InputError(dir.string() + ": exists; refusing to overwrite a dataset");
-  const fs::path tmp = dir.string() + ".partial";
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  if (!fs::create_directories(tmp, ec)) throw InputError(tmp.string() + ": cannot create: " + ec.message());
-
-  {
-    std::string s = header(logfmt::kShipNavColumns);
-    for (const auto& d : rec.ship_nav) {
-      const auto& m = d.m;
-      s += num(m.t_s) + ',' + num(d.t_delivered_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
-           ',' + num(m.p_W_m.z()) + ',' + num(m.v_W_mps.x()) + ',' + num(m.v_W_mps.y()) + ',' +
-           num(m.v_W_mps.z()) + ',' + num(m.heading_rad) + ",sim\n";
-    }
-    write_text(tmp / logfmt::kShipNavFile, s);
-  }
+  const fs::path tmp = begin_dataset(dir);
+  write_text(tmp / logfmt::kShipNavFile, ship_nav_csv(rec.ship_nav));
   {
     std::string s = header(logfmt::kUavNavColumns);
     for (const auto& d : rec.uav_nav) {
@@ -117,17 +151,7 @@ void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
            std::to_string(st.level_visible[1]) + ',' + std::to_string(st.level_visible[2]) + ',' +
            num(side_err) + ',' + num(st.ibvs_active ? st.ibvs.condition_number : NAN) + ',' +
            num(st.ibvs_active ? st.ibvs.ad_z : NAN) + '\n';
-      const auto& d = r.deck;
-      const auto& u = r.uav;
-      t += num(r.t_s) + ',' + num(d.p_W_pad_m.x()) + ',' + num(d.p_W_pad_m.y()) + ',' +
-           num(d.p_W_pad_m.z()) + ',' + num(d.v_W_pad_mps.x()) + ',' + num(d.v_W_pad_mps.y()) + ',' +
-           num(d.v_W_pad_mps.z()) + ',' + num(d.attitude_rad.roll) + ',' + num(d.attitude_rad.pitch) +
-           ',' + num(d.attitude_rad.yaw) + ',' + num(u.p_W_m.x()) + ',' + num(u.p_W_m.y()) + ',' +
-           num(u.p_W_m.z()) + ',' + num(u.v_W_mps.x()) + ',' + num(u.v_W_mps.y()) + ',' +
-           num(u.v_W_mps.z()) + ',' + num(u.attitude_rad.roll) + ',' + num(u.attitude_rad.pitch) +
-           ',' + num(u.attitude_rad.yaw) + ',' + num(r.ship.p_W_m.x()) + ',' + num(r.ship.p_W_m.y()) +
-           ',' + num(r.ship.p_W_m.z()) + ',' + num(r.ship.attitude_rad.roll) + ',' +
-           num(r.ship.attitude_rad.pitch) + ',' + num(r.ship.attitude_rad.yaw) + '\n';
+      truth_row(t, r.t_s, r.deck, &r.uav, r.ship);
     }
     write_text(tmp / logfmt::kCommandsFile, s);
     write_text(tmp / logfmt::kTruthFile, t);
@@ -157,16 +181,29 @@ void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
     }
     write_text(tmp / logfmt::kTouchdownFile, j.dump(2) + "\n");
   }
-  {
-    nlohmann::json j;
-    j["format_version"] = logfmt::kFormatVersion;
-    j["kind"] = meta.kind;
-    j["tool_version"] = meta.tool_version;
-    j["seed"] = meta.seed;
-    j["config_file"] = meta.config_file;
-    j["config"] = meta.config_text;
-    write_text(tmp / logfmt::kMetaFile, j.dump(2) + "\n");  // last: its presence marks completeness
+  write_text(tmp / logfmt::kMetaFile, meta_json(meta).dump(2) + "\n");  // last
+  fs::rename(tmp, dir);
+}
+
+void write_synth_dataset(const fs::path& dir, const sim::SynthRecord& rec, const DatasetMeta& meta,
+                         const SynthMeta& synth) {
+  const fs::path tmp = begin_dataset(dir);
+  write_text(tmp / logfmt::kShipNavFile, ship_nav_csv(rec.ship_nav));
+  std::string t = header(logfmt::kTruthColumns);
+  std::string k = header(logfmt::kShipTrackColumns);
+  for (const sim::SynthTruth& r : rec.truth) {
+    truth_row(t, r.t_s, r.deck, nullptr, r.ship);
+    const sim::ShipState& s = r.ship;
+    k += num(r.t_s) + ',' + num(s.p_W_m.x()) + ',' + num(s.p_W_m.y()) + ',' + num(s.p_W_m.z()) + ',' +
+         num(s.v_W_mps.x()) + ',' + num(s.v_W_mps.y()) + ',' + num(s.v_W_mps.z()) + ',' +
+         num(s.attitude_rad.roll) + ',' + num(s.attitude_rad.pitch) + ',' + num(s.attitude_rad.yaw) + '\n';
   }
+  write_text(tmp / logfmt::kTruthFile, t);
+  write_text(tmp / logfmt::kShipTrackFile, k);
+  nlohmann::json j = meta_json(meta);
+  j["duration_s"] = synth.duration_s;
+  j["ship_model"] = synth.ship_model;
+  write_text(tmp / logfmt::kMetaFile, j.dump(2) + "\n");  // last
   fs::rename(tmp, dir);
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "sim/synth.hpp"
 #include "sim/world.hpp"
 
 namespace ffibvs::io {
@@ -20,10 +21,22 @@ struct DatasetMeta {
   std::string config_text;      ///< Its full text, so the run can be reproduced.
 };
 
+/// What a synthetic (ship-only) dataset's meta.json records besides DatasetMeta.
+struct SynthMeta {
+  double duration_s = 0.0;      ///< Simulated duration [s].
+  std::string ship_model;       ///< "table", "waves" or "recorded".
+};
+
 /// Writes the run's measurements, commands, events, truth and touchdown outcome to `dir`.
 /// Throws InputError if `dir` exists or a file cannot be written.
 void write_world_dataset(const std::filesystem::path& dir, const sim::WorldRecord& rec,
                          const sim::WorldOutcome& outcome, const DatasetMeta& meta);
+
+/// Writes a ship-only dataset (`ffibvs synth`): ship_nav.csv, truth.csv (UAV columns empty),
+/// ship_track.csv (the motion centre at the truth rate, model C's format) and meta.json, under
+/// "<dir>.partial" renamed on completion. Throws InputError if `dir` exists or a write fails.
+void write_synth_dataset(const std::filesystem::path& dir, const sim::SynthRecord& rec,
+                         const DatasetMeta& meta, const SynthMeta& synth);
 
 /// Writes `text` to `file` atomically: a temporary sibling renamed over the target on success.
 void write_file_atomic(const std::filesystem::path& file, const std::string& text);

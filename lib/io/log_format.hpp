@@ -50,7 +50,32 @@ inline constexpr std::array<std::string_view, 25> kTruthColumns{
     "uav_vd_mps",  "uav_roll_rad", "uav_pitch_rad", "uav_yaw_rad", "ship_n_m",
     "ship_e_m",    "ship_d_m",     "ship_roll_rad", "ship_pitch_rad", "ship_yaw_rad"};
 
+/// A ship track: the motion centre's trajectory, model C's input (synthetic datasets write it).
+inline constexpr std::string_view kShipTrackFile = "ship_track.csv";
+inline constexpr std::array<std::string_view, 10> kShipTrackColumns{
+    "t_s", "n_m", "e_m", "d_m", "vn_mps", "ve_mps", "vd_mps", "roll_rad", "pitch_rad", "yaw_rad"};
+
 inline constexpr std::string_view kTouchdownFile = "touchdown.json";
 inline constexpr std::string_view kMetaFile = "meta.json";
+
+/// Replay output (ffibvs replay, docs/replay.md): one row per replayed control tick. Empty cell:
+/// not available (no estimate, no update, level not visible, IBVS inactive, no truth, no log).
+/// est_*: fused; gps_* / cam_*: per source; var_*: covariance diagonal; true_*: truth.csv;
+/// log_cmd_*: the logged command at this tick (commands.csv).
+inline constexpr std::string_view kReplayFile = "replay.csv";
+inline constexpr std::array<std::string_view, 51> kReplayColumns{
+    "t_s", "state", "velocity_source", "ibvs_level", "cmd_vn_mps", "cmd_ve_mps", "cmd_vd_mps",
+    "cmd_yaw_rate_radps", "est_valid", "est_n_m", "est_e_m", "est_vn_mps", "est_ve_mps",
+    "est_var_n_m2", "est_var_e_m2", "est_var_vn_m2s2", "est_var_ve_m2s2", "gps_live",
+    "gps_n_m", "gps_e_m", "gps_vn_mps", "gps_ve_mps", "gps_var_n_m2", "gps_var_vn_m2s2",
+    "nis_gps", "nis_gps_dof", "cam_live", "cam_n_m", "cam_e_m", "cam_vn_mps", "cam_ve_mps",
+    "cam_var_n_m2", "cam_var_vn_m2s2", "nis_cam", "nis_cam_dof", "vis1", "vis2", "vis3",
+    "side_err_px", "ibvs_active", "ibvs_err_rms_px", "ibvs_cond", "ibvs_ad_z", "true_n_m",
+    "true_e_m", "true_vn_mps", "true_ve_mps", "log_cmd_vn_mps", "log_cmd_ve_mps",
+    "log_cmd_vd_mps", "log_cmd_yaw_rate_radps"};
+
+/// Replay scores (per log; with several logs an array) and the batch table (one row per log).
+inline constexpr std::string_view kScoresFile = "scores.json";
+inline constexpr std::string_view kBatchFile = "batch.csv";
 
 }  // namespace ffibvs::io::logfmt

@@ -2,13 +2,25 @@
 /// \file world_io.hpp
 /// Reads the simulated world of `ffibvs sim` from a Config ([world] and below; docs/config.md).
 
+#include <filesystem>
+#include <vector>
+
 #include "io/config.hpp"
 #include "sim/world.hpp"
 
 namespace ffibvs::io {
 
-/// [world], [world.ship_a], [world.ship_b], [world.uav], [world.wind], [world.ship_nav],
-/// [world.link], [world.uav_nav], [world.camera], [world.cvode], [world.success].
+/// [world], [world.ship_a], [world.ship_b], [world.ship_c], [world.uav], [world.wind],
+/// [world.ship_nav], [world.link], [world.uav_nav], [world.camera], [world.cvode], [world.success].
+/// world.ship_model = "recorded" reads the track world.ship_c.file (a path relative to the config
+/// file's directory unless absolute) with read_ship_track_csv.
 sim::WorldParams read_world_params(const Config& c);
+
+/// Reads a ship track CSV (docs/log-format.md, ship_track.csv): header with the columns
+/// t_s, n_m, e_m, d_m, vn_mps, ve_mps, vd_mps, roll_rad, pitch_rad, yaw_rad (any order; extra
+/// columns ignored), one sample per line. Every cell must be a finite number parsed entirely by
+/// std::from_chars; empty cells are rejected. Throws InputError naming the file, the line and the
+/// column for a missing column, a bad cell or a malformed line.
+std::vector<sim::ShipTrackSample> read_ship_track_csv(const std::filesystem::path& file);
 
 }  // namespace ffibvs::io

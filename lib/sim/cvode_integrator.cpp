@@ -168,6 +168,10 @@ CvodeCore::~CvodeCore() = default;
 CvodeCore::CvodeCore(CvodeCore&&) noexcept = default;
 CvodeCore& CvodeCore::operator=(CvodeCore&&) noexcept = default;
 
+namespace {
+constexpr double kFarStopTime_s = 1e300;  // "no stop time" (see reinit)
+}  // namespace
+
 AdvanceResult CvodeCore::advance_to(double t_stop, StopMode mode) {
   Impl& im = *impl_;
   if (!std::isfinite(t_stop) || t_stop < im.t)
@@ -222,6 +226,10 @@ void CvodeCore::reinit(double t_s, const double* y) {
   for (int i = 0; i < im.n; ++i) yd[i] = y[i];
   im.t = t_s;
   im.check(CVodeReInit(im.mem, t_s, im.y), "CVodeReInit");
+  // CVodeReInit keeps a stop time set before it (SUNDIALS 6.4 has no CVodeClearStopTime); one at
+  // or behind t_s would make the next Interpolate call fail with CV_ILL_INPUT. A stop time far
+  // beyond any simulated time is equivalent to none (an Exact call sets its own).
+  im.check(CVodeSetStopTime(im.mem, kFarStopTime_s), "CVodeSetStopTime");
   for (int& f : im.roots_found) f = 0;
 }
 

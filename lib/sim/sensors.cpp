@@ -84,4 +84,29 @@ bool FeatureCamera::capture(double t_s, const pad::PadLayout& pad, const DeckSta
   return true;
 }
 
+CommonGpsError::CommonGpsError(const GpsErrorParams& p, std::uint64_t seed)
+    : rng_(seed),
+      phi_(std::exp(-p.k_per_s * kGrid_s)),
+      sigma_(p.stationary_sigma_ne_m(), p.stationary_sigma_ne_m(), p.stationary_sigma_d_m()) {
+  for (int i = 0; i < 3; ++i) a_[i] = sigma_[i] * n_(rng_);
+  b_ = next(a_);
+}
+
+Vec3 CommonGpsError::at(double t) {
+  while (t > static_cast<double>(k_ + 1) * kGrid_s) {
+    a_ = b_;
+    b_ = next(a_);
+    ++k_;
+  }
+  const double f = t / kGrid_s - static_cast<double>(k_);
+  return a_ + f * (b_ - a_);
+}
+
+Vec3 CommonGpsError::next(const Vec3& v) {
+  const double s = std::sqrt(1.0 - phi_ * phi_);
+  Vec3 r;
+  for (int i = 0; i < 3; ++i) r[i] = phi_ * v[i] + s * sigma_[i] * n_(rng_);
+  return r;
+}
+
 }  // namespace ffibvs::sim

@@ -50,6 +50,28 @@ class GaussMarkov3 {
   std::normal_distribution<double> n_{0.0, 1.0};
 };
 
+/// The part of the GPS position error common to two receivers that see the same satellites: a
+/// first-order Gauss-Markov process with the given parameters (stationary from the start) on a
+/// fixed 0.1 s grid, linearly interpolated in between, so that its value at t does not depend on
+/// who asks when. Queries must be non-decreasing in time. Used by the world (ship and UAV
+/// receivers) and by synth, which therefore draw the same common error for the same seed.
+class CommonGpsError {
+ public:
+  static constexpr double kGrid_s = 0.1;  ///< Grid step of the process [s].
+  CommonGpsError(const GpsErrorParams& p, std::uint64_t seed);
+  /// Error at t_s [s] (>= the previous query) [m].
+  Vec3 at(double t_s);
+
+ private:
+  Vec3 next(const Vec3& v);
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> n_{0.0, 1.0};
+  double phi_;
+  Vec3 sigma_;
+  Vec3 a_ = Vec3::Zero(), b_ = Vec3::Zero();
+  long k_ = 0;
+};
+
 /// Feature-level camera: projects every corner of every tag, adds pixel noise, drops tags that
 /// leave the image or are smaller than min_tag_px, drops whole frames with a probability.
 struct FeatureCameraParams {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "stack/feed.hpp"
 
 namespace ffibvs::sim {
 
@@ -66,9 +67,17 @@ void SuccessCriteria::validate(std::string_view prefix) const {
 }
 
 void WorldParams::validate(std::string_view prefix) const {
-  if (ship_model != ShipModel::TableA && ship_model != ShipModel::WavesB)
+  if (ship_model != ShipModel::TableA && ship_model != ShipModel::WavesB && ship_model != ShipModel::RecordedC)
     throw InvalidParameter(check::join_key(prefix, "ship_model"),
-                           std::to_string(static_cast<int>(ship_model)), "TableA or WavesB");
+                           std::to_string(static_cast<int>(ship_model)), "TableA, WavesB or RecordedC");
+  if (ship_model == ShipModel::RecordedC) {
+    if (!ship_c)
+      throw InvalidParameter(check::join_key(prefix, "ship_c.file"), "none", "a ship track (model C)");
+    if (!(ship_c->duration_s() >= timeout_s))
+      throw InvalidParameter(check::join_key(prefix, "ship_c.file"),
+                             "a track of " + check::fmt(ship_c->duration_s()) + " s",
+                             "a track covering timeout_s = " + check::fmt(timeout_s) + " s");
+  }
   ship_a.validate(check::join_key(prefix, "ship_a"));
   ship_b.validate(check::join_key(prefix, "ship_b"));
   check::finite(prefix, "p_S_pad_m", p_S_pad_m.norm());
@@ -162,6 +171,7 @@ struct WorldSystem {
   TableShipMotion ship_a;
   ShipDynamics ship_b{};
   WaveMotionParams ship_b_params{};
+  const RecordedShipMotion* ship_c = nullptr;  ///< Model C when non-null (owned by WorldParams).
   double hscale = 1.0;
   Vec3 p_S_pad = Vec3::Zero();
   double z_sea = 0.0;
@@ -188,6 +198,7 @@ struct WorldSystem {
 
   /// Ship state at t from the SI state y (model B: its integrated heave/roll/pitch).
   ShipState ship_state(double t, const double* y) const {
+    if (ship_c) return ship_c->state(t);
     if (!model_b) return ship_a.state(t);
     // As WaveShipMotion::state: heave/roll/pitch integrated, surge/sway/yaw in closed form.
     const double* s = y + kUav;
@@ -210,7 +221,7 @@ struct WorldSystem {
 
   /// Deck pose only (no velocities): what the root functions need.
   void deck_pose(double t, const double* y, Vec3& p_W_pad, Mat3& R_W_D) const {
-    if (!model_b) {
+    if (!model_b && !ship_c) {
       // Model A positions and angles: Table 1's sinusoids without their rates.
       const TableMotionParams& a = ship_a.params();
       double x[kDofs];
@@ -287,7 +298,9 @@ struct WorldPlant::Impl {
 
   Cvode<WorldSystem> make_ode() {
     WorldSystem sys{Quadrotor(p.uav, p.wind), QuadrotorInput{}, p.ship_model == ShipModel::WavesB,
-                    TableShipMotion(ship_a), ShipDynamics{}, WaveMotionParams{}, 1.0, p.p_S_pad_m, 0.0, {}};
+                    TableShipMotion(ship_a), ShipDynamics{}, WaveMotionParams{},
+                    p.ship_model == ShipModel::RecordedC ? p.ship_c.get() : nullptr,
+                    1.0, p.p_S_pad_m, 0.0, {}};
     for (std::size_t d = 0; d < static_cast<std::size_t>(kDofs); ++d)
       for (std::size_t k = 0; k < 3; ++k) sys.omega_a[d][k] = 2.0 * kPi / ship_a.dof[d][k].period_s;
     std::vector<double> y0(static_cast<std::size_t>(sys.size()), 0.0);
@@ -300,7 +313,7 @@ struct WorldPlant::Impl {
       std::copy(ys.begin(), ys.end(), y0.begin() + kUav);
     }
     // Sea surface: the pad's mean height (motion centre mean + lever arm) plus the freeboard.
-    const Vec3 p0 = sys.model_b ? ship_b.p0_W_m : ship_a.p0_W_m;
+    const Vec3 p0 = sys.ship_c ? sys.ship_c->mean_p_W_m() : sys.model_b ? ship_b.p0_W_m : ship_a.p0_W_m;
     sys.z_sea = p0.z() + p.p_S_pad_m.z() + p.freeboard_m;
     const DeckState d0 = deck_from_ship(sys.ship_state(0.0, y0.data()), p.p_S_pad_m);
     QuadrotorState q = sys.uav.trim(d0.p_W_pad_m + p.p_start_from_pad_W_m, p.v_start_W_mps, p.start_yaw_rad);
@@ -440,43 +453,8 @@ struct InFlight {
   M m{};
 };
 
-/// The common part of the two receivers' GPS errors: a Gauss-Markov process with the given
-/// parameters on a fixed grid, linearly interpolated, so that it does not depend on who asks
-/// when (queries must be non-decreasing in time).
-class CommonModeGps {
- public:
-  static constexpr double kGrid_s = 0.1;
-  CommonModeGps(const GpsErrorParams& p, std::uint64_t seed)
-      : rng_(seed),
-        phi_(std::exp(-p.k_per_s * kGrid_s)),
-        sigma_(p.stationary_sigma_ne_m(), p.stationary_sigma_ne_m(), p.stationary_sigma_d_m()) {
-    for (int i = 0; i < 3; ++i) a_[i] = sigma_[i] * n_(rng_);
-    b_ = next(a_);
-  }
-  Vec3 at(double t) {
-    while (t > static_cast<double>(k_ + 1) * kGrid_s) {
-      a_ = b_;
-      b_ = next(a_);
-      ++k_;
-    }
-    const double f = t / kGrid_s - static_cast<double>(k_);
-    return a_ + f * (b_ - a_);
-  }
-
- private:
-  Vec3 next(const Vec3& v) {
-    const double s = std::sqrt(1.0 - phi_ * phi_);
-    Vec3 r;
-    for (int i = 0; i < 3; ++i) r[i] = phi_ * v[i] + s * sigma_[i] * n_(rng_);
-    return r;
-  }
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> n_{0.0, 1.0};
-  double phi_;
-  Vec3 sigma_;
-  Vec3 a_ = Vec3::Zero(), b_ = Vec3::Zero();
-  long k_ = 0;
-};
+/// The common part of the two receivers' GPS errors (sensors.hpp).
+using CommonModeGps = CommonGpsError;
 
 constexpr double kDeliveryTolerance_s = 1e-9;  // rounding of t + L against tick stamps
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -597,6 +575,11 @@ void ClosedLoop::sample_camera(double t) {
                          ? rot_z(u.attitude_rad.yaw)
                          : rotation_from_euler(u.attitude_rad);
   if (!camera_.capture(t, stack_.params().pad, plant_.deck(), u.p_W_m, R_W_B, rng_cam_, frame_)) return;
+  if (p_.camera.frame_hook) {  // the image-level camera in place of the ideal features
+    const CameraView view{t, u.p_W_m + R_W_B * stack_.params().p_B_cam_m, R_W_B * R_body_cam_down(), plant_.deck()};
+    p_.camera.frame_hook(view, rng_cam_, frame_);
+    frame_.t_s = t;
+  }
   if (!p_.camera.occlusions.empty()) {
     int w = 0;
     for (int i = 0; i < frame_.count; ++i) {
@@ -614,31 +597,25 @@ void ClosedLoop::sample_camera(double t) {
 }
 
 void ClosedLoop::deliver(double t) {
-  const double limit = t + kDeliveryTolerance_s;
-  for (;;) {
-    // The earliest arrival first; ties: ship, then UAV, then camera.
-    const double ts = q_ship_.empty() ? kInf : q_ship_.front().t_arrival_s;
-    const double tu = q_uav_.empty() ? kInf : q_uav_.front().t_arrival_s;
-    const double tc = q_cam_.empty() ? kInf : q_cam_.front().t_arrival_s;
-    const double first = std::min({ts, tu, tc});
-    if (!(first <= limit)) return;
-    if (ts == first) {
-      stack_.add(q_ship_.front().m);
-      if (rec_) rec_->ship_nav.push_back({t, q_ship_.front().m});
-      ++out_.ship_samples_delivered;
-      q_ship_.pop();
-    } else if (tu == first) {
-      stack_.add(q_uav_.front().m);
-      if (rec_) rec_->uav_nav.push_back({t, q_uav_.front().m});
-      ++out_.uav_samples_delivered;
-      q_uav_.pop();
-    } else {
-      stack_.add(q_cam_.front().m);
-      if (rec_) rec_->camera.push_back({t, q_cam_.front().m});
-      ++out_.frames_delivered;
-      q_cam_.pop();
-    }
-  }
+  // The delivery rule shared with replay (stack/feed.hpp): ship, then UAV, then camera.
+  stack::feed_due(
+      t, q_ship_, q_uav_, q_cam_, [](const auto& x) { return x.t_arrival_s; },
+      stack::Overloaded{
+          [&](const InFlight<stack::ShipNavSample>& x) {
+            stack_.add(x.m);
+            if (rec_) rec_->ship_nav.push_back({t, x.m});
+            ++out_.ship_samples_delivered;
+          },
+          [&](const InFlight<stack::UavNavSample>& x) {
+            stack_.add(x.m);
+            if (rec_) rec_->uav_nav.push_back({t, x.m});
+            ++out_.uav_samples_delivered;
+          },
+          [&](const InFlight<stack::CameraFrame>& x) {
+            stack_.add(x.m);
+            if (rec_) rec_->camera.push_back({t, x.m});
+            ++out_.frames_delivered;
+          }});
 }
 
 void ClosedLoop::tick(double t) {

@@ -18,6 +18,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string_view>
 #include <vector>
@@ -25,6 +26,7 @@
 #include "sim/cvode_integrator.hpp"
 #include "sim/kinematic_loop.hpp"
 #include "sim/quadrotor.hpp"
+#include "sim/recorded_motion.hpp"
 #include "sim/sensors.hpp"
 #include "sim/ship_dynamics.hpp"
 #include "sim/ship_motion.hpp"
@@ -36,6 +38,7 @@ namespace ffibvs::sim {
 enum class ShipModel {
   TableA,  ///< Model A: the paper's Table 1 sinusoids, closed form, phases from the run's seed.
   WavesB,  ///< Model B: irregular sea and heave/roll/pitch dynamics integrated with the UAV.
+  RecordedC,  ///< Model C: a recorded ship track, interpolated (recorded_motion.hpp).
 };
 
 /// A closed time interval [t0_s, t1_s] [s].
@@ -76,10 +79,26 @@ struct UavNavParams {
   void validate(std::string_view prefix) const;
 };
 
+/// What the camera sees at one frame: exposure time, true camera pose, deck (pad) state.
+struct CameraView {
+  double t_s = 0.0;               ///< Exposure time [s].
+  Vec3 p_W_cam_m = Vec3::Zero();  ///< Optical centre in W [m].
+  Mat3 R_W_C = Mat3::Identity();  ///< Camera attitude (OpenCV optical frame C) in W.
+  DeckState deck;                 ///< Pad centre and deck attitude.
+};
+
+/// Optional replacement of the feature-level camera's output (the image-level loop renders the
+/// view and detects the tags in it, lib/vision). Called once per camera frame FeatureCamera did
+/// not drop (10 Hz, not a hot path), before occlusions, with `frame` holding FeatureCamera's
+/// detections; it overwrites them (frame.t_s stays the exposure time). `rng` is the run's camera
+/// stream. run_monte_carlo with threads > 1 calls one hook from several threads.
+using CameraFrameHook = std::function<void(const CameraView& view, std::mt19937_64& rng, pad::CameraFrame& frame)>;
+
 /// The feature-level camera (FeatureCamera) plus occlusions.
 struct CameraSensorParams {
   FeatureCameraParams camera{};        ///< Rate, latency, pixel noise, min tag size, frame drops.
   std::vector<TagOcclusion> occlusions;
+  CameraFrameHook frame_hook;          ///< Empty: the feature-level camera (see CameraFrameHook).
   void validate(std::string_view prefix) const;
 };
 
@@ -102,6 +121,9 @@ struct WorldParams {
   TableMotionParams ship_a = TableMotionParams::paper_table1();
   /// Model B (waves.seed is redrawn from the run's seed), default WMO sea state 4.
   WaveMotionParams ship_b = WaveMotionParams::from_sea_state(4);
+  /// Model C: the interpolated track (shared, immutable; required when ship_model is RecordedC,
+  /// and must cover [0, timeout_s]).
+  std::shared_ptr<const RecordedShipMotion> ship_c;
   /// Pad centre in the ship frame, from the motion centre [m]: on the stern, 3 m above it.
   Vec3 p_S_pad_m{-20.0, 0.0, -3.0};
   /// Deck area around the pad in D (half length along x_D, half width along y_D) [m]: only a

@@ -172,12 +172,16 @@ DetectStats PadDetector::detect_predicted(const cv::Mat& gray, double t_s,
   }
   st.predicted = true;
   const cv::Rect2d image(0, 0, gray.cols, gray.rows);
+  // Group 0: tags near the image border, searched at full resolution with OpenCV's default
+  // parameters (a decimated image, or thresholds tuned to the tag, lose what the full frame keeps
+  // there: aruco's border distance, the contour's inward corner bias). Group d >= 1: the other
+  // tags whose predicted size allows decimation d, with tuned parameters.
   struct Group {
     bool used = false;
     cv::Rect2d box;
     double side_min = 1e300, side_max = 0;
   };
-  std::vector<Group> groups(static_cast<std::size_t>(p_.max_decimation));
+  std::vector<Group> groups(static_cast<std::size_t>(p_.max_decimation) + 1);
   std::array<int, pad::kLevels> expected{}, level_tags{};
   for (const pad::Tag& t : pad_.tags) ++level_tags[static_cast<std::size_t>(t.level - 1)];
   for (int i = 0; i < pred.count; ++i) {
@@ -191,15 +195,21 @@ DetectStats PadDetector::detect_predicted(const cv::Mat& gray, double t_s,
     }
     const double smin = min_side_px(c), smax = max_side_px(c);
     if (!(smin > 1.0) || !(smax < 1e5)) continue;
+    // The motion margin: a tag predicted further than this outside the image cannot be entirely
+    // inside it now, so it cannot be detected.
     const double m = p_.roi_margin_sides * smax + p_.roi_margin_px;
+    const double W = gray.cols - 1, H = gray.rows - 1;
+    if (x0 < -m || y0 < -m || x1 > W + m || y1 > H + m) continue;
     const cv::Rect2d grown = cv::Rect2d(x0 - m, y0 - m, x1 - x0 + 2 * m, y1 - y0 + 2 * m) & image;
     if (grown.area() <= 0) continue;
     const double b = 3.0;
-    if (x0 >= b && y0 >= b && x1 <= gray.cols - 1 - b && y1 <= gray.rows - 1 - b &&
-        smin >= p_.expect_min_side_px)
+    if (x0 >= b && y0 >= b && x1 <= W - b && y1 <= H - b && smin >= p_.expect_min_side_px)
       ++expected[static_cast<std::size_t>(pad_.tags[static_cast<std::size_t>(pad_.find(d.id))].level - 1)];
-    const int dec = std::clamp(static_cast<int>(std::floor(smin / p_.decimation_target_px)), 1, p_.max_decimation);
-    Group& g = groups[static_cast<std::size_t>(dec - 1)];
+    const double to_border = std::min({x0, y0, W - x1, H - y1});
+    const int gi = to_border < p_.roi_margin_px + 3.0 * p_.max_decimation
+                       ? 0
+                       : std::clamp(static_cast<int>(std::floor(smin / p_.decimation_target_px)), 1, p_.max_decimation);
+    Group& g = groups[static_cast<std::size_t>(gi)];
     g.box = g.used ? (g.box | grown) : grown;
     g.used = true;
     g.side_min = std::min(g.side_min, smin);
@@ -209,7 +219,7 @@ DetectStats PadDetector::detect_predicted(const cv::Mat& gray, double t_s,
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     const Group& g = groups[gi];
     if (!g.used) continue;
-    const int dec = static_cast<int>(gi) + 1;
+    const int dec = std::max(1, static_cast<int>(gi));
     cv::Rect roi(cv::Point(static_cast<int>(std::floor(g.box.x)), static_cast<int>(std::floor(g.box.y))),
                  cv::Point(static_cast<int>(std::ceil(g.box.x + g.box.width)),
                            static_cast<int>(std::ceil(g.box.y + g.box.height))));
@@ -225,7 +235,7 @@ DetectStats PadDetector::detect_predicted(const cv::Mat& gray, double t_s,
     // Thresholding windows and perimeter limits for the predicted sizes in this image.
     cv::aruco::DetectorParameters& tp = *tuned_;
     tp = *defaults_;
-    if (p_.tune_thresholds) {
+    if (gi > 0 && p_.tune_thresholds) {
       auto odd = [](double v) { return std::max(3, static_cast<int>(std::lround(v))) | 1; };
       const double cmin = g.side_min / dec / cells_, cmax = g.side_max / dec / cells_;
       tp.adaptiveThreshWinSizeMin = odd(p_.threshold_window_cells * cmin);

@@ -9,10 +9,12 @@
 ///    default DetectorParameters (the reference, and the search when nothing is predicted);
 ///  - fast (`detect_predicted`, `TrackingDetector`): from a prediction of where the tags are
 ///    (typically the previous frame), every tag of the pad is predicted through the homography
-///    deck -> image; tags are grouped by the decimation their predicted size allows, each group
-///    is detected in its own region of interest, decimated, with thresholding and size limits
-///    tuned to the predicted sizes. When a level whose four tags were all predicted inside the
-///    image comes out incomplete, the frame is detected again on the full frame.
+///    deck -> image; tags that cannot be entirely in the image are dropped; tags near the image
+///    border are searched at full resolution with OpenCV's default parameters; the others are
+///    grouped by the decimation their predicted size allows and each group is detected in its own
+///    region of interest, decimated, with thresholding and size limits tuned to the predicted
+///    sizes. When a level whose four tags were all predicted inside the image comes out
+///    incomplete, the frame is detected again on the full frame.
 /// Either way the corners are refined with cv::cornerSubPix on the full-resolution image, with a
 /// window proportional to the tag's cell size, and only tags of the pad are reported.
 ///

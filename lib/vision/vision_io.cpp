@@ -13,6 +13,8 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
+#include "io/log_format.hpp"  // header only: the detections columns (no link dependency)
+
 namespace ffibvs::vision {
 
 namespace fs = std::filesystem;
@@ -97,7 +99,18 @@ bool is_image_file(const fs::path& p) {
   return false;
 }
 
-constexpr const char* kHeader = "t_s,id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px";
+namespace logfmt = io::logfmt;
+constexpr std::size_t kCols = logfmt::kDetectionsColumns.size();
+
+/// "t_s,t_rx_s,tag_id,u0_px,...,v3_px".
+std::string detections_header() {
+  std::string h;
+  for (const auto c : logfmt::kDetectionsColumns) {
+    if (!h.empty()) h += ',';
+    h += c;
+  }
+  return h;
+}
 
 }  // namespace
 
@@ -106,10 +119,11 @@ FrameTimes read_frame_times(const fs::path& file) {
   const auto lines = data_lines(read_text(file, "times file"));
   if (lines.empty()) throw InputError(name + ": empty: expected a header line with a column t_s");
   const auto header = split(lines[0].second);
-  int c_t = -1, c_img = -1;
+  int c_t = -1, c_img = -1, c_rx = -1;
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "t_s") c_t = static_cast<int>(i);
     if (header[i] == "image") c_img = static_cast<int>(i);
+    if (header[i] == "t_rx_s") c_rx = static_cast<int>(i);
   }
   if (c_t < 0)
     throw InputError(where(name, lines[0].first) + ": header has no column t_s (got \"" + lines[0].second + "\")");
@@ -126,6 +140,7 @@ FrameTimes read_frame_times(const fs::path& file) {
                        check::fmt(ft.t_s.back()));
     ft.t_s.push_back(t);
     ft.line.push_back(ln);
+    if (c_rx >= 0) ft.t_rx_s.push_back(parse_number(f[static_cast<std::size_t>(c_rx)], name, ln, "t_rx_s"));
     if (c_img >= 0) {
       const std::string& im = f[static_cast<std::size_t>(c_img)];
       if (im.empty()) throw InputError(where(name, ln) + ": image: missing");
@@ -205,6 +220,7 @@ ImageSequence::ImageSequence(ImageSequence&&) noexcept = default;
 ImageSequence& ImageSequence::operator=(ImageSequence&&) noexcept = default;
 
 std::size_t ImageSequence::size() const { return impl_->times.t_s.size(); }
+const FrameTimes& ImageSequence::times() const { return impl_->times; }
 
 bool ImageSequence::next(cv::Mat& gray, double& t_s, std::string& name) {
   Impl& m = *impl_;
@@ -240,24 +256,27 @@ bool ImageSequence::next(cv::Mat& gray, double& t_s, std::string& name) {
   return true;
 }
 
-std::vector<pad::CameraFrame> detect_sequence(
-    ImageSequence& seq, const pad::PadLayout& pad, const DetectorParams& params, bool full_frame,
-    const std::function<void(const std::string&, const pad::CameraFrame&, const DetectStats&)>& on_frame) {
+std::vector<LoggedFrame> detect_sequence(ImageSequence& seq, const pad::PadLayout& pad,
+                                         const DetectorParams& params, bool full_frame, double latency_s,
+                                         const OnDetectedFrame& on_frame) {
   TrackingDetector det(pad, params);
-  std::vector<pad::CameraFrame> out;
+  std::vector<LoggedFrame> out;
   out.reserve(seq.size());
+  const FrameTimes& times = seq.times();
   cv::Mat img;
   double t = 0;
   std::string name;
   while (seq.next(img, t, name)) {
-    pad::CameraFrame f;
+    const std::size_t i = out.size();
+    LoggedFrame f;
+    f.t_rx_s = times.t_rx_s.empty() ? t + latency_s : times.t_rx_s[i];
     DetectStats st;
     if (full_frame) {
-      det.detector().detect_full(img, t, f);
+      det.detector().detect_full(img, t, f.frame);
       st.regions = 1;
       st.pixels = static_cast<double>(img.total());
     } else {
-      st = det.detect(img, t, f);
+      st = det.detect(img, t, f.frame);
     }
     if (on_frame) on_frame(name, f, st);
     out.push_back(f);
@@ -265,19 +284,27 @@ std::vector<pad::CameraFrame> detect_sequence(
   return out;
 }
 
-std::string detections_csv(const std::vector<pad::CameraFrame>& frames) {
-  std::string s = std::string(kHeader) + "\n";
-  char buf[256];
-  for (const pad::CameraFrame& f : frames) {
+std::vector<LoggedFrame> detect_images(const fs::path& images, const fs::path& times, const pad::PadLayout& pad,
+                                       const camera::PinholeParams& cam, const DetectorParams& params,
+                                       bool full_frame, double latency_s) {
+  ImageSequence seq(images, times, cam.width_px, cam.height_px);
+  return detect_sequence(seq, pad, params, full_frame, latency_s);
+}
+
+std::string detections_csv(const std::vector<LoggedFrame>& frames) {
+  std::string s = detections_header() + "\n";
+  char buf[320];
+  for (const LoggedFrame& lf : frames) {
+    const pad::CameraFrame& f = lf.frame;
     if (f.count == 0) {
-      std::snprintf(buf, sizeof buf, "%.6f,-1,,,,,,,,\n", f.t_s);
+      std::snprintf(buf, sizeof buf, "%.6f,%.6f,-1,,,,,,,,\n", f.t_s, lf.t_rx_s);
       s += buf;
     }
     for (int i = 0; i < f.count; ++i) {
       const pad::Detection& d = f.detections[static_cast<std::size_t>(i)];
       const auto& c = d.corners_px;
-      std::snprintf(buf, sizeof buf, "%.6f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", f.t_s, d.id, c[0].x(),
-                    c[0].y(), c[1].x(), c[1].y(), c[2].x(), c[2].y(), c[3].x(), c[3].y());
+      std::snprintf(buf, sizeof buf, "%.6f,%.6f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", f.t_s, lf.t_rx_s,
+                    d.id, c[0].x(), c[0].y(), c[1].x(), c[1].y(), c[2].x(), c[2].y(), c[3].x(), c[3].y());
       s += buf;
     }
   }
@@ -297,60 +324,68 @@ void write_file_atomic(const fs::path& file, const std::string& bytes) {
   if (ec) throw InputError(file.string() + ": cannot rename " + tmp.string() + " to it: " + ec.message());
 }
 
-void write_detections_csv(const fs::path& file, const std::vector<pad::CameraFrame>& frames) {
+void write_detections_csv(const fs::path& file, const std::vector<LoggedFrame>& frames) {
   write_file_atomic(file, detections_csv(frames));
 }
 
-std::vector<pad::CameraFrame> parse_detections_csv(const std::string& text, const std::string& src) {
+std::vector<LoggedFrame> parse_detections_csv(const std::string& text, const std::string& src) {
   const auto lines = data_lines(text);
-  if (lines.empty() || trim(lines[0].second) != kHeader)
+  const std::string header = detections_header();
+  if (lines.empty() || trim(lines[0].second) != header)
     throw InputError(src + (lines.empty() ? "" : ":" + std::to_string(lines[0].first)) +
-                     ": expected the header \"" + kHeader + "\"");
-  static const char* names[10] = {"t_s", "id", "u0_px", "v0_px", "u1_px", "v1_px", "u2_px", "v2_px", "u3_px", "v3_px"};
-  std::vector<pad::CameraFrame> out;
+                     ": expected the header \"" + header + "\"");
+  const auto name = [](std::size_t j) { return std::string(logfmt::kDetectionsColumns[j]); };
+  std::vector<LoggedFrame> out;
   bool open = false;  // the last frame may still receive rows
   for (std::size_t k = 1; k < lines.size(); ++k) {
     const int ln = lines[k].first;
     const auto f = split(lines[k].second);
-    if (f.size() != 10)
-      throw InputError(where(src, ln) + ": " + std::to_string(f.size()) + " fields, expected 10 (" + kHeader + ")");
+    if (f.size() != kCols)
+      throw InputError(where(src, ln) + ": " + std::to_string(f.size()) + " fields, expected " +
+                       std::to_string(kCols) + " (" + header + ")");
     const double t = parse_number(f[0], src, ln, "t_s");
-    const int id = parse_int(f[1], src, ln, "id");
-    if (id < -1) throw InputError(where(src, ln) + ": id: " + f[1] + ": allowed -1 (no tag) or >= 0");
-    if (!out.empty() && t < out.back().t_s)
+    const double t_rx = parse_number(f[1], src, ln, "t_rx_s");
+    const int id = parse_int(f[2], src, ln, "tag_id");
+    if (id < -1) throw InputError(where(src, ln) + ": tag_id: " + f[2] + ": allowed -1 (no tag) or >= 0");
+    if (!out.empty() && t < out.back().frame.t_s)
       throw InputError(where(src, ln) + ": t_s: " + f[0] + " is before the previous frame's " +
-                       check::fmt(out.back().t_s));
-    const bool same = !out.empty() && t == out.back().t_s;
+                       check::fmt(out.back().frame.t_s));
+    const bool same = !out.empty() && t == out.back().frame.t_s;
     if (same && (!open || id < 0))
-      throw InputError(where(src, ln) + ": id: " + f[1] + ": a frame with id -1 has no other rows (t_s " + f[0] + ")");
+      throw InputError(where(src, ln) + ": tag_id: " + f[2] + ": a frame with tag_id -1 has no other rows (t_s " +
+                       f[0] + ")");
+    if (same && t_rx != out.back().t_rx_s)
+      throw InputError(where(src, ln) + ": t_rx_s: " + f[1] + " differs from the frame's " +
+                       check::fmt(out.back().t_rx_s) + " (rows of a frame share t_s and t_rx_s)");
     if (!same) {
       out.emplace_back();
-      out.back().t_s = t;
+      out.back().frame.t_s = t;
+      out.back().t_rx_s = t_rx;
     }
-    pad::CameraFrame& fr = out.back();
+    pad::CameraFrame& fr = out.back().frame;
     open = id >= 0;
     if (id < 0) {
-      for (std::size_t j = 2; j < 10; ++j)
-        if (!f[j].empty()) throw InputError(where(src, ln) + ": " + names[j] + ": must be empty when id is -1");
+      for (std::size_t j = 3; j < kCols; ++j)
+        if (!f[j].empty()) throw InputError(where(src, ln) + ": " + name(j) + ": must be empty when tag_id is -1");
       continue;
     }
     pad::Detection d;
     d.id = id;
     for (std::size_t j = 0; j < 4; ++j)
-      d.corners_px[j] = Vec2(parse_number(f[2 + 2 * j], src, ln, names[2 + 2 * j]),
-                             parse_number(f[3 + 2 * j], src, ln, names[3 + 2 * j]));
+      d.corners_px[j] = Vec2(parse_number(f[3 + 2 * j], src, ln, name(3 + 2 * j)),
+                             parse_number(f[4 + 2 * j], src, ln, name(4 + 2 * j)));
     for (int i = 0; i < fr.count; ++i)
       if (fr.detections[static_cast<std::size_t>(i)].id == id)
-        throw InputError(where(src, ln) + ": id: " + f[1] + " appears twice in the frame at t_s " + f[0]);
+        throw InputError(where(src, ln) + ": tag_id: " + f[2] + " appears twice in the frame at t_s " + f[0]);
     if (fr.count >= pad::kMaxTags)
-      throw InputError(where(src, ln) + ": id: more than " + std::to_string(pad::kMaxTags) +
+      throw InputError(where(src, ln) + ": tag_id: more than " + std::to_string(pad::kMaxTags) +
                        " tags in the frame at t_s " + f[0]);
     fr.add(d);
   }
   return out;
 }
 
-std::vector<pad::CameraFrame> read_detections_csv(const fs::path& file) {
+std::vector<LoggedFrame> read_detections_csv(const fs::path& file) {
   return parse_detections_csv(read_text(file, "detections file"), file.string());
 }
 

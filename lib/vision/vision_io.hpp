@@ -6,14 +6,16 @@
 ///
 /// times.csv: a header line naming the columns, then one row per image. Column `t_s` (exposure
 /// time [s], required, finite, non-decreasing); optional column `image` (file name inside the
-/// image directory). Without `image`, rows go to the images in sorted file-name order (or to the
-/// video's frames in order). Lines starting with '#' and blank lines are skipped.
+/// image directory); optional column `t_rx_s` (when the frame reached the landing stack [s],
+/// finite). Without `image`, rows go to the images in sorted file-name order (or to the video's
+/// frames in order). Lines starting with '#' and blank lines are skipped.
 ///
-/// Detections CSV (docs/vision.md): header
-///   t_s,id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px
+/// Detections CSV: the dataset format's detections.csv (io/log_format.hpp kDetectionsColumns,
+/// docs/log-format.md, docs/vision.md): header
+///   t_s,t_rx_s,tag_id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px
 /// one row per detected tag, corners TL, TR, BR, BL in the project's pixel convention; a frame
-/// without any tag is one row with id -1 and empty corner fields; rows of a frame are
-/// consecutive and share t_s.
+/// without any tag is one row with tag_id -1 and empty corner fields; rows of a frame are
+/// consecutive and share t_s and t_rx_s.
 
 #include <filesystem>
 #include <functional>
@@ -22,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "camera/pinhole.hpp"
 #include "pad/pad.hpp"
 #include "vision/detector.hpp"
 
@@ -31,12 +34,21 @@ namespace ffibvs::vision {
 struct FrameTimes {
   std::vector<double> t_s;          ///< One per row [s].
   std::vector<std::string> image;   ///< File names per row (empty when the column is absent).
+  std::vector<double> t_rx_s;       ///< Arrival times per row [s] (empty when the column is absent).
   std::vector<int> line;            ///< Line number of each row (for messages).
 };
 
 /// Reads a times.csv. Throws InputError "<file>:<line>: t_s: ..." for a missing, non-numeric,
-/// non-finite or decreasing time, a missing header column, or a file that cannot be read.
+/// non-finite or decreasing time (t_rx_s: missing, non-numeric or non-finite), a missing header
+/// column, or a file that cannot be read.
 FrameTimes read_frame_times(const std::filesystem::path& file);
+
+/// One camera frame as logged: its detections (frame.t_s = exposure time [s]) and the time they
+/// reached the landing stack [s] (the detections format's t_rx_s; replay feeds the frame then).
+struct LoggedFrame {
+  pad::CameraFrame frame;
+  double t_rx_s = 0.0;
+};
 
 /// A timed sequence of grayscale images: a directory of image files (.png .jpg .jpeg .bmp .tif
 /// .tiff .pgm .ppm, sorted by name) or a video file, paired with a times.csv.
@@ -53,6 +65,8 @@ class ImageSequence {
 
   /// Number of frames (rows of times.csv).
   std::size_t size() const;
+  /// The rows of times.csv (frame i of next() is row i).
+  const FrameTimes& times() const;
   /// Reads the next frame as CV_8UC1 (colour converted to gray). Returns false after the last.
   /// `name` receives the file name or "<video>#<frame index>". Throws InputError naming the
   /// file for an unreadable or wrongly sized image.
@@ -63,21 +77,34 @@ class ImageSequence {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Detects every frame of a sequence: the fast path (TrackingDetector) or, with full_frame, the
-/// full-frame detector on each image. `on_frame` (optional) sees each frame's name and
-/// detections as they come. This is the library call behind `ffibvs detect` and replay from images.
-std::vector<pad::CameraFrame> detect_sequence(
-    ImageSequence& seq, const pad::PadLayout& pad, const DetectorParams& params, bool full_frame,
-    const std::function<void(const std::string&, const pad::CameraFrame&, const DetectStats&)>& on_frame = {});
+/// Called by detect_sequence after each frame: the image's name, the frame, what the detector did.
+using OnDetectedFrame = std::function<void(const std::string& name, const LoggedFrame& f, const DetectStats& st)>;
 
-/// The detections CSV text of `frames` (header included).
-std::string detections_csv(const std::vector<pad::CameraFrame>& frames);
+/// Detects every frame of a sequence: the fast path (TrackingDetector) or, with full_frame, the
+/// full-frame detector on each image. Each frame's t_rx_s is times.csv's t_rx_s when the column is
+/// there, else t_s + latency_s [s]. `on_frame` (optional) sees each frame as it comes.
+std::vector<LoggedFrame> detect_sequence(ImageSequence& seq, const pad::PadLayout& pad,
+                                         const DetectorParams& params, bool full_frame,
+                                         double latency_s = 0.0, const OnDetectedFrame& on_frame = {});
+
+/// Images in place of detections, in one call (what `ffibvs detect` and replay from images use):
+/// opens `images` (a directory or a video) with `times` (times.csv), checks every image is
+/// cam.width_px x cam.height_px, and detects it (detect_sequence). Throws InputError naming the
+/// file (line, field) for bad input, InvalidParameter for a bad layout or detector parameters.
+std::vector<LoggedFrame> detect_images(const std::filesystem::path& images, const std::filesystem::path& times,
+                                       const pad::PadLayout& pad, const camera::PinholeParams& cam,
+                                       const DetectorParams& params = {}, bool full_frame = false,
+                                       double latency_s = 0.0);
+
+/// The detections CSV text of `frames` (header included): t_s and t_rx_s with 6 decimals,
+/// corners with 4.
+std::string detections_csv(const std::vector<LoggedFrame>& frames);
 /// Writes detections_csv(frames) to `file` through a temporary name renamed on success.
-void write_detections_csv(const std::filesystem::path& file, const std::vector<pad::CameraFrame>& frames);
+void write_detections_csv(const std::filesystem::path& file, const std::vector<LoggedFrame>& frames);
 /// Parses detections CSV text; `source` names it in messages ("<source>:<line>: <field>: ...").
-std::vector<pad::CameraFrame> parse_detections_csv(const std::string& text, const std::string& source);
+std::vector<LoggedFrame> parse_detections_csv(const std::string& text, const std::string& source);
 /// Reads a detections CSV file.
-std::vector<pad::CameraFrame> read_detections_csv(const std::filesystem::path& file);
+std::vector<LoggedFrame> read_detections_csv(const std::filesystem::path& file);
 
 /// Writes `bytes` to `file` through a temporary name renamed on success (InputError on failure).
 void write_file_atomic(const std::filesystem::path& file, const std::string& bytes);

@@ -184,7 +184,7 @@ TEST(DerivativeChainKF, TwoAxisFilterEqualsTwoOneAxisFilters) {
     xn[i] = nd(g);
     xe[i] = nd(g);
   }
-  DerivativeChainKF<5, 2>::State X0;
+  DerivativeChainKF<5, 2>::State X0 = DerivativeChainKF<5, 2>::State::Zero();
   X0 << xn, xe;
   DerivativeChainKF<5, 2> both(X0, P0);
   CrackleKF n(xn, P0), e(xe, P0);
@@ -408,7 +408,7 @@ TEST(StackedCrackleKF, PerAxisFiltersEqualStackedForm) {
   DerivativeChainKF<5, 2>::State X2;
   X2 << xn0, xe0;
   DerivativeChainKF<5, 2> g2(X2, P0);
-  StackedCrackleKF::Vec X0;
+  StackedCrackleKF::Vec X0 = StackedCrackleKF::Vec::Zero();
   for (int k = 0; k < 6; ++k) {
     X0[2 * k] = xn0[k];
     X0[2 * k + 1] = xe0[k];

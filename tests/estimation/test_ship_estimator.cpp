@@ -220,8 +220,7 @@ TEST(ShipEstimator, MonteCarloConsistencyOfSourcesAndFusionRules) {
 // Static case (q = 0): the two tracks' errors stay uncorrelated (P12 = 0), and the fusion
 // (paper = Bar-Shalom-Campo here) equals the centralised filter that processes both sources'
 // measurements (and both pseudo-measurements) with the sum of the two initial informations.
-// Known failure at this commit (estimator rework in progress, see the issue note): disabled.
-TEST(ShipEstimator, DISABLED_FusionEqualsCentralisedFilterInTheStaticCase) {
+TEST(ShipEstimator, FusionEqualsCentralisedFilterInTheStaticCase) {
   EstimatorParams prm;
   prm.gps.q_psd = prm.camera.q_psd = 0.0;
   prm.fusion = FusionRule::BarShalomCampo;
@@ -363,8 +362,7 @@ void starve(FusionRule rule, bool starve_camera) {
   }
 }
 
-// Known failure at this commit (estimator rework in progress, see the issue note): disabled.
-TEST(ShipEstimator, DISABLED_StarvedCameraGoesNonLiveAndFusedFollowsGps) {
+TEST(ShipEstimator, StarvedCameraGoesNonLiveAndFusedFollowsGps) {
   starve(FusionRule::Paper, true);
   starve(FusionRule::BarShalomCampo, true);
   starve(FusionRule::CovarianceIntersection, true);
@@ -399,6 +397,30 @@ TEST(ShipEstimator, TimeBackwardsThrowsAndResetRestarts) {
   est.reset();
   EXPECT_FALSE(est.step(0.5).valid);
   EXPECT_FALSE(est.gps().initialised());
+}
+
+// Another model order compiles and tracks (constant acceleration ship, Order 3 = constant jerk).
+TEST(ShipEstimator, OtherModelOrderTracksAnAcceleratingShip) {
+  EstimatorParams prm;
+  prm.gps.q_psd = prm.camera.q_psd = 1.0;  // [m^2/s^7] for Order 3
+  prm.gps.r_pseudo = prm.camera.r_pseudo = 1.0;
+  BasicShipEstimator<3> est(prm);
+  std::mt19937_64 g(4);
+  std::normal_distribution<double> nd;
+  EstimatorOutput o;
+  for (int k = 0; k <= 300; ++k) {
+    const double t = 0.1 * k, a = 0.2;
+    const Vec2 p(5.0 * t + 0.5 * a * t * t, -2.0 * t), v(5.0 + a * t, -2.0);
+    est.add(PositionVelocityMeasurement{t, p + 0.21 * Vec2(nd(g), nd(g)),
+                                        v + 0.05 * Vec2(nd(g), nd(g))});
+    est.add(PositionMeasurement{t, p + 0.1 * Vec2(nd(g), nd(g))});
+    o = est.step(t);
+    if (t > 10.0) {
+      EXPECT_LT((o.fused.v_NE_mps - v).norm(), 0.1) << t;
+      EXPECT_LT((o.fused.p_NE_m - p).norm(), 0.2) << t;
+    }
+  }
+  EXPECT_EQ(est.gps().x(0).size(), 4);
 }
 
 // ---------------------------------------------------------------------------------------------

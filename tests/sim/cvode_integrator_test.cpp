@@ -225,6 +225,23 @@ TEST(Cvode, ReinitRestartsFromTheNewState) {
   EXPECT_THROW(ode.reinit(0.0, std::array<double, 1>{1.0}), std::invalid_argument);
 }
 
+TEST(Cvode, InterpolateRightAfterAnExactAdvanceAndAReinitWorks) {
+  // CVodeReInit keeps the stop time of the Exact advance before it (= the reinit time); the
+  // wrapper must neutralise it, or this Interpolate call fails with CV_ILL_INPUT.
+  const ForcedOscillator osc;
+  Cvode<ForcedOscillator> ode(osc, std::array<double, 2>{0.0, 0.0}, 0.0);
+  ode.advance_to(5.0, StopMode::Exact);
+  ode.reinit(5.0, std::array<double, 2>{1.0, -0.3});
+  const Analytic ref(osc, 5.0, 1.0, -0.3);
+  double max_err = 0.0;
+  for (int k = 1; k <= 100; ++k) {
+    const double t = 5.0 + k * 0.1;
+    ASSERT_NO_THROW(ode.advance_to(t, StopMode::Interpolate)) << t;
+    max_err = std::max(max_err, std::abs(ode.y()[0] - ref.x(t)));
+  }
+  EXPECT_LT(max_err, 1e-6);
+}
+
 TEST(Cvode, AdvanceToAllocatesNothing) {
   Cvode<OscillatorWithRoot> ode(OscillatorWithRoot{}, std::array<double, 2>{0.0, 0.0}, 0.0);
   ode.advance_to(1.0);

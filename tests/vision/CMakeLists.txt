@@ -11,12 +11,15 @@ set(_ff $<TARGET_FILE:ffibvs>)
 set(_vdata ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(_vout ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set(_cfg ${PROJECT_SOURCE_DIR}/configs/default.toml)
+add_test(NAME Cli.Vision.MakeOutputDir COMMAND ${CMAKE_COMMAND} -E make_directory ${_vout}/small)
+set_tests_properties(Cli.Vision.MakeOutputDir PROPERTIES FIXTURES_SETUP vision_out)
 # ffibvs_vision_cli(<name> <exit code> <regex> <args...>)
 function(ffibvs_vision_cli name code regex)
   string(JOIN "|" args ${ARGN})
   add_test(NAME Cli.Vision.${name}
            COMMAND ${CMAKE_COMMAND} "-DCMD=${_ff}|${args}" -DEXPECT_EXIT=${code} "-DEXPECT_REGEX=${regex}"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+  set_tests_properties(Cli.Vision.${name} PROPERTIES FIXTURES_REQUIRED vision_out)
 endfunction()
 
 ffibvs_vision_cli(Pad.Png 0 "board 2.900 x 2.900 m.*layout: .*pad.toml.*level 3 from 4.00 m down to 1.50 m: covered"
@@ -52,7 +55,7 @@ add_test(NAME Cli.Vision.Detect.MakeSmallImageTimes
          COMMAND ${CMAKE_COMMAND} -E copy ${_vdata}/unreadable/times.csv ${_vout}/small/times.csv)
 set_tests_properties(Cli.Vision.Detect.MakeSmallImage PROPERTIES FIXTURES_SETUP vision_small_image)
 set_tests_properties(Cli.Vision.Detect.MakeSmallImageTimes PROPERTIES FIXTURES_SETUP vision_small_image
-                     DEPENDS Cli.Vision.Detect.MakeSmallImage)
+                     FIXTURES_REQUIRED vision_out)
 ffibvs_vision_cli(Detect.WrongSize 2 "small/frame.png: image 571x571 px, expected 2048x1536 px"
                   detect --config ${_cfg} --images ${_vout}/small --times ${_vout}/small/times.csv --out ${_vout}/d.csv)
-set_tests_properties(Cli.Vision.Detect.WrongSize PROPERTIES FIXTURES_REQUIRED vision_small_image)
+set_tests_properties(Cli.Vision.Detect.WrongSize PROPERTIES FIXTURES_REQUIRED "vision_out;vision_small_image")

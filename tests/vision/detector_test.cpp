@@ -3,6 +3,7 @@
 // (The fast path against the full frame on a landing approach: sequence_test.cpp.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "vision/detector.hpp"
@@ -129,6 +130,75 @@ TEST(PadDetector, PredictsEveryTagFromOneThroughTheDeckHomography) {
   }
   pad::CameraFrame none, out;
   EXPECT_FALSE(det.predict_all(none, out));
+}
+
+TEST(PadDetector, FastPathFindsABigTagAtTheImageBorder) {
+  // The central tag (0.2 m) 0.9 m below the camera is ~180 px, large enough for decimation 4.
+  // Its left edge sits 10 px from the image border: inside the full frame's 3-pixel border rule,
+  // outside it in a 4x decimated image. The fast path must still find it, without the fallback.
+  const pad::PadLayout p = pad::PadLayout::paper_default();
+  PadRenderer r(p, kCam, RenderParams{});
+  PadDetector det(p);
+  DetectorParams no_fallback;
+  no_fallback.fallback_full = false;
+  PadDetector fast_only(p, no_fallback);
+  std::mt19937_64 rng(26);
+  const double h = 0.9, y_cam = -0.1 + (1024.0 - 10.0) * h / kCam.fx_px;
+  const ViewPose v = view_at(h, 0.0, y_cam, {0, 0, 0}, {0, 0, 0});
+  const cv::Mat img = r.render(v, rng);
+  pad::CameraFrame truth = project_pad(r.camera(), p, v, 0.0), full, fast;
+  ASSERT_TRUE(has(truth, 8));
+  det.detect_full(img, 0.0, full);
+  ASSERT_TRUE(has(full, 8));
+  for (int i = 0; i < truth.count; ++i)
+    for (auto& c : truth.detections[static_cast<std::size_t>(i)].corners_px) c += Vec2(3.0, -2.0);
+  DetectStats st = det.detect_predicted(img, 0.0, truth, fast);
+  EXPECT_TRUE(st.predicted);
+  EXPECT_FALSE(st.fell_back);
+  EXPECT_TRUE(has(fast, 8));
+  st = fast_only.detect_predicted(img, 0.0, truth, fast);
+  EXPECT_TRUE(has(fast, 8));
+}
+
+TEST(PadDetector, FastPathFindsABigTurnedTagTouchingTheImageTop) {
+  // A level-2 tag of 0.25 m seen from 0.82 m (~240 px) turned by 0.6 rad, its top corner 2.5 px
+  // below the image top: the full frame finds it; so must the fast path, without the fallback.
+  pad::PadLayout p = pad::PadLayout::paper_default();
+  for (pad::Tag& t : p.tags)
+    if (t.level == 2) t.size_m = 0.25;
+  PadRenderer r(p, kCam, RenderParams{});
+  DetectorParams no_fallback;
+  no_fallback.fallback_full = false;
+  PadDetector det(p), fast_only(p, no_fallback);
+  const camera::PinholeCamera cam(kCam);
+  auto view_for = [&](double dx) { return view_at(0.82, dx, 0.1, {0.02, -0.03, 0.6}, {0.05, 0.0, 0.0}); };
+  auto top_v = [&](double dx) {  // smallest v of tag 4's corners, projected whether in the image or not
+    const ViewPose v = view_for(dx);
+    double v_min = 1e9;
+    for (const Vec2& c_D : tag_corners_D_m(p.tags[static_cast<std::size_t>(p.find(4))])) {
+      Vec2 px;
+      EXPECT_TRUE(cam.project(v.p_C(c_D), px));
+      v_min = std::min(v_min, px.y());
+    }
+    return v_min;
+  };
+  double lo = -1.0, hi = 1.0;  // moving the camera toward the bow moves the pad down the image
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (top_v(mid) > 2.5 ? hi : lo) = mid;
+  }
+  const ViewPose v = view_for(hi);
+  ASSERT_NEAR(top_v(hi), 2.5, 0.05);
+  std::mt19937_64 rng(28);
+  const cv::Mat img = r.render(v, rng);
+  pad::CameraFrame pred = project_pad(cam, p, v, 0.0), full, fast;
+  ASSERT_TRUE(has(pred, 4));
+  det.detect_full(img, 0.0, full);
+  ASSERT_TRUE(has(full, 4));
+  for (int i = 0; i < pred.count; ++i)
+    for (auto& c : pred.detections[static_cast<std::size_t>(i)].corners_px) c += Vec2(6.0, -4.0);
+  fast_only.detect_predicted(img, 0.0, pred, fast);
+  EXPECT_TRUE(has(fast, 4));
 }
 
 TEST(TrackingDetector, SearchesTheFullFrameWithoutAPrediction) {

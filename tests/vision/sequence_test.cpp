@@ -1,6 +1,7 @@
-// The fast path (TrackingDetector) against the full-frame detector on a rendered landing
-// approach from 16 m to 0.4 m: it never loses a level the full frame finds, its corners are as
-// accurate, and it hands aruco a small fraction of the pixels.
+// The fast path against the full-frame detector: on a rendered landing approach from 16 m to
+// 0.4 m (TrackingDetector) it never loses a level the full frame finds, its corners are as
+// accurate, and it hands aruco a small fraction of the pixels; on random low views, where big
+// tags sit at the image border, it never loses a level either.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -65,4 +66,34 @@ TEST(TrackingDetector, NeverLosesALevelTheFullFrameFindsOnALandingApproach) {
   // The fast path hands aruco a small fraction of the pixels (the reason it is fast).
   EXPECT_LT(px_fast, 0.25 * px_full);
   EXPECT_LT(fallbacks, static_cast<int>(seq.size()) / 10);
+}
+
+TEST(PadDetector, FastPathNeverLosesALevelOnRandomLowViews) {
+  // 0.8 m and 1.8 m: the heights where level-2 and level-1 tags are big and often cut by, or
+  // touching, the image border. The prediction is the truth shifted as by a frame's motion.
+  const pad::PadLayout p = pad::PadLayout::paper_default();
+  PadRenderer r(p, kCam, RenderParams{});
+  PadDetector det(p);
+  std::mt19937_64 rng(27);
+  std::normal_distribution<double> N(0.0, 10.0);
+  const ViewScatter scatter;
+  int compared = 0;
+  for (const double h : {0.8, 1.8}) {
+    for (int k = 0; k < 12; ++k) {
+      const ViewPose v = random_view(h, scatter, rng);
+      const cv::Mat img = r.render(v, rng);
+      pad::CameraFrame pred = project_pad(r.camera(), p, v, 0.0), full, fast;
+      const Vec2 shift(N(rng), N(rng));
+      for (int i = 0; i < pred.count; ++i)
+        for (auto& c : pred.detections[static_cast<std::size_t>(i)].corners_px) c += shift;
+      det.detect_full(img, 0.0, full);
+      det.detect_predicted(img, 0.0, pred, fast);
+      const auto la = pad::extract_features(p, full), lb = pad::extract_features(p, fast);
+      for (std::size_t l = 0; l < 3; ++l) {
+        compared += la[l].complete;
+        EXPECT_TRUE(!la[l].complete || lb[l].complete) << "h " << h << " view " << k << " level " << l + 1;
+      }
+    }
+  }
+  EXPECT_GT(compared, 30);
 }

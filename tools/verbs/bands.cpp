@@ -46,7 +46,9 @@ namespace {
 struct CurveRow {
   double h = 0;
   int views = 0;
-  std::array<int, 3> in_view{}, detected{}, detected_in_view{};
+  std::array<int, 3> in_view{};
+  std::array<std::array<int, 3>, 2> detected{};  ///< [detector][level]: found and in view
+  std::array<int, 3> fast_lost{};                ///< levels the full frame found and the fast path did not
 };
 
 /// Error statistics for one bin of tag sizes.
@@ -103,9 +105,9 @@ Verb bands_verb() {
                 ->capture_default_str();
             cmd->add_option("--views", o->views, "random views per height")->capture_default_str()->check(CLI::Range(1, 100000));
             cmd->add_option("--seed", o->seed, "seed of the views and the image noise")->capture_default_str()->check(CLI::NonNegativeNumber);
-            cmd->add_option("--detector", o->detector, "full (OpenCV defaults, full frame) or fast (ROI path, predicted "
-                                                       "from the true corners shifted by ~10 px)")
-                ->capture_default_str()->check(CLI::IsMember({"full", "fast"}));
+            cmd->add_option("--detector", o->detector, "full (OpenCV defaults, full frame), fast (ROI path, predicted "
+                                                       "from the true corners shifted by ~10 px) or both (same views)")
+                ->capture_default_str()->check(CLI::IsMember({"full", "fast", "both"}));
             return [o, min_opt] {
               const io::Config c = io::Config::load(o->config);
               VisionConfig v = read_vision_config(c);
@@ -124,12 +126,17 @@ Verb bands_verb() {
               vision::PadDetector det(v.stack.pad, v.detector);
               const vision::ViewScatter scatter;
               std::mt19937_64 rng(static_cast<std::uint64_t>(o->seed));
+              std::mt19937_64 shift_rng(static_cast<std::uint64_t>(o->seed) + 1);  // views do not depend on --detector
               std::normal_distribution<double> N(0.0, 1.0);
+              const bool run_full = o->detector != "fast", run_fast = o->detector != "full";
               std::vector<CurveRow> rows;
+              // Errors: of the fast path with --detector fast, else of the full frame.
               std::vector<ErrBin> bins{{10, 20}, {20, 40}, {40, 70}, {70, 100}, {100, 200}, {200, 400}, {400, 1e9}};
-              double t_render = 0, t_detect = 0;
+              double t_render = 0;
+              std::array<double, 2> t_detect{};
               int frames = 0;
               using clk = std::chrono::steady_clock;
+              auto ms = [](clk::time_point a, clk::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
               for (double h : heights) {
                 CurveRow row;
                 row.h = h;
@@ -137,33 +144,43 @@ Verb bands_verb() {
                   const vision::ViewPose view = vision::random_view(h, scatter, rng);
                   const auto t0 = clk::now();
                   const cv::Mat img = renderer.render(view, rng);
-                  const auto t1 = clk::now();
+                  t_render += ms(t0, clk::now());
+                  ++frames;
                   const pad::CameraFrame truth = vision::project_pad(renderer.camera(), v.stack.pad, view, 0.0);
-                  pad::CameraFrame found;
-                  if (o->detector == "full") {
-                    det.detect_full(img, 0.0, found);
-                  } else {
+                  const auto ft = pad::extract_features(v.stack.pad, truth);
+                  std::array<pad::CameraFrame, 2> found;
+                  if (run_full) {
+                    const auto a = clk::now();
+                    det.detect_full(img, 0.0, found[0]);
+                    t_detect[0] += ms(a, clk::now());
+                  }
+                  if (run_fast) {
                     pad::CameraFrame pred = truth;  // a previous frame's worth of error
-                    const Vec2 shift(10.0 * N(rng), 10.0 * N(rng));
+                    const Vec2 shift(10.0 * N(shift_rng), 10.0 * N(shift_rng));
                     for (int i = 0; i < pred.count; ++i)
                       for (auto& p : pred.detections[static_cast<std::size_t>(i)].corners_px) p += shift;
-                    det.detect_predicted(img, 0.0, pred, found);
+                    const auto a = clk::now();
+                    det.detect_predicted(img, 0.0, pred, found[1]);
+                    t_detect[1] += ms(a, clk::now());
                   }
-                  const auto t2 = clk::now();
-                  t_render += std::chrono::duration<double, std::milli>(t1 - t0).count();
-                  t_detect += std::chrono::duration<double, std::milli>(t2 - t1).count();
-                  ++frames;
-                  const auto ft = pad::extract_features(v.stack.pad, truth);
-                  const auto fd = pad::extract_features(v.stack.pad, found);
                   ++row.views;
+                  std::array<std::array<bool, 3>, 2> got{};
+                  for (std::size_t di = 0; di < 2; ++di) {
+                    if (di == 0 ? !run_full : !run_fast) continue;
+                    const auto fd = pad::extract_features(v.stack.pad, found[di]);
+                    for (std::size_t l = 0; l < 3; ++l) {
+                      got[di][l] = fd[l].complete && ft[l].complete;
+                      row.detected[di][l] += got[di][l];
+                    }
+                  }
                   for (std::size_t l = 0; l < 3; ++l) {
                     row.in_view[l] += ft[l].complete;
-                    row.detected[l] += fd[l].complete;
-                    row.detected_in_view[l] += fd[l].complete && ft[l].complete;
+                    row.fast_lost[l] += run_full && run_fast && got[0][l] && !got[1][l];
                   }
                   // Errors of every detected tag against its true corners, by tag size.
-                  for (int i = 0; i < found.count; ++i) {
-                    const pad::Detection& d = found.detections[static_cast<std::size_t>(i)];
+                  const pad::CameraFrame& f = found[run_full ? 0 : 1];
+                  for (int i = 0; i < f.count; ++i) {
+                    const pad::Detection& d = f.detections[static_cast<std::size_t>(i)];
                     for (int j = 0; j < truth.count; ++j) {
                       const pad::Detection& t = truth.detections[static_cast<std::size_t>(j)];
                       if (t.id != d.id) continue;
@@ -186,32 +203,63 @@ Verb bands_verb() {
                 }
                 rows.push_back(row);
               }
-              std::string csv = "height_m,views,l1_in_view,l1_detected,l1_rate,l2_in_view,l2_detected,l2_rate,l3_in_view,l3_detected,l3_rate\n";
-              std::printf("\nmeasured detection (%s detector, %d random views per height, seed %lld): a level counts "
-                          "when all four of its features are found;\nrate = detected / in view (all four tags "
-                          "inside the image)\n  height [m]   level 1          level 2          level 3\n",
-                          o->detector.c_str(), o->views, o->seed);
+              // CSV: per level, frames in view, then per detector run: found, rate = found / in view.
+              std::string csv = "height_m,views";
+              for (int l = 1; l <= 3; ++l) {
+                csv += ",l" + std::to_string(l) + "_in_view";
+                if (run_full) csv += ",l" + std::to_string(l) + "_full_detected,l" + std::to_string(l) + "_full_rate";
+                if (run_fast) csv += ",l" + std::to_string(l) + "_fast_detected,l" + std::to_string(l) + "_fast_rate";
+                if (run_full && run_fast) csv += ",l" + std::to_string(l) + "_fast_lost";
+              }
+              csv += "\n";
+              std::printf("\nmeasured detection (%s, %d random views per height, seed %lld): a level counts when all "
+                          "four of its features are found;\nrate = found / in view (all four tags inside the image)%s\n"
+                          "  height [m]",
+                          o->detector == "both" ? "full frame / fast path" : o->detector == "full" ? "full frame" : "fast path",
+                          o->views, o->seed,
+                          run_full && run_fast ? "; lost = the full frame found the level, the fast path did not" : "");
+              for (int l = 1; l <= 3; ++l) std::printf("   level %d %s", l, run_full && run_fast ? "(full/fast, lost)   " : "      ");
+              std::printf("\n");
               for (const CurveRow& r : rows) {
                 char line[512];
                 std::snprintf(line, sizeof line, "%.4f,%d", r.h, r.views);
                 csv += line;
                 std::printf("  %10.2f", r.h);
                 for (std::size_t l = 0; l < 3; ++l) {
-                  const double rate = r.in_view[l] > 0 ? static_cast<double>(r.detected_in_view[l]) / r.in_view[l] : NAN;
-                  std::snprintf(line, sizeof line, ",%d,%d,%.4f", r.in_view[l], r.detected_in_view[l], rate);
+                  const double n = r.in_view[l];
+                  const double rf = n > 0 ? r.detected[0][l] / n : NAN, rq = n > 0 ? r.detected[1][l] / n : NAN;
+                  std::snprintf(line, sizeof line, ",%d", r.in_view[l]);
                   csv += line;
-                  if (r.in_view[l] > 0)
-                    std::printf("   %5.1f%% of %3d", 100.0 * rate, r.in_view[l]);
-                  else
-                    std::printf("   %14s", "not in view");
+                  if (run_full) {
+                    std::snprintf(line, sizeof line, ",%d,%.4f", r.detected[0][l], rf);
+                    csv += line;
+                  }
+                  if (run_fast) {
+                    std::snprintf(line, sizeof line, ",%d,%.4f", r.detected[1][l], rq);
+                    csv += line;
+                  }
+                  if (run_full && run_fast) {
+                    std::snprintf(line, sizeof line, ",%d", r.fast_lost[l]);
+                    csv += line;
+                  }
+                  if (n == 0) {
+                    std::printf("   %-25s", run_full && run_fast ? "not in view" : "not in view");
+                  } else if (run_full && run_fast) {
+                    std::snprintf(line, sizeof line, "%3.0f%%/%3.0f%% of %2d, %d", 100 * rf, 100 * rq, r.in_view[l], r.fast_lost[l]);
+                    std::printf("   %-25s", line);
+                  } else {
+                    std::snprintf(line, sizeof line, "%5.1f%% of %3d", 100 * (run_full ? rf : rq), r.in_view[l]);
+                    std::printf("   %-25s", line);
+                  }
                 }
                 csv += "\n";
                 std::printf("\n");
               }
               vision::write_file_atomic(o->curve, csv);
               std::printf("curve: %s\n", o->curve.c_str());
-              std::printf("\nerror against the true projection, by tag side (shortest, px):\n"
-                          "  side [px]      corners RMS [px]  (n)      features RMS [px]  (n)\n");
+              std::printf("\nerror of the %s against the true projection, by tag side (shortest, px):\n"
+                          "  side [px]      corners RMS [px]  (n)      features RMS [px]  (n)\n",
+                          run_full ? "full frame" : "fast path");
               std::string acc = "side_min_px,side_max_px,corner_rms_px,corners,feature_rms_px,features\n";
               for (const ErrBin& b : bins) {
                 const double cr = b.corners ? std::sqrt(b.corner_se / b.corners) : NAN;
@@ -229,8 +277,10 @@ Verb bands_verb() {
                 vision::write_file_atomic(o->accuracy, acc);
                 std::printf("accuracy: %s\n", o->accuracy.c_str());
               }
-              std::printf("\n%d frames: render %.1f ms, detect %.1f ms per frame (wall clock)\n", frames,
-                          t_render / frames, t_detect / frames);
+              std::printf("\n%d frames: render %.1f ms", frames, t_render / frames);
+              if (run_full) std::printf(", full frame %.1f ms", t_detect[0] / frames);
+              if (run_fast) std::printf(", fast path %.1f ms", t_detect[1] / frames);
+              std::printf(" per frame (wall clock)\n");
               return kExitOk;
             };
           }};

@@ -18,14 +18,18 @@ Verb detect_verb() {
             struct Opts {
               std::string config = "configs/default.toml";
               std::string images, times, out;
+              double latency_s = 0.0;
               bool full = false, verbose = false;
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("--config,-c", o->config, "TOML config file ([pad], [camera], [vision.detector])")
                 ->capture_default_str();
             cmd->add_option("--images,-i", o->images, "directory of images (sorted by name) or a video file")->required();
-            cmd->add_option("--times,-t", o->times, "times.csv: column t_s [s], optional column image")->required();
+            cmd->add_option("--times,-t", o->times, "times.csv: column t_s [s], optional columns image, t_rx_s [s]")->required();
             cmd->add_option("--out,-o", o->out, "detections CSV to write")->required();
+            cmd->add_option("--latency-s", o->latency_s,
+                            "t_rx_s = t_s + this [s] when times.csv has no t_rx_s column")
+                ->capture_default_str()->check(CLI::Range(0.0, 10.0));
             cmd->add_flag("--full", o->full, "full-frame detection of every image (default: the fast ROI path)");
             cmd->add_flag("--verbose,-v", o->verbose, "print every frame");
             return [o] {
@@ -37,8 +41,9 @@ Verb detect_verb() {
               int fallbacks = 0, regions = 0;
               const auto t0 = std::chrono::steady_clock::now();
               const auto frames = vision::detect_sequence(
-                  seq, v.stack.pad, v.detector, o->full,
-                  [&](const std::string& name, const pad::CameraFrame& f, const vision::DetectStats& st) {
+                  seq, v.stack.pad, v.detector, o->full, o->latency_s,
+                  [&](const std::string& name, const vision::LoggedFrame& lf, const vision::DetectStats& st) {
+                    const pad::CameraFrame& f = lf.frame;
                     const auto lv = pad::extract_features(v.stack.pad, f);
                     for (std::size_t l = 0; l < 3; ++l) complete[l] += lv[l].complete;
                     fallbacks += st.fell_back;

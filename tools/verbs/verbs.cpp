@@ -4,10 +4,20 @@ namespace ffibvs::tools {
 
 Verb demo_verb();
 Verb sim_verb();
+Verb synth_verb();
+Verb replay_verb();
+Verb import_verb();
+Verb tune_verb();
+Verb report_verb();
+Verb pad_verb();
+Verb bands_verb();
+Verb detect_verb();
 Verb check_verb();
 
-// pad, bands and detect (tools/verbs/{pad,bands,detect}.cpp) are registered here once the vision
-// library (lib/vision) is enabled in the build.
-std::vector<Verb> all_verbs() { return {demo_verb(), sim_verb(), check_verb()}; }
+std::vector<Verb> all_verbs() {
+  return {demo_verb(),  sim_verb(),    synth_verb(), replay_verb(),
+          import_verb(), tune_verb(),  report_verb(), pad_verb(),
+          bands_verb(),  detect_verb(), check_verb()};
+}
 
 }  // namespace ffibvs::tools

@@ -1,0 +1,155 @@
+#include "io/csv_reader.hpp"
+
+#define CSV_IO_NO_THREAD
+#include <libfccp/csv.h>
+
+#include <fstream>
+#include <vector>
+
+namespace ffibvs::io {
+
+namespace {
+std::string format_error(const std::string& file, long line, const std::string& column,
+                         const std::string& what) {
+  std::string s = file;
+  if (line > 0) s += ":" + std::to_string(line);
+  s += ": ";
+  if (!column.empty()) s += "column '" + column + "': ";
+  return s + what;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+}  // namespace
+
+CsvError::CsvError(std::string file, long line, std::string column, const std::string& what)
+    : InputError(format_error(file, line, column, what)),
+      file_(std::move(file)),
+      line_(line),
+      column_(std::move(column)) {}
+
+std::optional<double> parse_double(std::string_view s) {
+  if (s.empty()) return std::nullopt;
+  if (s.front() == '+') s.remove_prefix(1);  // from_chars rejects a leading '+'
+  double v = 0.0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+std::optional<long long> parse_integer(std::string_view s) {
+  if (s.empty()) return std::nullopt;
+  long long v = 0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+namespace detail {
+
+struct CsvCore::Impl {
+  std::string file;
+  std::unique_ptr<::io::LineReader> in;
+  std::vector<int> col_order;   // per file column: requested index or -1
+  std::vector<char*> row;       // per requested column: cell text (nullptr: absent column)
+  std::vector<bool> present;
+  std::vector<std::string> names;
+  long line = 0;
+};
+
+CsvCore::CsvCore(const std::filesystem::path& file, const std::string_view* columns, std::size_t n,
+                 bool allow_extra, bool allow_missing)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.file = file.string();
+  {
+    std::ifstream f(file, std::ios::binary | std::ios::ate);
+    if (!f) throw CsvError(m.file, 0, "", "cannot open file (missing stream?)");
+    const auto size = static_cast<long long>(f.tellg());
+    if (size <= 0) throw CsvError(m.file, 1, "", "empty file: header missing");
+    f.seekg(-1, std::ios::end);
+    char last = 0;
+    f.get(last);
+    if (last != '\n') {
+      // Count lines so the error names the last one.
+      f.seekg(0);
+      long lines = 1;
+      for (char c; f.get(c);) lines += c == '\n';
+      throw CsvError(m.file, lines, "", "truncated last line (no newline at the end of the file)");
+    }
+  }
+  try {
+    m.in = std::make_unique<::io::LineReader>(m.file);
+  } catch (const std::exception& e) {
+    throw CsvError(m.file, 0, "", std::string("cannot open file: ") + e.what());
+  }
+  char* header = m.in->next_line();
+  m.line = 1;
+  if (!header) throw CsvError(m.file, 1, "", "header missing");
+  std::vector<std::string> file_cols;
+  {
+    std::string_view h(header);
+    for (;;) {
+      const std::size_t k = h.find(',');
+      file_cols.emplace_back(trim(h.substr(0, k)));
+      if (k == std::string_view::npos) break;
+      h.remove_prefix(k + 1);
+    }
+  }
+  m.names.assign(columns, columns + n);
+  m.present.assign(n, false);
+  m.row.assign(n, nullptr);
+  m.col_order.assign(file_cols.size(), -1);
+  for (std::size_t j = 0; j < file_cols.size(); ++j) {
+    for (std::size_t k = 0; k < j; ++k)
+      if (file_cols[k] == file_cols[j]) throw CsvError(m.file, 1, file_cols[j], "duplicated column in header");
+    for (std::size_t i = 0; i < n; ++i)
+      if (file_cols[j] == columns[i]) {
+        m.col_order[j] = static_cast<int>(i);
+        m.present[i] = true;
+      }
+    if (m.col_order[j] < 0 && !allow_extra)
+      throw CsvError(m.file, 1, file_cols[j].empty() ? "(empty name)" : file_cols[j],
+                     "unexpected column in header");
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (!m.present[i] && !allow_missing)
+      throw CsvError(m.file, 1, std::string(columns[i]), "missing column in header");
+}
+
+CsvCore::~CsvCore() = default;
+
+bool CsvCore::next_row() {
+  Impl& m = *impl_;
+  char* line = nullptr;
+  try {
+    line = m.in->next_line();
+  } catch (const std::exception& e) {
+    throw CsvError(m.file, m.line + 1, "", e.what());
+  }
+  if (!line) return false;
+  ++m.line;
+  try {
+    ::io::detail::parse_line<::io::trim_chars<' ', '\t'>, ::io::no_quote_escape<','>>(line, m.row.data(),
+                                                                                      m.col_order);
+  } catch (const ::io::error::too_few_columns&) {
+    throw CsvError(m.file, m.line, "", "too few cells (expected " + std::to_string(m.col_order.size()) + ")");
+  } catch (const ::io::error::too_many_columns&) {
+    throw CsvError(m.file, m.line, "", "too many cells (expected " + std::to_string(m.col_order.size()) + ")");
+  }
+  return true;
+}
+
+std::string_view CsvCore::cell(std::size_t i) const {
+  const char* c = impl_->row[i];
+  return c ? std::string_view(c) : std::string_view();
+}
+bool CsvCore::has_column(std::size_t i) const { return impl_->present[i]; }
+long CsvCore::line() const { return impl_->line; }
+const std::string& CsvCore::file() const { return impl_->file; }
+
+}  // namespace detail
+}  // namespace ffibvs::io

@@ -1,0 +1,271 @@
+#include "io/dataset_reader.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/csv_reader.hpp"
+#include "io/log_format.hpp"
+
+namespace ffibvs::io {
+
+namespace fs = std::filesystem;
+
+double Dataset::last_rx_s() const {
+  double t = 0.0;
+  if (!ship_nav.empty()) t = std::max(t, ship_nav.back().t_rx_s);
+  if (!uav_nav.empty()) t = std::max(t, uav_nav.back().t_rx_s);
+  if (!camera.empty()) t = std::max(t, camera.back().t_rx_s);
+  return t;
+}
+
+namespace {
+
+/// Time checks shared by the streams: t_s strictly increasing, t_rx_s non-decreasing, >= t_s.
+struct TimeCheck {
+  bool first = true;
+  double t_prev = 0.0, rx_prev = 0.0;
+  template <class R>
+  void operator()(const R& r, std::size_t col_t, std::size_t col_rx, double t, double rx) {
+    if (!first && !(t > t_prev))
+      r.fail(col_t, "time " + check::fmt(t) + (t == t_prev ? " repeated" : " goes backwards") +
+                        " (previous " + check::fmt(t_prev) + ")");
+    if (!first && rx < rx_prev)
+      r.fail(col_rx, "reception time " + check::fmt(rx) + " goes backwards (previous " +
+                         check::fmt(rx_prev) + ")");
+    if (rx < t) r.fail(col_rx, "reception time " + check::fmt(rx) + " before the sample time " + check::fmt(t));
+    first = false;
+    t_prev = t;
+    rx_prev = rx;
+  }
+};
+
+void read_ship_nav(const fs::path& file, Dataset& d) {
+  CsvReader<logfmt::kShipNavColumns.size()> r(file, logfmt::kShipNavColumns);
+  TimeCheck tc;
+  while (r.next_row()) {
+    stack::Received<stack::ShipNavSample> x;
+    x.m.t_s = r.number(0);
+    x.t_rx_s = r.number(1);
+    tc(r, 0, 1, x.m.t_s, x.t_rx_s);
+    x.m.p_W_m = Vec3(r.number(2), r.number(3), r.number(4));
+    x.m.v_W_mps = Vec3(r.number(5), r.number(6), r.number(7));
+    x.m.heading_rad = r.number(8);
+    d.ship_nav.push_back(x);
+  }
+}
+
+void read_uav_nav(const fs::path& file, Dataset& d) {
+  CsvReader<logfmt::kUavNavColumns.size()> r(file, logfmt::kUavNavColumns);
+  TimeCheck tc;
+  while (r.next_row()) {
+    stack::Received<stack::UavNavSample> x;
+    x.m.t_s = r.number(0);
+    x.t_rx_s = r.number(1);
+    tc(r, 0, 1, x.m.t_s, x.t_rx_s);
+    x.m.p_W_m = Vec3(r.number(2), r.number(3), r.number(4));
+    x.m.v_W_mps = Vec3(r.number(5), r.number(6), r.number(7));
+    x.m.attitude_rad = Euler{r.number(8), r.number(9), r.number(10)};
+    d.uav_nav.push_back(x);
+  }
+}
+
+void read_detections(const fs::path& file, Dataset& d) {
+  CsvReader<logfmt::kDetectionsColumns.size()> r(file, logfmt::kDetectionsColumns);
+  TimeCheck tc;
+  bool open = false;  // a frame is being filled
+  bool empty_frame = false;
+  while (r.next_row()) {
+    const double t = r.number(0), rx = r.number(1);
+    const long long id = r.integer(2);
+    if (open && t == d.camera.back().m.t_s) {  // another row of the same frame
+      if (rx != d.camera.back().t_rx_s) r.fail(1, "rows of one frame differ in reception time");
+      if (empty_frame || id < 0) r.fail(2, "a frame with tag_id -1 (no tag) cannot have other rows");
+    } else {
+      tc(r, 0, 1, t, rx);
+      stack::Received<stack::CameraFrame> f;
+      f.t_rx_s = rx;
+      f.m.t_s = t;
+      d.camera.push_back(f);
+      open = true;
+      empty_frame = false;
+    }
+    auto& frame = d.camera.back().m;
+    if (id == -1) {
+      for (std::size_t c = 3; c < 11; ++c)
+        if (!r.empty(c)) r.fail(c, "a row with tag_id -1 (no tag) must have empty corners");
+      empty_frame = true;
+      continue;
+    }
+    if (id < 0 || id >= 1000) r.fail(2, "tag id " + std::to_string(id) + " outside [0, 1000) (or -1: no tag)");
+    for (int k = 0; k < frame.count; ++k)
+      if (frame.detections[static_cast<std::size_t>(k)].id == id)
+        r.fail(2, "tag id " + std::to_string(id) + " twice in one frame");
+    if (frame.count >= pad::kMaxTags)
+      r.fail(2, "more than " + std::to_string(pad::kMaxTags) + " tags in one frame");
+    pad::Detection det;
+    det.id = static_cast<int>(id);
+    for (std::size_t k = 0; k < 4; ++k) det.corners_px[k] = Vec2(r.number(3 + 2 * k), r.number(4 + 2 * k));
+    frame.add(det);
+  }
+}
+
+void read_truth(const fs::path& file, Dataset& d) {
+  CsvReader<logfmt::kTruthColumns.size()> r(file, logfmt::kTruthColumns);
+  double t_prev = 0.0;
+  while (r.next_row()) {
+    TruthRow x;
+    x.t_s = r.number(0);
+    if (!d.truth.empty() && !(x.t_s > t_prev)) r.fail(0, "time " + check::fmt(x.t_s) + " not increasing");
+    t_prev = x.t_s;
+    x.p_W_pad_m = Vec3(r.number(1), r.number(2), r.number(3));
+    x.v_W_pad_mps = Vec3(r.number(4), r.number(5), r.number(6));
+    x.deck_attitude_rad = Euler{r.number(7), r.number(8), r.number(9)};
+    x.p_W_uav_m = Vec3(r.number(10), r.number(11), r.number(12));
+    x.v_W_uav_mps = Vec3(r.number(13), r.number(14), r.number(15));
+    x.uav_attitude_rad = Euler{r.number(16), r.number(17), r.number(18)};
+    d.truth.push_back(x);
+  }
+}
+
+void read_commands(const fs::path& file, Dataset& d) {
+  CsvReader<logfmt::kCommandsColumns.size()> r(file, logfmt::kCommandsColumns);
+  double t_prev = 0.0;
+  while (r.next_row()) {
+    LoggedCommand x;
+    x.t_s = r.number(0);
+    if (!d.commands.empty() && !(x.t_s > t_prev))
+      r.fail(0, "time " + check::fmt(x.t_s) + (x.t_s == t_prev ? " repeated" : " goes backwards"));
+    t_prev = x.t_s;
+    const auto st = mission::parse_state(r.text(1));
+    if (!st) r.fail(1, "unknown state '" + std::string(r.text(1)) + "'");
+    x.state = *st;
+    x.ibvs_level = static_cast<int>(r.integer(3));
+    x.command_W = Vec4(r.number(4), r.number(5), r.number(6), r.number(7));
+    x.est_p_NE_m = Vec2(r.number(8, CellRule::FiniteOrEmpty), r.number(9, CellRule::FiniteOrEmpty));
+    x.est_v_NE_mps = Vec2(r.number(10, CellRule::FiniteOrEmpty), r.number(11, CellRule::FiniteOrEmpty));
+    d.commands.push_back(x);
+  }
+}
+
+void read_events(const fs::path& file, Dataset& d) {
+  CsvReader<logfmt::kEventsColumns.size()> r(file, logfmt::kEventsColumns);
+  while (r.next_row()) {
+    sim::TransitionRecord e{};
+    e.t_s = r.number(0);
+    if (!d.events.empty() && e.t_s < d.events.back().t_s) r.fail(0, "time goes backwards");
+    const auto st = mission::parse_state(r.text(1));
+    if (!st) r.fail(1, "unknown state '" + std::string(r.text(1)) + "'");
+    const auto why = mission::parse_reason(r.text(2));
+    if (!why) r.fail(2, "unknown reason '" + std::string(r.text(2)) + "'");
+    e.state = *st;
+    e.reason = *why;
+    if (d.events.empty() && e.reason == mission::Reason::Start) d.start_state = e.state;
+    d.events.push_back(e);
+  }
+}
+
+void read_touchdown(const fs::path& file, Dataset& d) {
+  std::ifstream f(file);
+  nlohmann::json j;
+  try {
+    f >> j;
+  } catch (const std::exception& e) {
+    throw InputError(file.string() + ": not valid JSON: " + e.what());
+  }
+  const auto num = [&](const char* key) {
+    if (!j.contains(key)) return std::nan("");
+    if (!j[key].is_number()) throw InputError(file.string() + ": '" + key + "' is not a number");
+    const double v = j[key].get<double>();
+    if (!std::isfinite(v)) throw InputError(file.string() + ": '" + key + "' is not finite");
+    return v;
+  };
+  TouchdownLog td;
+  if (!j.contains("touchdown") || !j["touchdown"].is_boolean())
+    throw InputError(file.string() + ": 'touchdown' (true/false) missing");
+  td.touchdown = j["touchdown"].get<bool>();
+  if (td.touchdown) {
+    td.t_s = num("t_touchdown_s");
+    td.p_D_m = Vec2(num("touchdown_x_D_m"), num("touchdown_y_D_m"));
+    td.error_m = num("touchdown_error_m");
+    td.vz_rel_mps = num("vz_rel_mps");
+  }
+  d.touchdown = td;
+}
+
+}  // namespace
+
+Dataset read_dataset(const fs::path& dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir.string() + ": not a dataset directory");
+  Dataset d;
+  d.name = fs::path(dir).lexically_normal().filename().string();
+  if (d.name.empty()) d.name = fs::path(dir).lexically_normal().parent_path().filename().string();
+  const auto required = [&](std::string_view name) {
+    const fs::path p = dir / name;
+    if (!fs::exists(p)) throw CsvError(p.string(), 0, "", "missing stream (required file)");
+    return p;
+  };
+  read_uav_nav(required(logfmt::kUavNavFile), d);
+  read_detections(required(logfmt::kDetectionsFile), d);
+  if (fs::exists(dir / logfmt::kShipNavFile)) {
+    d.has_ship_nav = true;
+    read_ship_nav(dir / logfmt::kShipNavFile, d);
+  }
+  if (fs::exists(dir / logfmt::kTruthFile)) read_truth(dir / logfmt::kTruthFile, d);
+  if (fs::exists(dir / logfmt::kCommandsFile)) read_commands(dir / logfmt::kCommandsFile, d);
+  if (fs::exists(dir / logfmt::kEventsFile)) read_events(dir / logfmt::kEventsFile, d);
+  if (fs::exists(dir / logfmt::kTouchdownFile)) read_touchdown(dir / logfmt::kTouchdownFile, d);
+  return d;
+}
+
+Dataset dataset_from_world(const sim::WorldRecord& rec, const sim::WorldOutcome* outcome, std::string name) {
+  Dataset d;
+  d.name = std::move(name);
+  d.has_ship_nav = true;
+  d.ship_nav.reserve(rec.ship_nav.size());
+  for (const auto& x : rec.ship_nav) d.ship_nav.push_back({x.t_delivered_s, x.m});
+  d.uav_nav.reserve(rec.uav_nav.size());
+  for (const auto& x : rec.uav_nav) d.uav_nav.push_back({x.t_delivered_s, x.m});
+  d.camera.reserve(rec.camera.size());
+  for (const auto& x : rec.camera) d.camera.push_back({x.t_delivered_s, x.m});
+  d.truth.reserve(rec.ticks.size());
+  d.commands.reserve(rec.ticks.size());
+  for (const auto& t : rec.ticks) {
+    TruthRow r;
+    r.t_s = t.t_s;
+    r.p_W_pad_m = t.deck.p_W_pad_m;
+    r.v_W_pad_mps = t.deck.v_W_pad_mps;
+    r.deck_attitude_rad = t.deck.attitude_rad;
+    r.p_W_uav_m = t.uav.p_W_m;
+    r.v_W_uav_mps = t.uav.v_W_mps;
+    r.uav_attitude_rad = t.uav.attitude_rad;
+    d.truth.push_back(r);
+    LoggedCommand c;
+    c.t_s = t.t_s;
+    c.state = t.step.mission.state;
+    c.ibvs_level = t.step.mission.ibvs_level;
+    c.command_W = t.step.command_W;
+    if (t.step.estimate.valid) {
+      c.est_p_NE_m = t.step.estimate.fused.p_NE_m;
+      c.est_v_NE_mps = t.step.estimate.fused.v_NE_mps;
+    }
+    d.commands.push_back(c);
+  }
+  d.events = rec.transitions;
+  if (!d.events.empty() && d.events.front().reason == mission::Reason::Start) d.start_state = d.events.front().state;
+  if (outcome) {
+    TouchdownLog td;
+    td.touchdown = outcome->touchdown;
+    if (outcome->touchdown) {
+      td.t_s = outcome->td.t_s;
+      td.p_D_m = outcome->td.touchdown_D_m;
+      td.error_m = outcome->td.error_m;
+      td.vz_rel_mps = outcome->td.vz_rel_mps;
+    }
+    d.touchdown = td;
+  }
+  return d;
+}
+
+}  // namespace ffibvs::io

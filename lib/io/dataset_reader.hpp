@@ -1,0 +1,83 @@
+#pragma once
+/// \file dataset_reader.hpp
+/// A dataset directory (docs/log-format.md) read into memory: the measurements exactly as they
+/// were delivered to the landing stack (each with its reception time t_rx_s), and, when present,
+/// the logged commands, events, ground truth and touchdown outcome. Also the conversion of an
+/// in-memory simulated run (sim::WorldRecord) to the same type, so replay and tuning need no
+/// files. Used by replay (replay/replay.hpp) and tuning.
+
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/world.hpp"
+#include "stack/feed.hpp"
+
+namespace ffibvs::io {
+
+/// Ground truth at one instant (truth.csv; synthetic datasets only, usually).
+struct TruthRow {
+  double t_s = 0.0;                  ///< Time [s].
+  Vec3 p_W_pad_m = Vec3::Zero();     ///< Pad centre in W (NED) [m].
+  Vec3 v_W_pad_mps = Vec3::Zero();   ///< Pad centre velocity in W [m/s].
+  Euler deck_attitude_rad;           ///< Deck roll, pitch, yaw [rad].
+  Vec3 p_W_uav_m = Vec3::Zero();     ///< UAV centre of mass in W [m].
+  Vec3 v_W_uav_mps = Vec3::Zero();   ///< UAV velocity in W [m/s].
+  Euler uav_attitude_rad;            ///< UAV roll, pitch, yaw [rad].
+};
+
+/// One logged control tick (commands.csv): what the stack decided when the log was made.
+struct LoggedCommand {
+  double t_s = 0.0;                                     ///< Tick time [s].
+  mission::State state = mission::State::Rendezvous;   ///< State after the tick.
+  int ibvs_level = 0;                                   ///< Active IBVS level (0: none).
+  Vec4 command_W = Vec4::Zero();  ///< (v_north, v_east, v_down) [m/s], yaw rate [rad/s].
+  Vec2 est_p_NE_m = Vec2::Constant(std::nan(""));      ///< Fused pad position (NaN: invalid) [m].
+  Vec2 est_v_NE_mps = Vec2::Constant(std::nan(""));    ///< Fused pad velocity [m/s].
+};
+
+/// The touchdown outcome (touchdown.json), when the log has one.
+struct TouchdownLog {
+  bool touchdown = false;            ///< A touchdown on the deck happened.
+  double t_s = std::nan("");         ///< Contact time [s] (NaN: unknown).
+  Vec2 p_D_m = Vec2::Constant(std::nan(""));  ///< UAV centre relative to the pad in the deck plane [m].
+  double error_m = std::nan("");     ///< |p_D_m| [m].
+  double vz_rel_mps = std::nan("");  ///< Vertical speed relative to the deck, down + [m/s].
+};
+
+/// Everything replay needs of one log. Measurement vectors are in reception order (t_rx_s
+/// non-decreasing); `truth` and `commands` in time order.
+struct Dataset {
+  std::string name;                                            ///< Directory name (or "sim").
+  bool has_ship_nav = false;  ///< ship_nav.csv present (false: camera-only replay).
+  std::vector<stack::Received<stack::ShipNavSample>> ship_nav;
+  std::vector<stack::Received<stack::UavNavSample>> uav_nav;
+  std::vector<stack::Received<stack::CameraFrame>> camera;
+  std::vector<TruthRow> truth;                  ///< Empty when the log has no truth.
+  std::vector<LoggedCommand> commands;          ///< Empty when the log has no commands.
+  std::vector<sim::TransitionRecord> events;    ///< Logged transitions (first: the start).
+  std::optional<mission::State> start_state;    ///< From the events' Start row, if any.
+  std::optional<TouchdownLog> touchdown;        ///< touchdown.json, if present.
+
+  /// Last reception time of any measurement [s] (0 when there is none).
+  double last_rx_s() const;
+};
+
+/// Reads a dataset directory. uav_nav.csv and detections.csv are required; ship_nav.csv,
+/// commands.csv, events.csv, truth.csv and touchdown.json are optional. Every row is checked:
+/// no empty numeric cell (except where the format allows one), no NaN/Inf, times finite,
+/// t_s strictly increasing per stream (per frame for detections: a frame's rows are consecutive
+/// and share t_s and t_rx_s), t_rx_s non-decreasing and >= t_s, tag ids within [0, 1000) or -1
+/// for a frame without tags, at most pad::kMaxTags tags per frame. Throws CsvError (file, line,
+/// column) or InputError.
+Dataset read_dataset(const std::filesystem::path& dir);
+
+/// The same dataset from an in-memory run: measurements with t_rx_s = the delivery tick (as the
+/// dataset writer records them), truth from the ticks, commands from the ticks' steps, events
+/// from the transitions, touchdown from `outcome` when given.
+Dataset dataset_from_world(const sim::WorldRecord& rec, const sim::WorldOutcome* outcome = nullptr,
+                           std::string name = "sim");
+
+}  // namespace ffibvs::io

@@ -1,0 +1,685 @@
+#include "io/importers.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/csv_reader.hpp"
+#include "io/log_format.hpp"
+
+namespace ffibvs::io {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------------
+// Geodesy
+
+namespace {
+constexpr double kWgs84A_m = 6378137.0;
+constexpr double kWgs84F = 1.0 / 298.257223563;
+constexpr double kWgs84E2 = kWgs84F * (2.0 - kWgs84F);
+constexpr double kDeg = kPi / 180.0;
+}  // namespace
+
+Vec3 ecef_from_geodetic(const Geodetic& g) {
+  const double phi = g.lat_deg * kDeg, lam = g.lon_deg * kDeg;
+  const double s = std::sin(phi), c = std::cos(phi);
+  const double N = kWgs84A_m / std::sqrt(1.0 - kWgs84E2 * s * s);
+  return Vec3((N + g.alt_m) * c * std::cos(lam), (N + g.alt_m) * c * std::sin(lam),
+              (N * (1.0 - kWgs84E2) + g.alt_m) * s);
+}
+
+LocalTangentPlane::LocalTangentPlane(const Geodetic& origin) : origin_(origin), ecef0_(ecef_from_geodetic(origin)) {
+  const double phi = origin.lat_deg * kDeg, lam = origin.lon_deg * kDeg;
+  const double sp = std::sin(phi), cp = std::cos(phi), sl = std::sin(lam), cl = std::cos(lam);
+  R_ned_ecef_ << -sp * cl, -sp * sl, cp,  //
+      -sl, cl, 0.0,                       //
+      -cp * cl, -cp * sl, -sp;
+}
+
+Vec3 LocalTangentPlane::ned_m(const Geodetic& g) const { return R_ned_ecef_ * (ecef_from_geodetic(g) - ecef0_); }
+
+// ---------------------------------------------------------------------------------------------
+// import.json
+
+ImportFrame read_import_frame(const fs::path& dir) {
+  ImportFrame f;
+  const fs::path p = dir / "import.json";
+  if (!fs::exists(p)) return f;
+  std::ifstream in(p);
+  nlohmann::json j;
+  try {
+    in >> j;
+    if (j.contains("origin")) {
+      const auto& o = j["origin"];
+      f.origin = Geodetic{o.at("lat_deg").get<double>(), o.at("lon_deg").get<double>(), o.at("alt_m").get<double>()};
+    }
+    if (j.contains("t0_us")) f.t0_us = j["t0_us"].get<long long>();
+    if (j.contains("utc_minus_clock_us")) f.utc_minus_clock_us = j["utc_minus_clock_us"].get<long long>();
+  } catch (const std::exception& e) {
+    throw InputError(p.string() + ": invalid: " + e.what());
+  }
+  return f;
+}
+
+std::string import_frame_json(const ImportFrame& f) {
+  nlohmann::json j = nlohmann::json::object();
+  if (f.origin) j["origin"] = {{"lat_deg", f.origin->lat_deg}, {"lon_deg", f.origin->lon_deg}, {"alt_m", f.origin->alt_m}};
+  if (f.t0_us) j["t0_us"] = *f.t0_us;
+  if (f.utc_minus_clock_us) j["utc_minus_clock_us"] = *f.utc_minus_clock_us;
+  j["frame"] = "W: local NED tangent plane at origin (WGS-84); t = 0 at t0_us on the UAV clock";
+  return j.dump(2) + "\n";
+}
+
+// ---------------------------------------------------------------------------------------------
+// NMEA
+
+namespace {
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  return -1;
+}
+
+struct Malformed {};  // a field that does not parse: the sentence is skipped
+
+double field_number(const std::vector<std::string>& f, std::size_t i) {
+  if (i >= f.size()) throw Malformed{};
+  const auto v = parse_double(f[i]);
+  if (!v || !std::isfinite(*v)) throw Malformed{};
+  return *v;
+}
+
+bool field_empty(const std::vector<std::string>& f, std::size_t i) { return i >= f.size() || f[i].empty(); }
+
+// hhmmss(.sss) -> seconds of day.
+double field_time(const std::vector<std::string>& f, std::size_t i) {
+  if (i >= f.size() || f[i].size() < 6) throw Malformed{};
+  const auto hh = parse_integer(std::string_view(f[i]).substr(0, 2));
+  const auto mm = parse_integer(std::string_view(f[i]).substr(2, 2));
+  const auto ss = parse_double(std::string_view(f[i]).substr(4));
+  if (!hh || !mm || !ss || *hh > 23 || *mm > 59 || !(*ss >= 0.0 && *ss < 61.0)) throw Malformed{};
+  return static_cast<double>(*hh * 3600 + *mm * 60) + *ss;
+}
+
+// (d)ddmm.mmmm + hemisphere -> degrees.
+double field_angle(const std::vector<std::string>& f, std::size_t i, char pos, char neg, double max_deg) {
+  const double v = field_number(f, i);
+  if (i + 1 >= f.size() || f[i + 1].size() != 1) throw Malformed{};
+  const double deg = std::floor(v / 100.0), min = v - 100.0 * deg;
+  if (!(min >= 0.0 && min < 60.0) || deg > max_deg) throw Malformed{};
+  const double a = deg + min / 60.0;
+  const char h = f[i + 1][0];
+  if (h == pos) return a;
+  if (h == neg) return -a;
+  throw Malformed{};
+}
+
+// ddmmyy -> days since 1970-01-01.
+long field_date(const std::vector<std::string>& f, std::size_t i) {
+  if (i >= f.size() || f[i].size() != 6) throw Malformed{};
+  const auto d = parse_integer(std::string_view(f[i]).substr(0, 2));
+  const auto m = parse_integer(std::string_view(f[i]).substr(2, 2));
+  const auto y2 = parse_integer(std::string_view(f[i]).substr(4, 2));
+  if (!d || !m || !y2 || *d < 1 || *d > 31 || *m < 1 || *m > 12) throw Malformed{};
+  // days_from_civil (H. Hinnant), years 2000..2099 (NMEA's two-digit year).
+  long y = 2000 + static_cast<long>(*y2);
+  const long mo = static_cast<long>(*m), dd = static_cast<long>(*d);
+  y -= mo <= 2;
+  const long era = y / 400;
+  const long yoe = y - era * 400;
+  const long doy = (153 * (mo + (mo > 2 ? -3 : 9)) + 2) / 5 + dd - 1;
+  const long doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + doe - 719468;
+}
+
+struct Epoch {
+  double sod = 0.0;  // UTC seconds of day
+  std::optional<long> date_days;
+  bool has_pos = false, pos_from_gga = false;
+  Geodetic pos;
+  bool has_vel = false;
+  double speed_mps = 0.0, course_deg = 0.0;
+  bool has_hdt = false;
+  double hdt_deg = 0.0;
+};
+
+}  // namespace
+
+NmeaCheck check_nmea(std::string_view line, NmeaSentence& out) {
+  while (!line.empty() && (line.back() == '\r' || line.back() == '\n' || line.back() == ' ')) line.remove_suffix(1);
+  if (line.size() < 10 || (line.front() != '$' && line.front() != '!')) return NmeaCheck::Partial;
+  const std::size_t star = line.rfind('*');
+  if (star == std::string_view::npos || star + 3 != line.size()) return NmeaCheck::Partial;
+  const int h1 = hex_digit(line[star + 1]), h2 = hex_digit(line[star + 2]);
+  if (h1 < 0 || h2 < 0) return NmeaCheck::Partial;
+  unsigned x = 0;
+  for (std::size_t i = 1; i < star; ++i) x ^= static_cast<unsigned char>(line[i]);
+  if (x != static_cast<unsigned>(h1 * 16 + h2)) return NmeaCheck::BadChecksum;
+  std::string_view body = line.substr(1, star - 1);
+  const std::size_t c = body.find(',');
+  const std::string_view address = body.substr(0, c);
+  if (address.size() != 5) return NmeaCheck::Partial;
+  out.type = std::string(address.substr(address.front() == 'P' ? 1 : 2));
+  out.fields.clear();
+  if (c != std::string_view::npos) {
+    body.remove_prefix(c + 1);
+    for (;;) {
+      const std::size_t k = body.find(',');
+      out.fields.emplace_back(body.substr(0, k));
+      if (k == std::string_view::npos) break;
+      body.remove_prefix(k + 1);
+    }
+  }
+  return NmeaCheck::Ok;
+}
+
+std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in, ImportFrame& frame,
+                                                               const NmeaOptions& options, ImportStats& st) {
+  std::vector<Epoch> epochs;
+  std::optional<Epoch> cur;
+  const auto timed = [&](double sod) -> Epoch& {
+    if (cur && cur->sod != sod) {
+      epochs.push_back(*cur);
+      cur.reset();
+    }
+    if (!cur) {
+      cur = Epoch{};
+      cur->sod = sod;
+    }
+    return *cur;
+  };
+  std::string line;
+  NmeaSentence s;
+  while (std::getline(in, line)) {
+    ++st.lines;
+    if (line.empty() || line == "\r") continue;
+    const NmeaCheck c = check_nmea(line, s);
+    if (c == NmeaCheck::Partial) {
+      ++st.partial;
+      continue;
+    }
+    if (c == NmeaCheck::BadChecksum) {
+      ++st.bad_checksum;
+      continue;
+    }
+    const auto& f = s.fields;
+    try {
+      if (s.type == "GGA") {
+        const double sod = field_time(f, 0);
+        if (f.size() < 11) throw Malformed{};
+        const double quality = field_number(f, 5);
+        Epoch& e = timed(sod);
+        if (quality > 0) {
+          e.pos = Geodetic{field_angle(f, 1, 'N', 'S', 90), field_angle(f, 3, 'E', 'W', 180), field_number(f, 8)};
+          e.has_pos = e.pos_from_gga = true;
+        }
+      } else if (s.type == "RMC") {
+        const double sod = field_time(f, 0);
+        if (f.size() < 9) throw Malformed{};
+        const bool valid = f[1] == "A";
+        if (!valid && f[1] != "V") throw Malformed{};
+        const long date = field_date(f, 8);
+        Epoch& e = timed(sod);
+        e.date_days = date;
+        if (valid) {
+          if (!e.pos_from_gga) {
+            e.pos = Geodetic{field_angle(f, 2, 'N', 'S', 90), field_angle(f, 4, 'E', 'W', 180), 0.0};
+            e.has_pos = true;
+          }
+          if (!e.has_vel) {
+            const double kn = field_number(f, 6);
+            e.speed_mps = kn * 1852.0 / 3600.0;
+            e.course_deg = field_empty(f, 7) && kn == 0.0 ? 0.0 : field_number(f, 7);
+            e.has_vel = true;
+          }
+        }
+      } else if (s.type == "VTG") {
+        if (f.size() < 8) throw Malformed{};
+        if (!cur) {
+          ++st.no_fix;
+          continue;
+        }
+        if (f[6].empty()) continue;  // no speed (no fix): nothing to add
+        const double kmh = field_number(f, 6);
+        cur->speed_mps = kmh / 3.6;
+        cur->course_deg = field_empty(f, 0) && kmh == 0.0 ? 0.0 : field_number(f, 0);
+        cur->has_vel = true;
+      } else if (s.type == "HDT") {
+        if (f.empty()) throw Malformed{};
+        if (!cur) {
+          ++st.no_fix;
+          continue;
+        }
+        if (f[0].empty()) continue;
+        cur->hdt_deg = field_number(f, 0);
+        cur->has_hdt = true;
+      } else {
+        ++st.unsupported;
+      }
+    } catch (const Malformed&) {
+      ++st.malformed;
+    }
+  }
+  if (cur) epochs.push_back(*cur);
+
+  // Day numbers: from RMC dates, else by wrap past midnight; before the first date, back-filled.
+  std::vector<long> day(epochs.size(), 0);
+  std::size_t first_dated = epochs.size();
+  for (std::size_t i = 0; i < epochs.size(); ++i)
+    if (epochs[i].date_days) {
+      first_dated = i;
+      break;
+    }
+  const bool dated = first_dated < epochs.size();
+  if (dated) {
+    day[first_dated] = *epochs[first_dated].date_days;
+    for (std::size_t i = first_dated; i-- > 0;)
+      day[i] = day[i + 1] - (epochs[i].sod > epochs[i + 1].sod + 43200.0 ? 1 : 0);
+  }
+  for (std::size_t i = (dated ? first_dated + 1 : 1); i < epochs.size(); ++i) {
+    if (epochs[i].date_days) day[i] = *epochs[i].date_days;
+    else day[i] = day[i - 1] + (epochs[i].sod < epochs[i - 1].sod - 43200.0 ? 1 : 0);
+  }
+
+  const bool on_clock = dated && frame.utc_minus_clock_us && frame.t0_us;
+  std::vector<stack::Received<stack::ShipNavSample>> out;
+  std::optional<LocalTangentPlane> ltp;
+  if (frame.origin) ltp.emplace(*frame.origin);
+  double t_first = 0.0;
+  bool have_first = false;
+  for (std::size_t i = 0; i < epochs.size(); ++i) {
+    const Epoch& e = epochs[i];
+    if (!e.has_pos || !e.has_vel) {
+      ++st.no_fix;
+      continue;
+    }
+    const double abs_s = static_cast<double>(day[i]) * 86400.0 + e.sod;  // UTC (since 1970 when dated)
+    double t;
+    if (on_clock) {
+      t = (abs_s * 1e6 - static_cast<double>(*frame.utc_minus_clock_us) - static_cast<double>(*frame.t0_us)) * 1e-6;
+    } else {
+      if (!have_first) t_first = abs_s, have_first = true;
+      t = abs_s - t_first;
+    }
+    if (!out.empty() && !(t > out.back().m.t_s)) {
+      ++st.malformed;  // time not increasing: never guessed
+      continue;
+    }
+    if (!ltp) {
+      frame.origin = e.pos;
+      ltp.emplace(e.pos);
+    }
+    stack::Received<stack::ShipNavSample> x;
+    x.m.t_s = t;
+    x.t_rx_s = t + options.rx_latency_s;
+    x.m.p_W_m = ltp->ned_m(e.pos);
+    const double cog = e.course_deg * kDeg;
+    x.m.v_W_mps = Vec3(e.speed_mps * std::cos(cog), e.speed_mps * std::sin(cog), 0.0);
+    x.m.heading_rad = wrap_pi((e.has_hdt ? e.hdt_deg : e.course_deg) * kDeg);
+    out.push_back(x);
+    ++st.used;
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// PX4
+
+namespace {
+
+std::optional<fs::path> topic_file(const std::string& prefix, const char* topic, int instance) {
+  const fs::path p = prefix + "_" + topic + "_" + std::to_string(instance) + ".csv";
+  if (fs::exists(p)) return p;
+  return std::nullopt;
+}
+
+fs::path require_topic(const std::string& prefix, const char* topic, int instance) {
+  const auto p = topic_file(prefix, topic, instance);
+  if (!p)
+    throw CsvError(prefix + "_" + topic + "_" + std::to_string(instance) + ".csv", 0, "",
+                   "missing stream (topic file not found)");
+  return *p;
+}
+
+template <std::size_t N>
+void require_columns(const CsvReader<N>& r, const std::array<std::string_view, N>& cols,
+                     std::initializer_list<std::size_t> idx) {
+  for (std::size_t i : idx)
+    if (!r.has_column(i)) throw CsvError(r.file(), 1, std::string(cols[i]), "missing column in header");
+}
+
+struct Attitude {
+  long long t_us;
+  Euler e;
+};
+
+Euler euler_from_q(double w, double x, double y, double z) {
+  const double n = std::sqrt(w * w + x * x + y * y + z * z);
+  w /= n, x /= n, y /= n, z /= n;
+  return Euler{std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)),
+               std::asin(std::clamp(2.0 * (w * y - z * x), -1.0, 1.0)),
+               std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))};
+}
+
+std::vector<Attitude> read_attitude(const fs::path& file) {
+  static constexpr std::array<std::string_view, 5> cols{"timestamp", "q[0]", "q[1]", "q[2]", "q[3]"};
+  CsvReader<5> r(file, cols, true);
+  std::vector<Attitude> v;
+  while (r.next_row()) {
+    const long long t = r.integer(0);
+    if (!v.empty() && t < v.back().t_us) r.fail(0, "timestamp goes backwards");
+    v.push_back({t, euler_from_q(r.number(1), r.number(2), r.number(3), r.number(4))});
+  }
+  if (v.empty()) throw CsvError(file.string(), 0, "", "no attitude rows");
+  return v;
+}
+
+// Latest attitude at or before t (the first one before the first sample).
+const Euler& attitude_at(const std::vector<Attitude>& a, long long t_us, std::size_t& i) {
+  while (i + 1 < a.size() && a[i + 1].t_us <= t_us) ++i;
+  return a[i].e;
+}
+
+struct GpsRow {
+  long long t_us;
+  Geodetic g;
+  Vec3 v_ned;
+  long long utc_us;
+};
+
+std::vector<GpsRow> read_gps(const fs::path& file, ImportStats* st) {
+  static constexpr std::array<std::string_view, 12> cols{
+      "timestamp", "lat", "lon", "alt", "latitude_deg", "longitude_deg", "altitude_msl_m",
+      "vel_n_m_s", "vel_e_m_s", "vel_d_m_s", "fix_type", "time_utc_usec"};
+  CsvReader<12> r(file, cols, true, true);
+  require_columns(r, cols, {0, 7, 8, 9, 10});
+  const bool new_fields = r.has_column(4) && r.has_column(5) && r.has_column(6);
+  if (!new_fields) require_columns(r, cols, {1, 2, 3});
+  std::vector<GpsRow> v;
+  while (r.next_row()) {
+    if (st) ++st->lines;
+    if (r.integer(10) < 3) {  // no 3D fix
+      if (st) ++st->invalid_rows;
+      continue;
+    }
+    GpsRow g;
+    g.t_us = r.integer(0);
+    if (!v.empty() && g.t_us <= v.back().t_us) r.fail(0, "timestamp not increasing");
+    if (new_fields) g.g = Geodetic{r.number(4), r.number(5), r.number(6)};
+    else g.g = Geodetic{static_cast<double>(r.integer(1)) * 1e-7, static_cast<double>(r.integer(2)) * 1e-7,
+                        static_cast<double>(r.integer(3)) * 1e-3};
+    g.v_ned = Vec3(r.number(7), r.number(8), r.number(9));
+    g.utc_us = r.has_column(11) && !r.empty(11) ? r.integer(11) : 0;
+    v.push_back(g);
+  }
+  return v;
+}
+
+std::optional<fs::path> gps_topic(const std::string& prefix, int instance) {
+  if (auto p = topic_file(prefix, "sensor_gps", instance)) return p;
+  return topic_file(prefix, "vehicle_gps_position", instance);
+}
+
+std::optional<long long> utc_offset(const std::vector<GpsRow>& g) {
+  for (const GpsRow& r : g)
+    if (r.utc_us > 0) return r.utc_us - r.t_us;
+  return std::nullopt;
+}
+
+}  // namespace
+
+Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
+  Px4Import res;
+  const std::vector<Attitude> att = read_attitude(require_topic(o.uav_prefix, "vehicle_attitude", o.instance));
+  {
+    static constexpr std::array<std::string_view, 13> cols{
+        "timestamp", "timestamp_sample", "x", "y", "z", "vx", "vy", "vz", "xy_valid", "v_xy_valid",
+        "ref_lat", "ref_lon", "ref_alt"};
+    CsvReader<13> r(require_topic(o.uav_prefix, "vehicle_local_position", o.instance), cols, true, true);
+    require_columns(r, cols, {0, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12});
+    std::size_t ia = 0;
+    long long last_sample = 0;
+    while (r.next_row()) {
+      ++res.uav_stats.lines;
+      const long long t_rx_us = r.integer(0);
+      const long long t_us = r.has_column(1) && !r.empty(1) ? r.integer(1) : t_rx_us;
+      if (r.integer(8) == 0 || r.integer(9) == 0) {
+        ++res.uav_stats.invalid_rows;
+        continue;
+      }
+      if (!frame.origin) frame.origin = Geodetic{r.number(10), r.number(11), r.number(12)};
+      if (!frame.t0_us) frame.t0_us = t_us;
+      if (!res.uav_nav.empty()) {
+        if (t_us < last_sample) r.fail(1, "sample time goes backwards");
+        if (t_us == last_sample) {
+          ++res.uav_stats.invalid_rows;  // repeated sample
+          continue;
+        }
+      }
+      last_sample = t_us;
+      stack::Received<stack::UavNavSample> x;
+      x.m.t_s = static_cast<double>(t_us - *frame.t0_us) * 1e-6;
+      x.t_rx_s = std::max(x.m.t_s, static_cast<double>(t_rx_us - *frame.t0_us) * 1e-6);
+      x.m.p_W_m = Vec3(r.number(2), r.number(3), r.number(4));
+      x.m.v_W_mps = Vec3(r.number(5), r.number(6), r.number(7));
+      x.m.attitude_rad = attitude_at(att, t_us, ia);
+      if (!res.uav_nav.empty() && x.t_rx_s < res.uav_nav.back().t_rx_s) x.t_rx_s = res.uav_nav.back().t_rx_s;
+      res.uav_nav.push_back(x);
+      ++res.uav_stats.used;
+    }
+    if (res.uav_nav.empty()) throw CsvError(r.file(), 0, "", "no valid local-position rows");
+  }
+  std::optional<long long> uav_utc;
+  if (const auto g = gps_topic(o.uav_prefix, o.instance)) {
+    uav_utc = utc_offset(read_gps(*g, nullptr));
+    if (uav_utc && !frame.utc_minus_clock_us) frame.utc_minus_clock_us = *uav_utc;
+  }
+
+  std::vector<Attitude> ship_att;
+  if (o.ship_prefix) {
+    const auto gfile = gps_topic(*o.ship_prefix, o.instance);
+    if (!gfile) throw CsvError(*o.ship_prefix + "_sensor_gps_" + std::to_string(o.instance) + ".csv", 0, "",
+                               "missing stream (neither sensor_gps nor vehicle_gps_position)");
+    const std::vector<GpsRow> g = read_gps(*gfile, &res.ship_stats);
+    ship_att = read_attitude(require_topic(*o.ship_prefix, "vehicle_attitude", o.instance));
+    long long ship_to_uav_us = 0;
+    if (o.ship_clock_offset_s) {
+      ship_to_uav_us = -static_cast<long long>(std::llround(*o.ship_clock_offset_s * 1e6));
+    } else {
+      const auto ship_utc = utc_offset(g);
+      if (!ship_utc || !uav_utc)
+        throw InputError("import px4: cannot align the ship and UAV clocks: time_utc_usec missing in the " +
+                         std::string(!ship_utc ? "ship" : "UAV") + " GPS topic (give --ship-clock-offset-s)");
+      ship_to_uav_us = *ship_utc - *uav_utc;  // t_uav = t_ship + (utc-ship) - (utc-uav)
+    }
+    const LocalTangentPlane ltp(*frame.origin);
+    std::size_t ia = 0;
+    for (const GpsRow& r : g) {
+      stack::Received<stack::ShipNavSample> x;
+      x.m.t_s = static_cast<double>(r.t_us + ship_to_uav_us - *frame.t0_us) * 1e-6;
+      x.t_rx_s = x.m.t_s + o.link_latency_s;
+      x.m.p_W_m = ltp.ned_m(r.g);
+      x.m.v_W_mps = r.v_ned;
+      x.m.heading_rad = attitude_at(ship_att, r.t_us, ia).yaw;
+      res.ship_nav.push_back(x);
+      ++res.ship_stats.used;
+    }
+  }
+
+  // Touchdown: the first landed = 1 after a landed = 0, with the last valid target position.
+  const auto lt = topic_file(o.uav_prefix, "landing_target_pose", o.instance);
+  const auto ld = topic_file(o.uav_prefix, "vehicle_land_detected", o.instance);
+  if (lt && ld) {
+    static constexpr std::array<std::string_view, 2> lcols{"timestamp", "landed"};
+    CsvReader<2> r(*ld, lcols, true);
+    std::optional<long long> t_land;
+    bool airborne = false;
+    while (r.next_row()) {
+      const bool landed = r.integer(1) != 0;
+      if (!landed) airborne = true;
+      if (landed && airborne) {
+        t_land = r.integer(0);
+        break;
+      }
+    }
+    if (t_land) {
+      static constexpr std::array<std::string_view, 4> tcols{"timestamp", "x_rel", "y_rel", "rel_pos_valid"};
+      CsvReader<4> q(*lt, tcols, true);
+      std::optional<Vec2> rel;
+      while (q.next_row()) {
+        if (q.integer(0) > *t_land) break;
+        if (q.integer(3) != 0) rel = Vec2(q.number(1), q.number(2));
+      }
+      TouchdownLog td;
+      td.touchdown = true;
+      td.t_s = static_cast<double>(*t_land - *frame.t0_us) * 1e-6;
+      if (rel) {
+        const Vec2 uav_from_pad_NE = -*rel;  // x_rel, y_rel: target relative to the vehicle (NED)
+        td.error_m = uav_from_pad_NE.norm();
+        if (!ship_att.empty()) {
+          std::size_t ia = 0;
+          const double psi = attitude_at(ship_att, *t_land, ia).yaw;  // ship clock ~ UAV clock here
+          td.p_D_m = Eigen::Rotation2Dd(-psi) * uav_from_pad_NE;
+        }
+      }
+      res.touchdown = td;
+    }
+  }
+  return res;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Detections
+
+std::vector<stack::Received<stack::CameraFrame>> import_detections(const fs::path& file, ImportFrame& frame,
+                                                                   double rx_latency_s, ImportStats& st) {
+  const auto& cols = kMissionDetectionsColumns;
+  CsvReader<11> r(file, cols, false, true);
+  for (std::size_t i = 0; i < 10; ++i)
+    if (!r.has_column(i)) throw CsvError(r.file(), 1, std::string(cols[i]), "missing column in header");
+  const bool has_rx = r.has_column(10);
+  std::vector<stack::Received<stack::CameraFrame>> out;
+  long long t_prev = 0;
+  bool empty_frame = false;
+  while (r.next_row()) {
+    ++st.lines;
+    const long long t_us = r.integer(0);
+    if (!frame.t0_us) frame.t0_us = t_us;
+    const long long id = r.integer(1);
+    const double t = static_cast<double>(t_us - *frame.t0_us) * 1e-6;
+    const double rx = has_rx ? static_cast<double>(r.integer(10) - *frame.t0_us) * 1e-6 : t + rx_latency_s;
+    if (out.empty() || t_us != t_prev) {
+      if (!out.empty() && t_us < t_prev) r.fail(0, "time goes backwards");
+      if (rx < t) r.fail(10, "reception before exposure");
+      if (!out.empty() && rx < out.back().t_rx_s) r.fail(10, "reception time goes backwards");
+      stack::Received<stack::CameraFrame> f;
+      f.t_rx_s = rx;
+      f.m.t_s = t;
+      out.push_back(f);
+      t_prev = t_us;
+      empty_frame = false;
+      ++st.used;
+    } else if (empty_frame || id < 0) {
+      r.fail(1, "a frame with tag_id -1 (no tag) cannot have other rows");
+    } else if (has_rx && rx != out.back().t_rx_s) {
+      r.fail(10, "rows of one frame differ in reception time");
+    }
+    auto& fr = out.back().m;
+    if (id == -1) {
+      for (std::size_t c = 2; c < 10; ++c)
+        if (!r.empty(c)) r.fail(c, "a row with tag_id -1 (no tag) must have empty corners");
+      empty_frame = true;
+      continue;
+    }
+    if (id < 0 || id >= 1000) r.fail(1, "tag id outside [0, 1000) (or -1: no tag)");
+    for (int k = 0; k < fr.count; ++k)
+      if (fr.detections[static_cast<std::size_t>(k)].id == id) r.fail(1, "tag id twice in one frame");
+    if (fr.count >= pad::kMaxTags) r.fail(1, "too many tags in one frame");
+    pad::Detection d;
+    d.id = static_cast<int>(id);
+    for (std::size_t k = 0; k < 4; ++k) d.corners_px[k] = Vec2(r.number(2 + 2 * k), r.number(3 + 2 * k));
+    fr.add(d);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Dataset files
+
+namespace {
+template <std::size_t N>
+std::string header(const std::array<std::string_view, N>& cols) {
+  std::string h;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (i) h += ',';
+    h += cols[i];
+  }
+  return h + '\n';
+}
+void put(std::string& s, double v) {
+  char buf[40];
+  const int n = std::snprintf(buf, sizeof buf, "%.17g", v);
+  s.append(buf, static_cast<std::size_t>(n));
+}
+void putc(std::string& s, double v) {
+  s += ',';
+  put(s, v);
+}
+}  // namespace
+
+std::string ship_nav_csv(const std::vector<stack::Received<stack::ShipNavSample>>& v, std::string_view source) {
+  std::string s = header(logfmt::kShipNavColumns);
+  for (const auto& x : v) {
+    put(s, x.m.t_s);
+    putc(s, x.t_rx_s);
+    for (int i = 0; i < 3; ++i) putc(s, x.m.p_W_m[i]);
+    for (int i = 0; i < 3; ++i) putc(s, x.m.v_W_mps[i]);
+    putc(s, x.m.heading_rad);
+    s += ',';
+    s += source;
+    s += '\n';
+  }
+  return s;
+}
+
+std::string uav_nav_csv(const std::vector<stack::Received<stack::UavNavSample>>& v) {
+  std::string s = header(logfmt::kUavNavColumns);
+  for (const auto& x : v) {
+    put(s, x.m.t_s);
+    putc(s, x.t_rx_s);
+    for (int i = 0; i < 3; ++i) putc(s, x.m.p_W_m[i]);
+    for (int i = 0; i < 3; ++i) putc(s, x.m.v_W_mps[i]);
+    putc(s, x.m.attitude_rad.roll);
+    putc(s, x.m.attitude_rad.pitch);
+    putc(s, x.m.attitude_rad.yaw);
+    s += '\n';
+  }
+  return s;
+}
+
+std::string detections_csv(const std::vector<stack::Received<stack::CameraFrame>>& v) {
+  std::string s = header(logfmt::kDetectionsColumns);
+  for (const auto& x : v) {
+    std::string t;
+    put(t, x.m.t_s);
+    putc(t, x.t_rx_s);
+    t += ',';
+    if (x.m.count == 0) s += t + "-1,,,,,,,,\n";
+    for (int k = 0; k < x.m.count; ++k) {
+      const auto& d = x.m.detections[static_cast<std::size_t>(k)];
+      s += t + std::to_string(d.id);
+      for (const auto& c : d.corners_px) {
+        putc(s, c.x());
+        putc(s, c.y());
+      }
+      s += '\n';
+    }
+  }
+  return s;
+}
+
+}  // namespace ffibvs::io

@@ -1,0 +1,330 @@
+#include "replay/replay.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "core/error.hpp"
+#include "stack/feed.hpp"
+
+namespace ffibvs::replay {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kTickMatch_s = 1e-6;  // logged command <-> replayed tick matching
+
+// Regularised lower incomplete gamma P(a, x) (series for x < a + 1, continued fraction else).
+double gamma_p(double a, double x) {
+  if (x <= 0.0) return 0.0;
+  const double gln = std::lgamma(a);
+  if (x < a + 1.0) {
+    double ap = a, sum = 1.0 / a, del = sum;
+    for (int n = 0; n < 1000; ++n) {
+      ap += 1.0;
+      del *= x / ap;
+      sum += del;
+      if (std::abs(del) < std::abs(sum) * 1e-15) break;
+    }
+    return sum * std::exp(-x + a * std::log(x) - gln);
+  }
+  double b = x + 1.0 - a, c = 1.0 / 1e-300, d = 1.0 / b, h = d;
+  for (int i = 1; i < 1000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::abs(d) < 1e-300) d = 1e-300;
+    c = b + an / c;
+    if (std::abs(c) < 1e-300) c = 1e-300;
+    d = 1.0 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::abs(del - 1.0) < 1e-15) break;
+  }
+  return 1.0 - std::exp(-x + a * std::log(x) - gln) * h;
+}
+
+double chi2_quantile(int dof, double p) {
+  double lo = 0.0, hi = 10.0 * dof + 100.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (gamma_p(0.5 * dof, 0.5 * mid) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// Truth at tick times (linear interpolation between rows; exact at a row's time).
+class TruthCursor {
+ public:
+  explicit TruthCursor(const std::vector<io::TruthRow>& t) : t_(t) {}
+  bool at(double t_s, Vec2& p, Vec2& v) {
+    if (t_.empty() || t_s < t_.front().t_s - kTickMatch_s || t_s > t_.back().t_s + kTickMatch_s) return false;
+    while (i_ + 1 < t_.size() && t_[i_ + 1].t_s <= t_s) ++i_;
+    const io::TruthRow& a = t_[i_];
+    if (i_ + 1 >= t_.size() || std::abs(t_s - a.t_s) <= 1e-12 || t_s <= a.t_s) {
+      p = a.p_W_pad_m.head<2>();
+      v = a.v_W_pad_mps.head<2>();
+      return true;
+    }
+    const io::TruthRow& b = t_[i_ + 1];
+    const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
+    p = (a.p_W_pad_m + f * (b.p_W_pad_m - a.p_W_pad_m)).head<2>();
+    v = (a.v_W_pad_mps + f * (b.v_W_pad_mps - a.v_W_pad_mps)).head<2>();
+    return true;
+  }
+
+ private:
+  const std::vector<io::TruthRow>& t_;
+  std::size_t i_ = 0;
+};
+
+/// Logged command at a tick (matched within kTickMatch_s).
+class CommandCursor {
+ public:
+  explicit CommandCursor(const std::vector<io::LoggedCommand>& c) : c_(c) {}
+  const io::LoggedCommand* at(double t_s) {
+    while (i_ < c_.size() && c_[i_].t_s < t_s - kTickMatch_s) ++i_;
+    if (i_ < c_.size() && std::abs(c_[i_].t_s - t_s) <= kTickMatch_s) return &c_[i_];
+    return nullptr;
+  }
+
+ private:
+  const std::vector<io::LoggedCommand>& c_;
+  std::size_t i_ = 0;
+};
+
+/// NIS accumulation of one source.
+struct NisAcc {
+  double sum = 0.0;
+  int n = 0, gated = 0, dof = 0;
+  std::vector<double> values;
+  void add(const estimation::SourceStatus& s) {
+    if (s.gated) ++gated;
+    if (!std::isfinite(s.nis)) return;
+    sum += s.nis;
+    ++n;
+    dof = s.nis_dof;
+    values.push_back(s.nis);
+  }
+  NisScore score(double prob) const {
+    NisScore r;
+    r.updates = n;
+    r.gated = gated;
+    r.dof = dof;
+    if (n == 0) return r;
+    r.mean = sum / n;
+    const auto band = chi_square_band(dof, prob);
+    r.band_lo = band[0];
+    r.band_hi = band[1];
+    int in = 0;
+    for (double v : values) in += v >= band[0] && v <= band[1];
+    r.in_band_fraction = static_cast<double>(in) / n;
+    return r;
+  }
+};
+
+/// Fused-estimate errors against truth.
+struct TruthAcc {
+  Vec2 sp = Vec2::Zero(), sv = Vec2::Zero();
+  double nees_sum = 0.0;
+  int n = 0, nees_n = 0, nees_in = 0;
+  std::array<double, 2> band{};
+  void add(const estimation::PadEstimate& e, const Vec2& p, const Vec2& v) {
+    const Vec2 dp = e.p_NE_m - p, dv = e.v_NE_mps - v;
+    sp += dp.cwiseAbs2();
+    sv += dv.cwiseAbs2();
+    ++n;
+    double nees = 0.0;
+    for (int a = 0; a < 2; ++a) {
+      Eigen::Matrix2d P;
+      P << e.P_p_m2(a, a), e.P_pv_m2s(a, a), e.P_pv_m2s(a, a), e.P_v_m2s2(a, a);
+      const Eigen::Vector2d x(dp[a], dv[a]);
+      const double det = P.determinant();
+      if (!(det > 0.0)) return;  // a degenerate covariance: no NEES at this tick
+      nees += x.dot(P.inverse() * x);
+    }
+    nees_sum += nees;
+    ++nees_n;
+    nees_in += nees >= band[0] && nees <= band[1];
+  }
+};
+
+/// The one replay loop: ticks, feed rule, stack step; calls on_step(step, has_truth, p, v, cmd).
+template <class OnStep>
+void replay_loop(const stack::StackParams& params, const Dataset& d, const ReplayOptions& o,
+                 const std::vector<double>& ticks, OnStep&& on_step) {
+  stack::LandingStack stack(params);
+  const mission::State start = o.start_state.value_or(d.start_state.value_or(mission::State::Rendezvous));
+  if (start != mission::State::Rendezvous) stack.start_in(ticks.empty() ? 0.0 : ticks.front(), start);
+  stack::ReceivedCursor<stack::ShipNavSample> qs(d.ship_nav);
+  stack::ReceivedCursor<stack::UavNavSample> qu(d.uav_nav);
+  stack::ReceivedCursor<stack::CameraFrame> qc(d.camera);
+  TruthCursor truth(d.truth);
+  CommandCursor cmds(d.commands);
+  const auto sink = [&stack](const auto& x) { stack.add(x.m); };
+  const auto t_rx = [](const auto& x) { return x.t_rx_s; };
+  for (const double t : ticks) {
+    stack::feed_due(t, qs, qu, qc, t_rx, sink);
+    const stack::StackStep st = stack.step(t);
+    Vec2 p = Vec2::Zero(), v = Vec2::Zero();
+    const bool has_truth = truth.at(t, p, v);
+    on_step(st, has_truth, p, v, cmds.at(t));
+  }
+}
+
+}  // namespace
+
+void ReplayOptions::validate(std::string_view prefix) const {
+  check::positive(prefix, "control_rate_hz", control_rate_hz);
+  if (!std::isnan(t_end_s)) check::finite(prefix, "t_end_s", t_end_s);
+  if (!(band_probability > 0.0 && band_probability < 1.0))
+    throw InvalidParameter(check::join_key(prefix, "band_probability"), check::fmt(band_probability), "(0, 1)");
+}
+
+std::array<double, 2> chi_square_band(int dof, double probability) {
+  if (dof < 1 || dof > 1000) throw std::invalid_argument("chi_square_band: dof must be in 1..1000");
+  const double a = 0.5 * (1.0 - probability);
+  return {chi2_quantile(dof, a), chi2_quantile(dof, 1.0 - a)};
+}
+
+std::vector<double> replay_ticks(const Dataset& d, const ReplayOptions& o) {
+  o.validate("replay");
+  const bool logged = o.ticks == TickSource::Logged || (o.ticks == TickSource::Auto && !d.commands.empty());
+  std::vector<double> t;
+  if (logged) {
+    if (d.commands.empty()) throw std::invalid_argument("replay: the log '" + d.name + "' has no logged ticks (commands.csv)");
+    t.reserve(d.commands.size());
+    for (const auto& c : d.commands)
+      if (std::isnan(o.t_end_s) || c.t_s <= o.t_end_s + stack::kFeedTolerance_s) t.push_back(c.t_s);
+    return t;
+  }
+  const double t_end = std::isnan(o.t_end_s) ? d.last_rx_s() : o.t_end_s;
+  for (long k = 0;; ++k) {
+    const double tk = static_cast<double>(k) / o.control_rate_hz;  // as run_world
+    if (tk > t_end + stack::kFeedTolerance_s) break;
+    t.push_back(tk);
+  }
+  return t;
+}
+
+ReplayResult run_replay(const stack::StackParams& params, const Dataset& d, const ReplayOptions& o) {
+  const std::vector<double> ticks = replay_ticks(d, o);
+  ReplayResult res;
+  res.steps.reserve(ticks.size());
+  Scores& s = res.scores;
+  s.name = d.name;
+  s.camera_only = !d.has_ship_nav || d.ship_nav.empty();
+  s.has_truth = !d.truth.empty();
+  NisAcc gps, cam;
+  TruthAcc tr;
+  tr.band = chi_square_band(4, o.band_probability);
+  Vec4 cmd_sq = Vec4::Zero(), cmd_max = Vec4::Zero();
+
+  replay_loop(params, d, o, ticks,
+              [&](const stack::StackStep& st, bool has_truth, const Vec2& p, const Vec2& v,
+                  const io::LoggedCommand* logged) {
+                ReplayStep r;
+                r.step = st;
+                r.has_truth = has_truth;
+                r.p_true_NE_m = p;
+                r.v_true_NE_mps = v;
+                gps.add(st.estimate.gps);
+                cam.add(st.estimate.camera);
+                if (has_truth && st.estimate.valid) tr.add(st.estimate.fused, p, v);
+                if (logged) {
+                  r.logged_command_W = logged->command_W;
+                  const Vec4 diff = st.command_W - logged->command_W;
+                  cmd_sq += diff.cwiseAbs2();
+                  cmd_max = cmd_max.cwiseMax(diff.cwiseAbs());
+                  ++s.commands_compared;
+                  s.state_mismatches += st.mission.state != logged->state;
+                }
+                res.steps.push_back(r);
+              });
+
+  // Per-tick durations: the interval to the next tick (the last tick repeats the one before).
+  const std::size_t n = res.steps.size();
+  s.ticks = static_cast<int>(n);
+  if (n > 0) {
+    s.t_start_s = res.steps.front().step.t_s;
+    s.t_end_s = res.steps.back().step.t_s;
+  }
+  const auto dt = [&](std::size_t k) {
+    if (n < 2) return 1.0 / o.control_rate_hz;
+    return k + 1 < n ? res.steps[k + 1].step.t_s - res.steps[k].step.t_s
+                     : res.steps[k].step.t_s - res.steps[k - 1].step.t_s;
+  };
+  bool seen = false, lost = false;
+  double t_lost = 0.0;
+  mission::State prev = mission::State::Rendezvous;
+  for (std::size_t k = 0; k < n; ++k) {
+    const stack::StackStep& st = res.steps[k].step;
+    s.time_in_state_s[static_cast<std::size_t>(st.mission.state)] += dt(k);
+    if (k > 0 && st.mission.state != prev) ++s.transitions;
+    prev = st.mission.state;
+    if (st.mission.state == mission::State::Landing && std::isnan(s.t_landing_state_s)) s.t_landing_state_s = st.t_s;
+    const bool visible = st.level_visible[0] || st.level_visible[1] || st.level_visible[2];
+    if (visible) {
+      if (lost) s.longest_marker_gap_s = std::max(s.longest_marker_gap_s, st.t_s - t_lost);
+      seen = true;
+      lost = false;
+    } else if (seen && !lost) {
+      lost = true;
+      t_lost = st.t_s;
+      ++s.marker_losses;
+    }
+  }
+  if (lost) s.longest_marker_gap_s = std::max(s.longest_marker_gap_s, s.t_end_s - t_lost);
+
+  s.gps = gps.score(o.band_probability);
+  s.camera = cam.score(o.band_probability);
+  s.truth_ticks = tr.n;
+  if (tr.n > 0) {
+    s.pos_rmse_NE_m = (tr.sp / tr.n).cwiseSqrt();
+    s.vel_rmse_NE_mps = (tr.sv / tr.n).cwiseSqrt();
+  }
+  if (tr.nees_n > 0) {
+    s.nees_mean = tr.nees_sum / tr.nees_n;
+    s.nees_in_band_fraction = static_cast<double>(tr.nees_in) / tr.nees_n;
+  }
+  if (s.commands_compared > 0) {
+    s.command_rms_diff = (cmd_sq / s.commands_compared).cwiseSqrt();
+    s.command_max_abs_diff = cmd_max;
+  }
+  if (d.touchdown && d.touchdown->touchdown) {
+    s.t_touchdown_s = d.touchdown->t_s;
+    s.touchdown_error_m = d.touchdown->error_m;
+  }
+  return res;
+}
+
+EstimatorReplay run_estimator_only(const stack::StackParams& params,
+                                   const estimation::EstimatorParams& estimator, const Dataset& d,
+                                   const ReplayOptions& o) {
+  stack::StackParams p = params;
+  p.estimator = estimator;
+  const std::vector<double> ticks = replay_ticks(d, o);
+  EstimatorReplay res;
+  res.ticks.reserve(ticks.size());
+  NisAcc gps, cam;
+  TruthAcc tr;
+  tr.band = chi_square_band(4, o.band_probability);
+  replay_loop(p, d, o, ticks,
+              [&](const stack::StackStep& st, bool has_truth, const Vec2& pt, const Vec2& vt,
+                  const io::LoggedCommand*) {
+                const auto& e = st.estimate;
+                if (std::isfinite(e.gps.nis)) res.gps_nis.push_back({st.t_s, e.gps.nis, e.gps.nis_dof, e.gps.gated});
+                if (std::isfinite(e.camera.nis))
+                  res.camera_nis.push_back({st.t_s, e.camera.nis, e.camera.nis_dof, e.camera.gated});
+                gps.add(e.gps);
+                cam.add(e.camera);
+                if (has_truth && e.valid) tr.add(e.fused, pt, vt);
+                res.ticks.push_back({e, has_truth, pt, vt});
+              });
+  res.gps = gps.score(o.band_probability);
+  res.camera = cam.score(o.band_probability);
+  if (tr.n > 0) res.vel_rmse_NE_mps = (tr.sv / tr.n).cwiseSqrt();
+  if (tr.nees_n > 0) res.nees_mean = tr.nees_sum / tr.nees_n;
+  return res;
+}
+
+}  // namespace ffibvs::replay

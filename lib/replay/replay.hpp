@@ -1,0 +1,157 @@
+#pragma once
+/// \file replay.hpp
+/// Log replay: a dataset (io/dataset_reader.hpp) run through the landing stack exactly as online
+/// -- the same LandingStack, fed by the same rule (stack/feed.hpp) at the same control ticks --
+/// and scored. Replay is open loop: the replayed commands do not move the logged vehicle, so a
+/// changed setting shows how the stack would have decided on the same measurements.
+///
+///   io::Dataset d = io::read_dataset("run_0000");
+///   replay::ReplayResult r = replay::run_replay(stack_params, d);
+///   // r.steps[k]: what the stack decided at tick k; r.scores: RMSE, NEES, NIS, states, ...
+///
+/// Pure: no I/O, no clock; time comes from the dataset. Scores: docs/replay.md.
+
+#include <array>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/dataset_reader.hpp"
+#include "stack/landing_stack.hpp"
+
+namespace ffibvs::replay {
+
+/// The dataset type replay consumes (defined in io, which reads it).
+using Dataset = io::Dataset;
+
+/// Where the control ticks come from.
+enum class TickSource {
+  Auto,    ///< the logged ticks (commands.csv) when present, else the grid
+  Logged,  ///< the logged ticks; an error (std::invalid_argument) when the log has none
+  Grid,    ///< t_k = k / control_rate_hz, k = 0, 1, ... while t_k <= t_end (as run_world)
+};
+
+/// How to replay.
+struct ReplayOptions {
+  TickSource ticks = TickSource::Auto;
+  /// Control rate of the Grid ticks [Hz] (the simulator's world.control_rate_hz).
+  double control_rate_hz = 10.0;
+  /// Last grid tick time [s]; NaN: the last logged tick if any, else the last reception time.
+  double t_end_s = std::nan("");
+  /// State to start in; nullopt: the log's start state (events.csv), else Rendezvous.
+  std::optional<mission::State> start_state;
+  /// Probability mass of the two-sided chi-square band for the NIS/NEES "in band" fractions.
+  double band_probability = 0.95;
+  /// Throws InvalidParameter naming prefix.field.
+  void validate(std::string_view prefix) const;
+};
+
+/// NIS statistics of one source over a replay.
+struct NisScore {
+  int updates = 0;             ///< Steps with a finite NIS (a measurement was processed).
+  int gated = 0;               ///< Measurements rejected by the gate.
+  int dof = 0;                 ///< Degrees of freedom of the NIS (GPS 4, camera 2); 0 if none.
+  double mean = std::nan("");  ///< Mean NIS (expected: dof when the filter is consistent).
+  double band_lo = std::nan(""), band_hi = std::nan("");  ///< The chi-square(dof) band.
+  double in_band_fraction = std::nan("");  ///< Share of NIS values inside [band_lo, band_hi].
+};
+
+/// Everything replay measures (docs/replay.md defines each number). NaN: not available.
+struct Scores {
+  std::string name;             ///< Dataset name.
+  bool camera_only = false;     ///< The log has no ship GPS/INS: the camera filter alone ran.
+  int ticks = 0;                ///< Control ticks replayed.
+  double t_start_s = 0.0, t_end_s = 0.0;  ///< First and last tick [s].
+
+  // With truth (truth.csv), fused estimate at ticks where it is valid:
+  bool has_truth = false;
+  int truth_ticks = 0;                               ///< Ticks scored against truth.
+  Vec2 pos_rmse_NE_m = Vec2::Constant(std::nan(""));     ///< Pad position RMSE (north, east) [m].
+  Vec2 vel_rmse_NE_mps = Vec2::Constant(std::nan(""));   ///< Pad velocity RMSE [m/s].
+  double nees_mean = std::nan("");   ///< Mean NEES of (p_N, p_E, v_N, v_E), 4 dof.
+  double nees_in_band_fraction = std::nan("");  ///< Share inside the chi-square(4) band.
+
+  NisScore gps, camera;           ///< Per source.
+
+  /// Replayed time in each state, index = int(mission::State) [s] (tick count / rate).
+  std::array<double, 7> time_in_state_s{};
+  int transitions = 0;            ///< Replayed state changes.
+  /// Marker loss: ticks where no level is visible, after the first tick where one was. Count of
+  /// visible -> none changes, and the longest such run [s] (an open gap runs to the last tick).
+  int marker_losses = 0;
+  double longest_marker_gap_s = 0.0;
+  double t_landing_state_s = std::nan("");  ///< First replayed tick in Landing [s].
+  double t_touchdown_s = std::nan("");      ///< Logged touchdown time (touchdown.json) [s].
+  double touchdown_error_m = std::nan("");  ///< Logged touchdown error [m].
+
+  // Replayed minus logged commands, at ticks present in both (matched by time, 1e-6 s):
+  int commands_compared = 0;
+  Vec4 command_max_abs_diff = Vec4::Constant(std::nan(""));  ///< Max |diff| per component.
+  Vec4 command_rms_diff = Vec4::Constant(std::nan(""));      ///< RMS diff per component.
+  int state_mismatches = 0;       ///< Ticks whose replayed state differs from the logged one.
+};
+
+/// One replayed tick: the stack's decision plus the truth it is scored against.
+struct ReplayStep {
+  stack::StackStep step;            ///< What the stack decided (estimate, NIS, IBVS, command).
+  bool has_truth = false;           ///< Truth was available at this tick.
+  Vec2 p_true_NE_m = Vec2::Zero();  ///< True pad position (when has_truth) [m].
+  Vec2 v_true_NE_mps = Vec2::Zero();  ///< True pad velocity [m/s].
+  /// Logged command at this tick (NaN when the log has none).
+  Vec4 logged_command_W = Vec4::Constant(std::nan(""));
+};
+
+/// The replay of one dataset.
+struct ReplayResult {
+  std::vector<ReplayStep> steps;
+  Scores scores;
+};
+
+/// Replays `d` through LandingStack(params). Throws InvalidParameter for bad params/options,
+/// std::invalid_argument when TickSource::Logged is asked of a log without ticks.
+ReplayResult run_replay(const stack::StackParams& params, const Dataset& d,
+                        const ReplayOptions& options = {});
+
+/// The control tick times replay uses for `d` under `options` [s].
+std::vector<double> replay_ticks(const Dataset& d, const ReplayOptions& options);
+
+/// One measurement update seen by a source filter.
+struct NisSample {
+  double t_s = 0.0;    ///< Tick time of the update [s].
+  double nis = 0.0;    ///< Normalised innovation squared.
+  int dof = 0;         ///< Its degrees of freedom.
+  bool gated = false;  ///< Rejected by the gate.
+};
+
+/// Estimator output at one tick with the truth (for tuning).
+struct EstimatorTick {
+  estimation::EstimatorOutput est;  ///< Fused and per-source estimates with covariances.
+  bool has_truth = false;
+  Vec2 p_true_NE_m = Vec2::Zero();    ///< True pad position [m].
+  Vec2 v_true_NE_mps = Vec2::Zero();  ///< True pad velocity [m/s].
+};
+
+/// The estimator's side of a replay, for fitting filter noise from innovations.
+struct EstimatorReplay {
+  std::vector<EstimatorTick> ticks;
+  std::vector<NisSample> gps_nis;     ///< Every GPS update, in time order.
+  std::vector<NisSample> camera_nis;  ///< Every camera update, in time order.
+  NisScore gps, camera;               ///< Their statistics (as in Scores).
+  Vec2 vel_rmse_NE_mps = Vec2::Constant(std::nan(""));  ///< Fused velocity RMSE vs truth [m/s].
+  double nees_mean = std::nan("");   ///< Fused 4-dof NEES mean vs truth.
+};
+
+/// Replays `d` with the estimator settings `estimator` substituted into `params` and returns
+/// the estimator's outputs. It runs the whole LandingStack (the camera fixes of the pad come
+/// from the stack's own frame processing, so they are exactly those of the online run); the
+/// commands are discarded. Cost: ~ one stack step per tick.
+EstimatorReplay run_estimator_only(const stack::StackParams& params,
+                                   const estimation::EstimatorParams& estimator, const Dataset& d,
+                                   const ReplayOptions& options = {});
+
+/// Two-sided chi-square band [lo, hi] holding `probability` of the mass for `dof` degrees of
+/// freedom (dof = 1..8 exact to 1e-6 by bisection on the regularised gamma function).
+std::array<double, 2> chi_square_band(int dof, double probability);
+
+}  // namespace ffibvs::replay

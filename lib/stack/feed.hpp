@@ -1,0 +1,81 @@
+#pragma once
+/// \file feed.hpp
+/// The delivery rule of the landing stack's measurements, shared by the closed-loop simulator
+/// (sim/world.cpp) and by replay (replay/replay.hpp) so that it exists once:
+///
+///   Before LandingStack::step(t), every measurement not yet given whose reception time t_rx
+///   satisfies t_rx <= t + kFeedTolerance_s is added: first the ship GPS/INS samples, then the
+///   UAV GPS/INS samples, then the camera frames; within each source in reception order.
+///
+/// The order across sources inside one tick is fixed (ship, UAV, camera) rather than by t_rx, so
+/// the stack sees the same sequence whether a log records the exact arrival time or only the
+/// control tick at which the sample was consumed (both are common in flight logs, and the
+/// simulator's datasets record the tick). Only UAV before camera matters to the stack: a camera
+/// frame is turned into a pad fix with the latest UAV attitude and position.
+
+#include <cstddef>
+#include <vector>
+
+#include "stack/measurements.hpp"
+
+namespace ffibvs::stack {
+
+/// Slack of the t_rx <= t comparison [s]: absorbs the rounding of t_sample + latency against the
+/// tick times k / rate.
+inline constexpr double kFeedTolerance_s = 1e-9;
+
+/// True when a measurement received at t_rx_s [s] is due at the control tick t_s [s].
+constexpr bool is_due(double t_rx_s, double t_s) { return t_rx_s <= t_s + kFeedTolerance_s; }
+
+/// A measurement with the time it reached the stack.
+template <class M>
+struct Received {
+  double t_rx_s = 0.0;  ///< Reception time [s] (the sample's own time of validity is m.t_s).
+  M m{};
+};
+
+/// A read cursor over a vector of Received<M> sorted by t_rx_s, usable as a feed queue.
+template <class M>
+class ReceivedCursor {
+ public:
+  explicit ReceivedCursor(const std::vector<Received<M>>& v) : v_(&v) {}
+  bool empty() const { return i_ >= v_->size(); }
+  const Received<M>& front() const { return (*v_)[i_]; }
+  void pop() { ++i_; }
+  std::size_t position() const { return i_; }
+
+ private:
+  const std::vector<Received<M>>* v_;
+  std::size_t i_ = 0;
+};
+
+/// Feeds what is due at tick t_s by the rule above. Each queue offers empty(), front(), pop()
+/// and is in reception order; `t_rx_of(element)` gives an element's reception time [s];
+/// `sink(element)` is called once per delivered element (overload it on the element types, see
+/// Overloaded). Returns the number of elements delivered. No allocation.
+template <class ShipQueue, class UavQueue, class CameraQueue, class TimeOf, class Sink>
+int feed_due(double t_s, ShipQueue& ship, UavQueue& uav, CameraQueue& camera, TimeOf&& t_rx_of,
+             Sink&& sink) {
+  int n = 0;
+  const auto drain = [&](auto& q) {
+    while (!q.empty() && is_due(t_rx_of(q.front()), t_s)) {
+      sink(q.front());
+      q.pop();
+      ++n;
+    }
+  };
+  drain(ship);
+  drain(uav);
+  drain(camera);
+  return n;
+}
+
+/// Combines lambdas into one overloaded callable (for feed_due's sink).
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+}  // namespace ffibvs::stack

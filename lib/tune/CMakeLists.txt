@@ -1,0 +1,7 @@
+# Automated tuning with Ceres (docs/tune.md): closed-loop fit of the landing stack, estimator
+# noise fit, tuned-config writer, tune-config reader.
+find_package(Ceres REQUIRED)
+find_package(tomlplusplus REQUIRED)
+add_library(ffibvs_tune STATIC tunable.cpp closed_loop.cpp estimator_fit.cpp tune_io.cpp)
+target_link_libraries(ffibvs_tune PUBLIC ffibvs_core ffibvs_stack ffibvs_sim ffibvs_io Ceres::ceres
+                      PRIVATE tomlplusplus::tomlplusplus ffibvs_warnings)

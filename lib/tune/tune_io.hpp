@@ -1,0 +1,58 @@
+#pragma once
+/// \file tune_io.hpp
+/// The tuner's files: the tune config ([tune], docs/tune.md) and the tuned config writer.
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "io/config.hpp"
+#include "sim/world.hpp"
+#include "tune/closed_loop.hpp"
+#include "tune/estimator_fit.hpp"
+
+namespace ffibvs::tune {
+
+/// Everything `ffibvs tune` does, read from a tune config (docs/tune.md lists every key).
+struct TuneConfig {
+  /// [tune] config: the base config (stack + world), relative to the tune file's directory.
+  std::filesystem::path base_config;
+  int threads = 2;                       ///< [tune] threads, >= 1
+  bool estimator_noise = false;          ///< [tune] problems contains "estimator_noise"
+  bool closed_loop = true;               ///< [tune] problems contains "closed_loop"
+
+  /// [tune.estimator_noise]: fit one source on simulated runs of the base config (with truth)
+  /// or on likelihood.
+  NoiseSource noise_source = NoiseSource::Gps;  ///< source = "gps" (camera: needs replay data)
+  NoiseFitOptions noise{};                      ///< objective, fit, range, max_iterations
+  std::uint64_t noise_seed = 1000001;           ///< record_seed: seeds of the recorded runs
+  int noise_runs = 4;                           ///< record_runs >= 1
+
+  /// [tune.closed_loop]: scenarios (configs whose [world] is used; default: the base config),
+  /// options, held-out validation.
+  std::vector<std::filesystem::path> scenarios;
+  ClosedLoopOptions cl{};
+  std::uint64_t heldout_seed = 100001;   ///< held-out seeds heldout_seed .. + heldout_runs - 1
+  int heldout_runs = 200;                ///< >= 0 (0: no validation)
+};
+
+/// Reads [tune] from c (file file_dir-relative paths resolved against file_dir) and rejects
+/// unknown keys. Errors: io::ConfigError (an InputError) naming file, line, key, value, range.
+TuneConfig read_tune_config(const io::Config& c, const std::filesystem::path& file_dir);
+
+/// A complete config: the TOML `base_text` with every (key, value) of `values` set (dotted
+/// keys; tables created when absent; existing values replaced), preceded by the comment lines
+/// of `header` (each line gets "# "). Comments of the base are not kept (the values are).
+/// Throws io::ConfigError when base_text is not TOML or a key's path crosses a non-table.
+std::string tuned_config_text(std::string_view base_text, const std::string& source_name,
+                              const std::vector<std::pair<std::string, double>>& values,
+                              const std::string& header);
+
+/// GPS series of a recorded run: one step per control tick, the latest ShipNavSample delivered
+/// at that tick as the measurement (pad position/velocity north, east), the true pad velocity
+/// of the tick as truth.
+NoiseSeries gps_series_from_record(const sim::WorldRecord& rec);
+
+}  // namespace ffibvs::tune

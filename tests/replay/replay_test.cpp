@@ -1,0 +1,152 @@
+// Replay reproduces the closed loop: the same LandingStack fed by the same rule (stack/feed.hpp).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "io/dataset_reader.hpp"
+#include "io/dataset_writer.hpp"
+#include "replay/replay.hpp"
+#include "replay/replay_io.hpp"
+#include "sim/world.hpp"
+
+namespace ffibvs::replay {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimRun {
+  stack::StackParams sp;
+  sim::WorldParams wp;
+  sim::WorldRecord rec;
+  sim::WorldOutcome out;
+};
+
+const SimRun& sim_run() {
+  static const SimRun r = [] {
+    SimRun s;
+    s.wp.timeout_s = 60.0;
+    s.out = sim::run_world(s.sp, s.wp, 7, &s.rec);
+    return s;
+  }();
+  return r;
+}
+
+// The key test: in memory, replay gives the closed loop's commands and estimates bit for bit.
+TEST(RunReplay, ReproducesClosedLoopFromWorldRecord) {
+  const SimRun& s = sim_run();
+  ASSERT_GT(s.rec.ticks.size(), 100u);
+  const Dataset d = io::dataset_from_world(s.rec, &s.out);
+  const ReplayResult r = run_replay(s.sp, d);
+  ASSERT_EQ(r.steps.size(), s.rec.ticks.size());
+  int ibvs_ticks = 0;
+  for (std::size_t k = 0; k < r.steps.size(); ++k) {
+    const stack::StackStep& a = r.steps[k].step;
+    const stack::StackStep& b = s.rec.ticks[k].step;
+    ASSERT_EQ(a.t_s, b.t_s);
+    ASSERT_EQ(a.mission.state, b.mission.state) << "tick " << k;
+    for (int i = 0; i < 4; ++i) ASSERT_NEAR(a.command_W[i], b.command_W[i], 1e-9) << "tick " << k;
+    ASSERT_EQ(a.estimate.valid, b.estimate.valid);
+    if (a.estimate.valid) {
+      ASSERT_NEAR((a.estimate.fused.p_NE_m - b.estimate.fused.p_NE_m).norm(), 0.0, 1e-9);
+      ASSERT_NEAR((a.estimate.fused.v_NE_mps - b.estimate.fused.v_NE_mps).norm(), 0.0, 1e-9);
+    }
+    ibvs_ticks += a.ibvs_active;
+  }
+  EXPECT_GT(ibvs_ticks, 0) << "the run should reach IBVS for the test to cover the camera path";
+  EXPECT_EQ(r.scores.commands_compared, static_cast<int>(r.steps.size()));
+  EXPECT_EQ(r.scores.state_mismatches, 0);
+  EXPECT_LE(r.scores.command_max_abs_diff.maxCoeff(), 1e-9);
+}
+
+// Through the files: the dataset writer, the CSV reader, replay: commands.csv reproduced to its
+// printed precision (17 digits, i.e. exactly).
+TEST(RunReplay, ReproducesLoggedCommandsFromWrittenDataset) {
+  const SimRun& s = sim_run();
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_replay_test_ds";
+  fs::remove_all(dir);
+  io::write_world_dataset(dir, s.rec, s.out, io::DatasetMeta{});
+  const Dataset d = io::read_dataset(dir);
+  EXPECT_TRUE(d.has_ship_nav);
+  EXPECT_EQ(d.ship_nav.size(), s.rec.ship_nav.size());
+  EXPECT_EQ(d.camera.size(), s.rec.camera.size());
+  const ReplayResult r = run_replay(s.sp, d);
+  ASSERT_EQ(r.scores.commands_compared, static_cast<int>(s.rec.ticks.size()));
+  EXPECT_EQ(r.scores.state_mismatches, 0);
+  EXPECT_EQ(r.scores.command_max_abs_diff.maxCoeff(), 0.0);
+  fs::remove_all(dir);
+}
+
+// A changed controller setting shows up as a command difference (the score can fail).
+TEST(RunReplay, ChangedSettingGivesCommandDifference) {
+  const SimRun& s = sim_run();
+  const Dataset d = io::dataset_from_world(s.rec, &s.out);
+  stack::StackParams changed = s.sp;
+  changed.mission.rendezvous_height_m += 2.0;
+  const ReplayResult r = run_replay(changed, d);
+  EXPECT_GT(r.scores.command_max_abs_diff.maxCoeff(), 0.1);
+}
+
+// Camera-only: without ship GPS the GPS filter never runs and the scores say so.
+TEST(RunReplay, CameraOnlyWithoutShipNav) {
+  const SimRun& s = sim_run();
+  Dataset d = io::dataset_from_world(s.rec, &s.out);
+  d.has_ship_nav = false;
+  d.ship_nav.clear();
+  const ReplayResult r = run_replay(s.sp, d);
+  EXPECT_TRUE(r.scores.camera_only);
+  EXPECT_EQ(r.scores.gps.updates, 0);
+  for (const auto& x : r.steps) EXPECT_FALSE(x.step.estimate.gps.initialised);
+  EXPECT_GT(r.scores.camera.updates, 0);
+}
+
+TEST(RunReplay, GridTicksMatchWorldTicks) {
+  const SimRun& s = sim_run();
+  Dataset d = io::dataset_from_world(s.rec, &s.out);
+  ReplayOptions o;
+  o.ticks = TickSource::Grid;
+  o.t_end_s = s.rec.ticks.back().t_s;
+  const std::vector<double> t = replay_ticks(d, o);
+  ASSERT_EQ(t.size(), s.rec.ticks.size());
+  for (std::size_t k = 0; k < t.size(); ++k) EXPECT_EQ(t[k], s.rec.ticks[k].t_s);
+  d.commands.clear();
+  o.ticks = TickSource::Logged;
+  EXPECT_THROW(replay_ticks(d, o), std::invalid_argument);
+}
+
+TEST(ReplayOptions, ValidateNamesKey) {
+  const auto key_of = [](ReplayOptions o) {
+    try {
+      o.validate("replay");
+    } catch (const InvalidParameter& e) {
+      return e.key();
+    }
+    return std::string();
+  };
+  ReplayOptions o;
+  o.control_rate_hz = 0.0;
+  EXPECT_EQ(key_of(o), "replay.control_rate_hz");
+  o = {};
+  o.band_probability = 1.0;
+  EXPECT_EQ(key_of(o), "replay.band_probability");
+  o = {};
+  o.t_end_s = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(key_of(o), "replay.t_end_s");
+}
+
+TEST(ReplayCsv, HeaderAndRowWidth) {
+  const SimRun& s = sim_run();
+  const ReplayResult r = run_replay(s.sp, io::dataset_from_world(s.rec, &s.out));
+  const std::string csv = replay_csv(r);
+  std::size_t lines = 0, pos = 0;
+  while ((pos = csv.find('\n', pos)) != std::string::npos) ++lines, ++pos;
+  EXPECT_EQ(lines, r.steps.size() + 1);
+  const std::string first = csv.substr(0, csv.find('\n'));
+  EXPECT_EQ(static_cast<std::size_t>(std::count(first.begin(), first.end(), ',')) + 1,
+            io::logfmt::kReplayColumns.size());
+  const std::string row = csv.substr(first.size() + 1, csv.find('\n', first.size() + 1) - first.size() - 1);
+  EXPECT_EQ(std::count(row.begin(), row.end(), ','), std::count(first.begin(), first.end(), ','));
+}
+
+}  // namespace
+}  // namespace ffibvs::replay

@@ -1,0 +1,177 @@
+// Tests of lib/tune/closed_loop: residuals, losses, and the Ceres fit on a toy "closed loop"
+// with a known optimum (the real simulator is substituted through ClosedLoopOptions::run).
+#include "tune/closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace ffibvs::tune {
+namespace {
+
+constexpr double kTrueK = 0.02;      // [1/px]
+constexpr double kTrueC0 = 40.0;     // [px]
+
+// A smooth toy landing: the touchdown point moves with ln(k / k*) along x_D and with
+// (c0 - c0*) along y_D, plus a per-seed offset of a few centimetres (the seed's "sea").
+sim::WorldOutcome toy_run(const stack::StackParams& p, const sim::WorldParams&, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 0.03);
+  sim::WorldOutcome o;
+  o.seed = seed;
+  o.touchdown = true;
+  o.success = true;
+  o.termination = sim::Termination::Touchdown;
+  o.t_end_s = 100.0;
+  o.td.touchdown_D_m = Vec2(0.5 * std::log(p.ibvs.k_per_px / kTrueK) + g(rng), (p.ibvs.c0_px - kTrueC0) / 100.0 + g(rng));
+  o.td.error_m = o.td.touchdown_D_m.norm();
+  return o;
+}
+
+ClosedLoopOptions toy_options() {
+  ClosedLoopOptions o;
+  o.params = {{"ibvs.k_per_px", 0.001, 0.1, true}, {"ibvs.c0_px", -100.0, 100.0, false}};
+  o.train_runs = 6;
+  o.max_iterations = 30;
+  o.function_tolerance = 1e-10;
+  o.relative_step_size = 0.05;
+  o.run = toy_run;
+  o.threads = 2;
+  return o;
+}
+
+std::vector<Scenario> one_scenario() { return {Scenario{"toy", sim::WorldParams{}}}; }
+
+stack::StackParams start() {
+  stack::StackParams p;
+  p.ibvs.k_per_px = 0.005;
+  p.ibvs.c0_px = -50.0;
+  return p;
+}
+
+TEST(RunResiduals, ScoresEachOutcomeKind) {
+  OutcomeWeights w;
+  sim::WorldOutcome o;
+  o.touchdown = true;
+  o.success = true;
+  o.td.touchdown_D_m = Vec2(0.1, -0.2);
+  o.t_end_s = 100.0;
+  auto r = run_residuals(o, w);
+  EXPECT_EQ(r[0], 0.1);
+  EXPECT_EQ(r[1], -0.2);
+  EXPECT_EQ(r[2], 0.0);
+  EXPECT_EQ(r[3], 0.0);
+  EXPECT_EQ(r[4], 0.0);
+  o.success = false;
+  o.risings = 1;
+  o.resets = 1;
+  o.t_end_s = w.time_ref_s + 50.0;
+  r = run_residuals(o, w);
+  EXPECT_EQ(r[2], w.fail_penalty_m);
+  EXPECT_DOUBLE_EQ(r[3], 2.0 * w.abort_penalty_m);
+  EXPECT_DOUBLE_EQ(r[4], 50.0 * w.time_weight_m_per_s);
+  o.touchdown = false;  // timeout: no touchdown point
+  r = run_residuals(o, w);
+  EXPECT_EQ(r[0], 0.0);
+  EXPECT_EQ(r[1], 0.0);
+}
+
+TEST(BlockCost, MatchesHuberAndCauchyDefinitions) {
+  EXPECT_DOUBLE_EQ(block_cost(0.04, LossKind::Huber, 0.3), 0.02);            // quadratic zone
+  EXPECT_DOUBLE_EQ(block_cost(1.0, LossKind::Huber, 0.3), 0.5 * (0.6 - 0.09));  // linear zone
+  EXPECT_DOUBLE_EQ(block_cost(1.0, LossKind::Cauchy, 0.5), 0.5 * 0.25 * std::log(5.0));
+  EXPECT_DOUBLE_EQ(block_cost(2.0, LossKind::None, 0.5), 1.0);
+}
+
+TEST(TuneClosedLoop, FindsTheKnownOptimumAndLowersTheCost) {
+  const ClosedLoopResult r = tune_closed_loop(start(), one_scenario(), toy_options());
+  ASSERT_TRUE(r.usable) << r.full_report;
+  EXPECT_LT(r.final_cost, 0.1 * r.initial_cost);
+  // Noise of 3 cm per run and 6 runs: the least-squares optimum is within ~0.03/sqrt(6)/0.5
+  // = 0.025 of ln k* and ~1.2 px of c0* (1 sigma); 3-4 sigma tolerances.
+  EXPECT_NEAR(std::log(r.final_values[0] / kTrueK), 0.0, 0.1);
+  EXPECT_NEAR(r.final_values[1], kTrueC0, 5.0);
+  EXPECT_EQ(r.tuned.ibvs.k_per_px, r.final_values[0]);
+  EXPECT_EQ(r.tuned.ibvs.c0_px, r.final_values[1]);
+  ASSERT_GE(r.trace.size(), 2u);
+  EXPECT_EQ(r.trace.front().iteration, 0);
+  EXPECT_DOUBLE_EQ(r.trace.front().cost, r.initial_cost);
+  EXPECT_GT(r.runs_simulated, 6);
+}
+
+TEST(TuneClosedLoop, StaysInsideItsBoundsWhenTheOptimumIsOutside) {
+  ClosedLoopOptions o = toy_options();
+  o.params[0] = {"ibvs.k_per_px", 0.001, 0.01, true};  // k* = 0.02 is above the box
+  o.params[1] = {"ibvs.c0_px", -100.0, 0.0, false};     // c0* = 40 is above the box
+  const ClosedLoopResult r = tune_closed_loop(start(), one_scenario(), o);
+  ASSERT_TRUE(r.usable);
+  EXPECT_LE(r.final_values[0], 0.01);
+  EXPECT_GT(r.final_values[0], 0.008);  // pushed against the (stepped-in) upper bound
+  EXPECT_LE(r.final_values[1], 0.0);
+  EXPECT_GT(r.final_values[1], -15.0);
+  for (const IterationRecord& it : r.trace) {
+    EXPECT_LE(it.values[0], 0.01);
+    EXPECT_GE(it.values[0], 0.001);
+    EXPECT_LE(it.values[1], 0.0);
+    EXPECT_GE(it.values[1], -100.0);
+  }
+}
+
+TEST(TuneClosedLoop, RerunGivesTheSameResult) {
+  ClosedLoopOptions o = toy_options();
+  o.max_iterations = 5;
+  const ClosedLoopResult a = tune_closed_loop(start(), one_scenario(), o);
+  o.threads = 1;
+  const ClosedLoopResult b = tune_closed_loop(start(), one_scenario(), o);
+  EXPECT_EQ(a.final_values, b.final_values);
+  EXPECT_EQ(a.final_cost, b.final_cost);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t i = 0; i < a.trace.size(); ++i) EXPECT_EQ(a.trace[i].cost, b.trace[i].cost);
+}
+
+TEST(TuneClosedLoop, EvaluateScenariosScoresLikeTheFit) {
+  ClosedLoopOptions o = toy_options();
+  o.max_iterations = 0;  // cost at the start only
+  const ClosedLoopResult r = tune_closed_loop(start(), one_scenario(), o);
+  const ScenarioSetStats s = evaluate_scenarios(start(), one_scenario(), o.train_seed, o.train_runs, o, 1);
+  EXPECT_NEAR(s.cost, r.initial_cost, 1e-9 * r.initial_cost);
+  EXPECT_EQ(s.all.runs, 6);
+  EXPECT_EQ(s.all.successes, 6);
+}
+
+TEST(ClosedLoopOptions, BadOptionsNameTheKey) {
+  const auto key_of = [](const ClosedLoopOptions& o) {
+    try {
+      o.validate("tune.closed_loop");
+    } catch (const InvalidParameter& e) {
+      return e.key();
+    }
+    return std::string("(none)");
+  };
+  ClosedLoopOptions o = toy_options();
+  EXPECT_EQ(key_of(o), "(none)");
+  o.params.push_back(o.params[0]);
+  EXPECT_EQ(key_of(o), "tune.closed_loop.params[2].key");
+  o = toy_options();
+  o.params.clear();
+  EXPECT_EQ(key_of(o), "tune.closed_loop.params");
+  o = toy_options();
+  o.loss_scale_m = 0.0;
+  EXPECT_EQ(key_of(o), "tune.closed_loop.loss_scale_m");
+  o = toy_options();
+  o.train_runs = 0;
+  EXPECT_EQ(key_of(o), "tune.closed_loop.train_runs");
+  o = toy_options();
+  o.relative_step_size = 0.5;
+  EXPECT_EQ(key_of(o), "tune.closed_loop.relative_step_size");
+  o = toy_options();
+  o.weights.fail_penalty_m = -1.0;
+  EXPECT_EQ(key_of(o), "tune.closed_loop.weights.fail_penalty_m");
+  o = toy_options();
+  o.params[1].lower = 200.0;
+  EXPECT_EQ(key_of(o), "tune.closed_loop.params[1].upper");
+}
+
+}  // namespace
+}  // namespace ffibvs::tune

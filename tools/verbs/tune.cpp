@@ -1,0 +1,307 @@
+// ffibvs tune: automated tuning with Ceres (docs/tune.md). Fits the estimator noise on simulated
+// runs with truth and/or the landing stack's settings on closed-loop outcomes (configs x seeds,
+// common random numbers), validates defaults and tuned values on held-out seeds, and writes
+// DIR/tuned.toml (a complete config), DIR/report.json and DIR/trace.csv.
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/dataset_writer.hpp"
+#include "io/params_io.hpp"
+#include "io/world_io.hpp"
+#include "tune/tune_io.hpp"
+#include "verbs/verb.hpp"
+
+namespace ffibvs::tools {
+
+namespace {
+
+std::string slurp(const std::filesystem::path& file) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw InputError(file.string() + ": cannot read");
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json stats_json(const sim::MonteCarloSummary& m) {
+  nlohmann::json j;
+  j["runs"] = m.runs;
+  j["successes"] = m.successes;
+  j["success_rate"] = m.success_rate;
+  j["touchdowns"] = m.touchdowns;
+  j["touchdowns_in_landing_state"] = m.touchdowns_in_landing;
+  j["timeouts"] = m.timeouts;
+  j["sea"] = m.sea;
+  j["touchdown_error_mean_m"] = num(m.touchdown_error_mean_m);
+  j["touchdown_error_std_m"] = num(m.touchdown_error_std_m);
+  j["touchdown_error_max_m"] = num(m.touchdown_error_max_m);
+  j["touchdown_vz_rel_max_mps"] = num(m.touchdown_vz_rel_max_mps);
+  j["mean_time_to_land_s"] = num(m.mean_time_to_land_s);
+  return j;
+}
+
+nlohmann::json set_json(const tune::ScenarioSetStats& s, std::uint64_t seed, int runs,
+                        const std::vector<std::filesystem::path>& scen) {
+  nlohmann::json j = stats_json(s.all);
+  j["seed_first"] = seed;
+  j["seed_last"] = seed + static_cast<std::uint64_t>(runs) - 1;
+  j["cost"] = s.cost;
+  for (std::size_t i = 0; i < s.per_scenario.size(); ++i) {
+    nlohmann::json p = stats_json(s.per_scenario[i]);
+    p["scenario"] = scen[i].string();
+    j["per_scenario"].push_back(p);
+  }
+  return j;
+}
+
+void print_stats(const char* what, const sim::MonteCarloSummary& m) {
+  std::fprintf(stderr, "  %-18s success %d/%d, touchdowns %d, error mean %.3f m, std %.3f m, max %.3f m\n", what,
+               m.successes, m.runs, m.touchdowns, m.touchdown_error_mean_m, m.touchdown_error_std_m,
+               m.touchdown_error_max_m);
+}
+
+bool overlap(std::uint64_t a, int na, std::uint64_t b, int nb) {
+  return na > 0 && nb > 0 && a < b + static_cast<std::uint64_t>(nb) && b < a + static_cast<std::uint64_t>(na);
+}
+
+const char* source_prefix(tune::NoiseSource s) { return s == tune::NoiseSource::Gps ? "estimator.gps." : "estimator.camera."; }
+
+}  // namespace
+
+Verb tune_verb() {
+  return {"tune", [](CLI::App& app) -> std::function<int()> {
+            auto* cmd = app.add_subcommand(
+                "tune", "Fit estimator noise and landing-stack settings with Ceres on simulated "
+                        "landings (common random numbers), validate on held-out seeds; writes "
+                        "tuned.toml, report.json, trace.csv");
+            struct Opts {
+              std::string config, out;
+              bool force = false;
+            };
+            auto o = std::make_shared<Opts>();
+            cmd->add_option("--config,-c", o->config, "tune config (TOML with [tune]; docs/tune.md)")->required();
+            cmd->add_option("--out,-o", o->out, "output directory (created)")->required();
+            cmd->add_flag("--force", o->force, "replace an existing output directory's files");
+            return [o] {
+              namespace fs = std::filesystem;
+              const auto t0 = std::chrono::steady_clock::now();
+              const auto now = [t0] {
+                return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+              };
+              // Inputs, all checked before any simulation.
+              const io::Config tc = io::Config::load(o->config);
+              const tune::TuneConfig t = tune::read_tune_config(tc, fs::path(o->config).parent_path());
+              const std::string base_text = slurp(t.base_config);
+              const io::Config bc = io::Config::parse(base_text, t.base_config.string());
+              const stack::StackParams defaults = io::read_stack_params(bc);
+              const sim::WorldParams base_world = io::read_world_params(bc);
+              bc.touch("demo");
+              bc.touch("scenario");
+              bc.reject_unknown();
+              std::vector<tune::Scenario> scenarios;
+              for (const fs::path& p : t.scenarios) {
+                const io::Config sc = io::Config::load(p);
+                io::read_stack_params(sc);
+                tune::Scenario s{p.string(), io::read_world_params(sc)};
+                sc.touch("demo");
+                sc.touch("scenario");
+                sc.reject_unknown();
+                scenarios.push_back(std::move(s));
+              }
+              if (t.closed_loop && overlap(t.heldout_seed, t.heldout_runs, t.cl.train_seed, t.cl.train_runs))
+                tc.fail("tune.closed_loop.heldout_seed", std::to_string(t.heldout_seed) +
+                                                             ": held-out seeds overlap the training seeds");
+              if (t.estimator_noise && overlap(t.heldout_seed, t.heldout_runs, t.noise_seed, t.noise_runs))
+                tc.fail("tune.estimator_noise.record_seed", std::to_string(t.noise_seed) +
+                                                                ": recorded seeds overlap the held-out seeds");
+              const fs::path out(o->out);
+              if (fs::exists(out / "report.json") && !o->force)
+                throw InputError(out.string() + ": holds a previous tuning (report.json); use --force or another --out");
+              fs::create_directories(out);
+
+              nlohmann::json rep;
+              rep["tool_version"] = FFIBVS_VERSION;
+              rep["tune_config"] = o->config;
+              rep["base_config"] = t.base_config.string();
+              rep["threads"] = t.threads;
+              std::vector<std::pair<std::string, double>> tuned_values;
+              stack::StackParams stack = defaults;
+              std::string trace_csv;
+
+              // Problem 1: estimator noise on recorded simulated runs (truth known).
+              if (t.estimator_noise) {
+                std::fprintf(stderr, "ffibvs tune: estimator noise (%s), %d recorded runs, seeds %llu..%llu\n",
+                             t.noise.objective == tune::NoiseObjective::Likelihood ? "likelihood" : "velocity error",
+                             t.noise_runs, static_cast<unsigned long long>(t.noise_seed),
+                             static_cast<unsigned long long>(t.noise_seed + t.noise_runs - 1));
+                std::vector<tune::NoiseSeries> data;
+                for (int i = 0; i < t.noise_runs; ++i) {
+                  sim::WorldRecord rec;
+                  sim::run_world(defaults, base_world, t.noise_seed + static_cast<std::uint64_t>(i), &rec);
+                  data.push_back(tune::gps_series_from_record(rec));
+                }
+                const estimation::SourceParams& init = defaults.estimator.gps;
+                const tune::NoiseFitResult nf = tune::fit_source_noise(data, init, t.noise);
+                std::fprintf(stderr, "  %s\n", nf.brief_report.c_str());
+                nlohmann::json j;
+                j["source"] = "gps";
+                j["objective"] = t.noise.objective == tune::NoiseObjective::Likelihood ? "likelihood" : "velocity_error";
+                j["record_seed_first"] = t.noise_seed;
+                j["record_runs"] = t.noise_runs;
+                j["initial_cost"] = nf.initial_cost;
+                j["final_cost"] = nf.final_cost;
+                j["iterations"] = nf.iterations;
+                j["usable"] = nf.usable;
+                j["ceres_brief_report"] = nf.brief_report;
+                j["ceres_full_report"] = nf.full_report;
+                j["cost_trace"] = nf.trace;
+                const std::vector<double> e0 = tune::velocity_errors(data.front(), nf.initial);
+                for (const std::string& f : t.noise.fit) {
+                  const double v0 = f == "q_psd" ? nf.initial.q_psd : f == "r_pos_m2" ? nf.initial.r_pos_m2
+                                  : f == "r_vel_m2s2" ? nf.initial.r_vel_m2s2 : nf.initial.r_pseudo;
+                  const double v1 = f == "q_psd" ? nf.fitted.q_psd : f == "r_pos_m2" ? nf.fitted.r_pos_m2
+                                  : f == "r_vel_m2s2" ? nf.fitted.r_vel_m2s2 : nf.fitted.r_pseudo;
+                  const std::string key = source_prefix(t.noise_source) + f;
+                  j["params"].push_back({{"key", key}, {"initial", v0}, {"final", v1},
+                                         {"lower", v0 / t.noise.range}, {"upper", v0 * t.noise.range},
+                                         {"log_space", true}});
+                  tuned_values.emplace_back(key, v1);
+                  std::fprintf(stderr, "  %s: %.6g -> %.6g\n", key.c_str(), v0, v1);
+                }
+                // Velocity RMS on the recorded runs, before and after.
+                double s0 = 0, s1 = 0;
+                std::size_t n = 0;
+                for (const auto& d : data) {
+                  for (double e : tune::velocity_errors(d, nf.initial)) s0 += e * e;
+                  for (double e : tune::velocity_errors(d, nf.fitted)) { s1 += e * e; ++n; }
+                }
+                j["velocity_rms_initial_mps"] = std::sqrt(s0 / std::max<std::size_t>(n, 1));
+                j["velocity_rms_final_mps"] = std::sqrt(s1 / std::max<std::size_t>(n, 1));
+                (void)e0;
+                stack.estimator.gps = nf.fitted;
+                rep["estimator_noise"] = j;
+              }
+
+              // Problem 2: closed loop.
+              if (t.closed_loop) {
+                const int n = static_cast<int>(scenarios.size()) * t.cl.train_runs;
+                std::fprintf(stderr, "ffibvs tune: closed loop, %zu parameters, %zu scenario(s) x %d seeds (%llu..) = %d "
+                                     "runs per evaluation, %d threads\n",
+                             t.cl.params.size(), scenarios.size(), t.cl.train_runs,
+                             static_cast<unsigned long long>(t.cl.train_seed), n, t.threads);
+                const auto progress = [&](const tune::IterationRecord& r) {
+                  std::fprintf(stderr, "  iter %2d  cost %10.4f  |grad| %9.3g  step %s  runs %6ld  (%.0f s) ", r.iteration,
+                               r.cost, r.gradient_max_norm, r.step_is_successful ? "ok  " : "fail", r.runs_simulated, now());
+                  for (std::size_t i = 0; i < r.values.size(); ++i)
+                    std::fprintf(stderr, " %s=%.5g", t.cl.params[i].key.c_str(), r.values[i]);
+                  std::fprintf(stderr, "\n");
+                };
+                const double tw0 = now();
+                const tune::ClosedLoopResult res = tune::tune_closed_loop(stack, scenarios, t.cl, progress);
+                const double tw = now() - tw0;
+                std::fprintf(stderr, "  %s\n  tuning wall time %.1f s, %ld runs simulated\n", res.brief_report.c_str(), tw,
+                             res.runs_simulated);
+                nlohmann::json j;
+                j["initial_cost"] = res.initial_cost;
+                j["final_cost"] = res.final_cost;
+                j["iterations"] = res.iterations;
+                j["usable"] = res.usable;
+                j["termination"] = res.termination;
+                j["ceres_brief_report"] = res.brief_report;
+                j["ceres_full_report"] = res.full_report;
+                j["runs_simulated"] = res.runs_simulated;
+                j["wall_seconds"] = tw;
+                j["train_seed_first"] = t.cl.train_seed;
+                j["train_runs_per_scenario"] = t.cl.train_runs;
+                j["relative_step_size"] = t.cl.relative_step_size;
+                j["loss"] = t.cl.loss == tune::LossKind::Huber ? "huber" : t.cl.loss == tune::LossKind::Cauchy ? "cauchy" : "none";
+                j["loss_scale_m"] = t.cl.loss_scale_m;
+                for (const auto& s : t.scenarios) j["scenarios"].push_back(s.string());
+                for (std::size_t i = 0; i < t.cl.params.size(); ++i) {
+                  const tune::ParamSpec& p = t.cl.params[i];
+                  j["params"].push_back({{"key", p.key}, {"initial", res.initial_values[i]}, {"final", res.final_values[i]},
+                                         {"lower", p.lower}, {"upper", p.upper}, {"log_space", p.log_space}});
+                  tuned_values.emplace_back(p.key, res.final_values[i]);
+                }
+                rep["closed_loop"] = j;
+                trace_csv = "iteration,cost,cost_change,gradient_max_norm,step_norm,trust_region_radius,step_is_successful,runs_simulated";
+                for (const auto& p : t.cl.params) trace_csv += "," + p.key;
+                trace_csv += "\n";
+                char buf[256];
+                for (const auto& r : res.trace) {
+                  std::snprintf(buf, sizeof buf, "%d,%.9g,%.9g,%.6g,%.6g,%.6g,%d,%ld", r.iteration, r.cost, r.cost_change,
+                                r.gradient_max_norm, r.step_norm, r.trust_region_radius, r.step_is_successful ? 1 : 0,
+                                r.runs_simulated);
+                  trace_csv += buf;
+                  for (double v : r.values) {
+                    std::snprintf(buf, sizeof buf, ",%.9g", v);
+                    trace_csv += buf;
+                  }
+                  trace_csv += "\n";
+                }
+                stack = res.tuned;
+              } else {
+                trace_csv = "iteration,cost\n";
+                if (rep.contains("estimator_noise"))
+                  for (std::size_t i = 0; i < rep["estimator_noise"]["cost_trace"].size(); ++i)
+                    trace_csv += std::to_string(i) + "," + rep["estimator_noise"]["cost_trace"][i].dump() + "\n";
+              }
+
+              // The tuned config, checked by reading it back as `ffibvs sim` does.
+              std::string header = "ffibvs tune " FFIBVS_VERSION ": " + t.base_config.string() + " with the tuned values of " +
+                                   o->config + "\n(comments of the base config are not kept; see docs/config.md)\ntuned:";
+              for (const auto& [k, v] : tuned_values) header += " " + k + "=" + check::fmt(v);
+              const std::string tuned_text = tune::tuned_config_text(base_text, t.base_config.string(), tuned_values, header);
+              {
+                const io::Config rc = io::Config::parse(tuned_text, (out / "tuned.toml").string());
+                const stack::StackParams back = io::read_stack_params(rc);
+                io::read_world_params(rc);
+                rc.touch("demo");
+                rc.touch("scenario");
+                rc.reject_unknown();
+                for (const auto& [k, v] : tuned_values)
+                  if (tune::stack_value(back, k) != v)
+                    throw std::runtime_error("tuned.toml does not read back " + k + " = " + check::fmt(v));
+              }
+              io::write_file_atomic(out / "tuned.toml", tuned_text);
+              io::write_file_atomic(out / "trace.csv", trace_csv);
+
+              // Training and held-out statistics, defaults vs tuned.
+              if (t.closed_loop) {
+                tune::ClosedLoopOptions eo = t.cl;
+                std::fprintf(stderr, "ffibvs tune: statistics (train seeds %llu.., held-out seeds %llu..%llu)\n",
+                             static_cast<unsigned long long>(t.cl.train_seed), static_cast<unsigned long long>(t.heldout_seed),
+                             static_cast<unsigned long long>(t.heldout_seed + t.heldout_runs - 1));
+                const auto dtr = tune::evaluate_scenarios(defaults, scenarios, t.cl.train_seed, t.cl.train_runs, eo, t.threads);
+                const auto ttr = tune::evaluate_scenarios(stack, scenarios, t.cl.train_seed, t.cl.train_runs, eo, t.threads);
+                print_stats("train, defaults:", dtr.all);
+                print_stats("train, tuned:", ttr.all);
+                rep["train"]["defaults"] = set_json(dtr, t.cl.train_seed, t.cl.train_runs, t.scenarios);
+                rep["train"]["tuned"] = set_json(ttr, t.cl.train_seed, t.cl.train_runs, t.scenarios);
+                if (t.heldout_runs > 0) {
+                  const double th0 = now();
+                  const auto dho = tune::evaluate_scenarios(defaults, scenarios, t.heldout_seed, t.heldout_runs, eo, t.threads);
+                  const auto tho = tune::evaluate_scenarios(stack, scenarios, t.heldout_seed, t.heldout_runs, eo, t.threads);
+                  print_stats("held-out, defaults:", dho.all);
+                  print_stats("held-out, tuned:", tho.all);
+                  rep["heldout"]["defaults"] = set_json(dho, t.heldout_seed, t.heldout_runs, t.scenarios);
+                  rep["heldout"]["tuned"] = set_json(tho, t.heldout_seed, t.heldout_runs, t.scenarios);
+                  rep["heldout"]["wall_seconds"] = now() - th0;
+                }
+              }
+              rep["wall_seconds"] = now();
+              io::write_file_atomic(out / "report.json", rep.dump(2) + "\n");  // last: marks completion
+              std::printf("tuned config %s, report %s, trace %s (%.1f s)\n", (out / "tuned.toml").string().c_str(),
+                          (out / "report.json").string().c_str(), (out / "trace.csv").string().c_str(), now());
+              return kExitOk;
+            };
+          }};
+}
+
+}  // namespace ffibvs::tools
