@@ -1,7 +1,8 @@
-// Simulator speed (docs/simulator.md). Stack settings: configs/default.toml; world: WorldParams{}.
+// Simulator speed (docs/simulator.md §5). Stack and world: configs/paper_ss4.toml (model A) and
+// configs/ss4_waves.toml (model B).
 //   BM_OneLanding/<model>   one full landing (Rendezvous from the paper's start to touchdown);
-//                           counter realtime_x = simulated seconds per wall second (one core).
-//   BM_MonteCarlo1000       1000 landings (model A) on 2 threads, one iteration; wall time is
+//                           counter realtime_x = simulated seconds per CPU second (one core).
+//   BM_MonteCarlo1000       1000 landings (paper_ss4) on 2 threads, one iteration; wall time is
 //                           the figure (target < 30 s), realtime_x the aggregate factor.
 #include <benchmark/benchmark.h>
 
@@ -9,26 +10,39 @@
 
 #include "io/config.hpp"
 #include "io/params_io.hpp"
+#include "io/world_io.hpp"
 #include "sim/monte_carlo.hpp"
 
 using namespace ffibvs;
 
 namespace {
 
-const stack::StackParams& stack_params() {
-  static const stack::StackParams sp =
-      io::read_stack_params(io::Config::load(FFIBVS_SOURCE_DIR "/configs/default.toml"));
-  return sp;
+struct Setup {
+  stack::StackParams stack;
+  sim::WorldParams world;
+};
+
+Setup load(const char* file) {
+  const io::Config c = io::Config::load(std::string(FFIBVS_SOURCE_DIR "/configs/") + file);
+  return {io::read_stack_params(c), io::read_world_params(c)};
+}
+
+const Setup& paper() {
+  static const Setup s = load("paper_ss4.toml");
+  return s;
+}
+const Setup& waves() {
+  static const Setup s = load("ss4_waves.toml");
+  return s;
 }
 
 void BM_OneLanding(benchmark::State& state) {
-  sim::WorldParams wp;
-  wp.ship_model = state.range(0) == 0 ? sim::ShipModel::TableA : sim::ShipModel::WavesB;
+  const Setup& s = state.range(0) == 0 ? paper() : waves();
   std::uint64_t seed = 1;
   double sim_s = 0.0;
   long steps = 0, ticks = 0;
   for (auto _ : state) {
-    const sim::WorldOutcome o = sim::run_world(stack_params(), wp, seed++);
+    const sim::WorldOutcome o = sim::run_world(s.stack, s.world, seed++);
     benchmark::DoNotOptimize(o.td.error_m);
     sim_s += o.t_end_s;
     steps += o.cvode_steps;
@@ -41,12 +55,11 @@ void BM_OneLanding(benchmark::State& state) {
 BENCHMARK(BM_OneLanding)->Arg(0)->Arg(1)->ArgName("modelB")->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 void BM_MonteCarlo1000(benchmark::State& state) {
-  const sim::WorldParams wp;
   const auto now = [] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   };
   for (auto _ : state) {
-    const sim::MonteCarloResult r = sim::run_monte_carlo(stack_params(), wp, 1000, 1, 2, {}, now);
+    const sim::MonteCarloResult r = sim::run_monte_carlo(paper().stack, paper().world, 1000, 1, 2, {}, now);
     state.counters["wall_s"] = r.summary.wall_seconds;
     state.counters["realtime_x"] = r.summary.realtime_factor;
     state.counters["success_rate"] = r.summary.success_rate;

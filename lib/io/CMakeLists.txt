@@ -4,6 +4,3 @@ add_library(ffibvs_io STATIC config.cpp params_io.cpp trace_io.cpp dataset_write
             csv_reader.cpp dataset_reader.cpp importers.cpp)
 target_link_libraries(ffibvs_io PUBLIC ffibvs_core ffibvs_stack ffibvs_sim
                       PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
-# fast-cpp-csv-parser (header-only, Debian libfccp-dev): the ship-track reader in world_io.cpp.
-find_path(FCCP_INCLUDE_DIR csv.h PATHS /usr/include/libfccp REQUIRED NO_DEFAULT_PATH)
-target_include_directories(ffibvs_io PRIVATE ${FCCP_INCLUDE_DIR})

@@ -1,5 +1,8 @@
 #include "io/csv_reader.hpp"
 
+// csv.h copies file names into fixed 256-byte buffers with strncpy (its own error messages, which
+// we replace): GCC's truncation warning fires where that code is inlined into this file.
+#pragma GCC diagnostic ignored "-Wstringop-truncation"
 #define CSV_IO_NO_THREAD
 #include <libfccp/csv.h>
 
@@ -12,10 +15,11 @@ namespace {
 std::string format_error(const std::string& file, long line, const std::string& column,
                          const std::string& what) {
   std::string s = file;
-  if (line > 0) s += ":" + std::to_string(line);
-  s += ": ";
-  if (!column.empty()) s += "column '" + column + "': ";
-  return s + what;
+  if (line > 0) s.append(":").append(std::to_string(line));
+  s.append(": ");
+  if (!column.empty()) s.append("column '").append(column).append("': ");
+  s.append(what);
+  return s;
 }
 
 std::string_view trim(std::string_view s) {
@@ -111,9 +115,17 @@ CsvCore::CsvCore(const std::filesystem::path& file, const std::string_view* colu
         m.col_order[j] = static_cast<int>(i);
         m.present[i] = true;
       }
-    if (m.col_order[j] < 0 && !allow_extra)
+    if (m.col_order[j] < 0 && !allow_extra) {
+      // Units are part of the names: the same stem with another suffix is an unknown unit.
+      const std::string_view got(file_cols[j]);
+      const std::string_view stem = got.substr(0, got.rfind('_'));
+      for (std::size_t i = 0; i < n; ++i)
+        if (got.rfind('_') != std::string_view::npos && columns[i].substr(0, columns[i].rfind('_')) == stem)
+          throw CsvError(m.file, 1, file_cols[j],
+                         "unknown unit (expected column '" + std::string(columns[i]) + "')");
       throw CsvError(m.file, 1, file_cols[j].empty() ? "(empty name)" : file_cols[j],
                      "unexpected column in header");
+    }
   }
   for (std::size_t i = 0; i < n; ++i)
     if (!m.present[i] && !allow_missing)

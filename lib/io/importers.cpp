@@ -125,8 +125,8 @@ long field_date(const std::vector<std::string>& f, std::size_t i) {
   const auto m = parse_integer(std::string_view(f[i]).substr(2, 2));
   const auto y2 = parse_integer(std::string_view(f[i]).substr(4, 2));
   if (!d || !m || !y2 || *d < 1 || *d > 31 || *m < 1 || *m > 12) throw Malformed{};
-  // days_from_civil (H. Hinnant), years 2000..2099 (NMEA's two-digit year).
-  long y = 2000 + static_cast<long>(*y2);
+  // days_from_civil (H. Hinnant); NMEA's two-digit year: 80..99 -> 1980..1999, 00..79 -> 2000..2079.
+  long y = (*y2 >= 80 ? 1900 : 2000) + static_cast<long>(*y2);
   const long mo = static_cast<long>(*m), dd = static_cast<long>(*d);
   y -= mo <= 2;
   const long era = y / 400;
@@ -209,47 +209,62 @@ std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in,
     const auto& f = s.fields;
     try {
       if (s.type == "GGA") {
+        // time, lat, N/S, lon, E/W, quality, sats, hdop, alt, M, geoid sep., M, ...
         const double sod = field_time(f, 0);
         if (f.size() < 11) throw Malformed{};
         const double quality = field_number(f, 5);
+        Geodetic g;
+        if (quality > 0) {
+          if (f[9] != "M") throw Malformed{};  // unknown altitude unit
+          g = Geodetic{field_angle(f, 1, 'N', 'S', 90), field_angle(f, 3, 'E', 'W', 180), field_number(f, 8)};
+        }
         Epoch& e = timed(sod);
         if (quality > 0) {
-          e.pos = Geodetic{field_angle(f, 1, 'N', 'S', 90), field_angle(f, 3, 'E', 'W', 180), field_number(f, 8)};
+          e.pos = g;
           e.has_pos = e.pos_from_gga = true;
         }
       } else if (s.type == "RMC") {
+        // time, status, lat, N/S, lon, E/W, speed [kn], course [deg true], date, ...
         const double sod = field_time(f, 0);
         if (f.size() < 9) throw Malformed{};
         const bool valid = f[1] == "A";
         if (!valid && f[1] != "V") throw Malformed{};
         const long date = field_date(f, 8);
+        Geodetic g;
+        double kn = 0.0, course = 0.0;
+        if (valid) {
+          g = Geodetic{field_angle(f, 2, 'N', 'S', 90), field_angle(f, 4, 'E', 'W', 180), 0.0};
+          kn = field_number(f, 6);
+          course = field_empty(f, 7) && kn == 0.0 ? 0.0 : field_number(f, 7);
+        }
         Epoch& e = timed(sod);
         e.date_days = date;
         if (valid) {
           if (!e.pos_from_gga) {
-            e.pos = Geodetic{field_angle(f, 2, 'N', 'S', 90), field_angle(f, 4, 'E', 'W', 180), 0.0};
+            e.pos = g;
             e.has_pos = true;
           }
           if (!e.has_vel) {
-            const double kn = field_number(f, 6);
             e.speed_mps = kn * 1852.0 / 3600.0;
-            e.course_deg = field_empty(f, 7) && kn == 0.0 ? 0.0 : field_number(f, 7);
+            e.course_deg = course;
             e.has_vel = true;
           }
         }
       } else if (s.type == "VTG") {
+        // course [deg true], T, course [deg magnetic], M, speed [kn], N, speed [km/h], K
         if (f.size() < 8) throw Malformed{};
+        if (f[6].empty()) continue;  // no speed (no fix): nothing to add
+        if (f[1] != "T" || f[7] != "K") throw Malformed{};  // unknown unit
         if (!cur) {
           ++st.no_fix;
           continue;
         }
-        if (f[6].empty()) continue;  // no speed (no fix): nothing to add
         const double kmh = field_number(f, 6);
         cur->speed_mps = kmh / 3.6;
         cur->course_deg = field_empty(f, 0) && kmh == 0.0 ? 0.0 : field_number(f, 0);
         cur->has_vel = true;
       } else if (s.type == "HDT") {
-        if (f.empty()) throw Malformed{};
+        if (f.size() < 2 || f[1] != "T") throw Malformed{};  // heading [deg true], T
         if (!cur) {
           ++st.no_fix;
           continue;
@@ -480,13 +495,13 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
   }
 
   std::vector<Attitude> ship_att;
+  long long ship_to_uav_us = 0;  // t_uav = t_ship + ship_to_uav_us
   if (o.ship_prefix) {
     const auto gfile = gps_topic(*o.ship_prefix, o.instance);
     if (!gfile) throw CsvError(*o.ship_prefix + "_sensor_gps_" + std::to_string(o.instance) + ".csv", 0, "",
                                "missing stream (neither sensor_gps nor vehicle_gps_position)");
     const std::vector<GpsRow> g = read_gps(*gfile, &res.ship_stats);
     ship_att = read_attitude(require_topic(*o.ship_prefix, "vehicle_attitude", o.instance));
-    long long ship_to_uav_us = 0;
     if (o.ship_clock_offset_s) {
       ship_to_uav_us = -static_cast<long long>(std::llround(*o.ship_clock_offset_s * 1e6));
     } else {
@@ -542,7 +557,7 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
         td.error_m = uav_from_pad_NE.norm();
         if (!ship_att.empty()) {
           std::size_t ia = 0;
-          const double psi = attitude_at(ship_att, *t_land, ia).yaw;  // ship clock ~ UAV clock here
+          const double psi = attitude_at(ship_att, *t_land - ship_to_uav_us, ia).yaw;
           td.p_D_m = Eigen::Rotation2Dd(-psi) * uav_from_pad_NE;
         }
       }

@@ -1,14 +1,9 @@
 #include "io/world_io.hpp"
 
-#define CSV_IO_NO_THREAD
-#include <csv.h>
-
-#include <charconv>
-#include <cmath>
-#include <cstring>
 #include <memory>
 #include <string>
 
+#include "io/csv_reader.hpp"
 #include "io/log_format.hpp"
 
 namespace ffibvs::io {
@@ -53,52 +48,26 @@ std::vector<sim::TimeWindow> read_windows(const Config& c, const std::string& ke
   return out;
 }
 
-/// A finite double parsed from the whole cell, or an InputError naming file, line and column.
-double cell_number(const char* cell, const std::string& file, unsigned line, std::string_view column) {
-  const auto fail = [&](const std::string& why) {
-    throw InputError(file + ":" + std::to_string(line) + ": column " + std::string(column) + ": " + why);
-  };
-  if (!cell || !*cell) fail("empty cell (a number is required)");
-  const char* end = cell + std::strlen(cell);
-  double v = 0.0;
-  const auto [p, ec] = std::from_chars(cell, end, v);
-  if (ec != std::errc() || p != end) fail("\"" + std::string(cell) + "\" is not a number");
-  if (!std::isfinite(v)) fail("\"" + std::string(cell) + "\" is not finite");
-  return v;
-}
-
 }  // namespace
 
 std::vector<sim::ShipTrackSample> read_ship_track_csv(const std::filesystem::path& path) {
-  namespace L = logfmt;
-  const std::string file = path.string();
+  // Fields as text, converted with std::from_chars; empty cells rejected (csv_reader.hpp).
+  CsvReader<10> in(path, logfmt::kShipTrackColumns, /*allow_extra=*/true);
   std::vector<sim::ShipTrackSample> out;
-  try {
-    ::io::CSVReader<10, ::io::trim_chars<' ', '\t'>, ::io::no_quote_escape<','>, ::io::throw_on_overflow> in(file);
-    const auto& n = L::kShipTrackColumns;
-    in.read_header(::io::ignore_extra_column, std::string(n[0]), std::string(n[1]), std::string(n[2]),
-                   std::string(n[3]), std::string(n[4]), std::string(n[5]), std::string(n[6]),
-                   std::string(n[7]), std::string(n[8]), std::string(n[9]));
-    char* c[10];
-    while (in.read_row(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9])) {
-      const unsigned line = in.get_file_line();
-      double v[10];
-      for (std::size_t i = 0; i < 10; ++i) v[i] = cell_number(c[i], file, line, n[i]);
-      sim::ShipTrackSample s;
-      s.t_s = v[0];
-      s.p_W_m = Vec3(v[1], v[2], v[3]);
-      s.v_W_mps = Vec3(v[4], v[5], v[6]);
-      s.attitude_rad = Euler{v[7], v[8], v[9]};
-      if (!out.empty() && !(s.t_s > out.back().t_s))
-        throw InputError(file + ":" + std::to_string(line) + ": column t_s: " + check::fmt(s.t_s) +
-                         " is not after the previous row's " + check::fmt(out.back().t_s));
-      out.push_back(s);
-    }
-  } catch (const ::io::error::base& e) {
-    throw InputError(std::string("ship track: ") + e.what());
+  while (in.next_row()) {
+    double v[10];
+    for (std::size_t i = 0; i < 10; ++i) v[i] = in.number(i, CellRule::Finite);
+    sim::ShipTrackSample s;
+    s.t_s = v[0];
+    s.p_W_m = Vec3(v[1], v[2], v[3]);
+    s.v_W_mps = Vec3(v[4], v[5], v[6]);
+    s.attitude_rad = Euler{v[7], v[8], v[9]};
+    if (!out.empty() && !(s.t_s > out.back().t_s))
+      in.fail(0, check::fmt(s.t_s) + " is not after the previous row's " + check::fmt(out.back().t_s));
+    out.push_back(s);
   }
   if (out.size() < 4)
-    throw InputError(file + ": " + std::to_string(out.size()) + " samples; a ship track needs at least 4");
+    throw CsvError(in.file(), 0, "", std::to_string(out.size()) + " samples; a ship track needs at least 4");
   return out;
 }
 

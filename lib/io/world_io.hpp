@@ -18,9 +18,10 @@ sim::WorldParams read_world_params(const Config& c);
 
 /// Reads a ship track CSV (docs/log-format.md, ship_track.csv): header with the columns
 /// t_s, n_m, e_m, d_m, vn_mps, ve_mps, vd_mps, roll_rad, pitch_rad, yaw_rad (any order; extra
-/// columns ignored), one sample per line. Every cell must be a finite number parsed entirely by
-/// std::from_chars; empty cells are rejected. Throws InputError naming the file, the line and the
-/// column for a missing column, a bad cell or a malformed line.
+/// columns ignored), one sample per line, at least 4, t_s strictly increasing. Read with
+/// io::CsvReader (fast-cpp-csv-parser, fields as text converted by std::from_chars): every cell
+/// must be a finite number; empty cells are rejected. Throws CsvError (an InputError) naming the
+/// file, the line and the column.
 std::vector<sim::ShipTrackSample> read_ship_track_csv(const std::filesystem::path& file);
 
 }  // namespace ffibvs::io

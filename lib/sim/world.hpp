@@ -151,7 +151,7 @@ struct WorldParams {
   /// Gauss-Markov with the UAV receiver's parameters on a fixed 0.1 s grid, interpolated).
   double gps_common_mode_fraction = 0.95;
   /// 10 Hz, 0.05 s detection latency (ours), 0.5 px, 15 px minimum tag, no frame drops.
-  CameraSensorParams camera{FeatureCameraParams{10.0, 0.05, 0.5, 15.0, 0.0}, {}};
+  CameraSensorParams camera{FeatureCameraParams{10.0, 0.05, 0.5, 15.0, 0.0}, {}, {}};
 
   double control_rate_hz = 10.0;   ///< Landing-stack rate (paper: 10 Hz).
   /// Delay between the stack's step and the vehicle receiving its command [s] (0: same tick).

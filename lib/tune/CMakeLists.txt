@@ -2,6 +2,6 @@
 # noise fit, tuned-config writer, tune-config reader.
 find_package(Ceres REQUIRED)
 find_package(tomlplusplus REQUIRED)
-add_library(ffibvs_tune STATIC tunable.cpp closed_loop.cpp estimator_fit.cpp tune_io.cpp)
-target_link_libraries(ffibvs_tune PUBLIC ffibvs_core ffibvs_stack ffibvs_sim ffibvs_io Ceres::ceres
+add_library(ffibvs_tune STATIC tunable.cpp closed_loop.cpp estimator_fit.cpp stack_noise_fit.cpp tune_io.cpp)
+target_link_libraries(ffibvs_tune PUBLIC ffibvs_core ffibvs_stack ffibvs_sim ffibvs_io ffibvs_replay Ceres::ceres
                       PRIVATE tomlplusplus::tomlplusplus ffibvs_warnings)

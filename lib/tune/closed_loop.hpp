@@ -15,6 +15,7 @@
 ///
 /// Pure: no clock, no I/O; progress goes to a caller callback.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>

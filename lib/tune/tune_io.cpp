@@ -56,16 +56,26 @@ TuneConfig read_tune_config(const io::Config& c, const std::filesystem::path& di
 
   // [tune.estimator_noise]
   const std::string en = "tune.estimator_noise";
-  t.noise_source = c.choice(en + ".source", t.noise_source, {{"gps", NoiseSource::Gps}});
-  t.noise.objective = c.choice(en + ".objective", t.noise.objective,
-                               {{"likelihood", NoiseObjective::Likelihood},
-                                {"velocity_error", NoiseObjective::VelocityError}});
+  enum class Obj { Fused, Nis, Likelihood };
+  const Obj obj = c.choice(en + ".objective", Obj::Fused,
+                           {{"fused_velocity_error", Obj::Fused}, {"nis_consistency", Obj::Nis},
+                            {"likelihood", Obj::Likelihood}});
+  t.noise_likelihood = obj == Obj::Likelihood;
+  t.stack_noise.objective = obj == Obj::Nis ? StackNoiseObjective::NisConsistency : StackNoiseObjective::FusedVelocityError;
+  t.stack_noise.keys = read_strings(c, en + ".keys", t.stack_noise.keys);
   t.noise.fit = read_strings(c, en + ".fit", t.noise.fit);
-  t.noise.range = c.number(en + ".range", t.noise.range);
-  t.noise.max_iterations = read_int(c, en + ".max_iterations", t.noise.max_iterations, 1, 100000);
+  t.noise.range = t.stack_noise.range = c.number(en + ".range", t.stack_noise.range);
+  t.noise.max_iterations = t.stack_noise.max_iterations =
+      read_int(c, en + ".max_iterations", t.stack_noise.max_iterations, 1, 100000);
+  t.stack_noise.nis_window = read_int(c, en + ".nis_window", t.stack_noise.nis_window, 5, 1000000);
+  t.stack_noise.threads = t.threads;
+  for (const std::string& d : read_strings(c, en + ".datasets", {})) t.datasets.push_back(dir / d);
   t.noise_seed = read_seed(c, en + ".record_seed", t.noise_seed);
   t.noise_runs = read_int(c, en + ".record_runs", t.noise_runs, 1, 100000);
-  c.validated([&] { t.noise.validate(en, t.noise_source); });
+  if (t.estimator_noise) {
+    if (t.noise_likelihood) c.validated([&] { t.noise.validate(en, NoiseSource::Gps); });
+    else c.validated([&] { t.stack_noise.validate(en); });
+  }
 
   // [tune.closed_loop]
   const std::string cl = "tune.closed_loop";

@@ -12,6 +12,7 @@
 #include "sim/world.hpp"
 #include "tune/closed_loop.hpp"
 #include "tune/estimator_fit.hpp"
+#include "tune/stack_noise_fit.hpp"
 
 namespace ffibvs::tune {
 
@@ -23,11 +24,16 @@ struct TuneConfig {
   bool estimator_noise = false;          ///< [tune] problems contains "estimator_noise"
   bool closed_loop = true;               ///< [tune] problems contains "closed_loop"
 
-  /// [tune.estimator_noise]: fit one source on simulated runs of the base config (with truth)
-  /// or on likelihood.
-  NoiseSource noise_source = NoiseSource::Gps;  ///< source = "gps" (camera: needs replay data)
-  NoiseFitOptions noise{};                      ///< objective, fit, range, max_iterations
-  std::uint64_t noise_seed = 1000001;           ///< record_seed: seeds of the recorded runs
+  /// [tune.estimator_noise]. objective "fused_velocity_error" (truth) or "nis_consistency"
+  /// (no truth): the stack's estimator replayed (stack_noise_fit.hpp), `keys` fitted;
+  /// "likelihood": the GPS source filter's NLL (estimator_fit.hpp), `fit` fields fitted.
+  /// Data: `datasets` (dirs, relative to the tune file) or, without them, record_runs simulated
+  /// runs of the base config with seeds record_seed + i.
+  bool noise_likelihood = false;                ///< objective = "likelihood"
+  StackNoiseFitOptions stack_noise{};           ///< objective, keys, range, max_iterations, nis_window
+  NoiseFitOptions noise{};                      ///< likelihood: fit, range, max_iterations
+  std::vector<std::filesystem::path> datasets;  ///< recorded datasets (empty: simulate)
+  std::uint64_t noise_seed = 1000001;           ///< record_seed
   int noise_runs = 4;                           ///< record_runs >= 1
 
   /// [tune.closed_loop]: scenarios (configs whose [world] is used; default: the base config),

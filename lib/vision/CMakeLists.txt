@@ -10,6 +10,7 @@ add_library(ffibvs_vision STATIC
   renderer.cpp
   scenes.cpp
   detector.cpp
-  vision_io.cpp)
+  vision_io.cpp
+  image_camera.cpp)
 target_link_libraries(ffibvs_vision PUBLIC ffibvs_pad ffibvs_camera ffibvs_core
                       opencv_core opencv_imgproc opencv_imgcodecs opencv_aruco opencv_calib3d opencv_videoio)

@@ -263,16 +263,16 @@ TEST(ReadShipTrackCsv, RejectsBadCellsNamingFileLineAndColumn) {
 
   std::string m = msg("empty.csv", head + row1 + "0.1,0.5,,0,5,0,0,0,0,0\n" + row3 + row4);
   EXPECT_NE(m.find("empty.csv:3"), std::string::npos) << m;
-  EXPECT_NE(m.find("column e_m"), std::string::npos) << m;
+  EXPECT_NE(m.find("column 'e_m'"), std::string::npos) << m;
   EXPECT_NE(m.find("empty"), std::string::npos) << m;
   m = msg("text.csv", head + row1 + row2 + "0.2,1,0,0,5,0,0,0,0,abc\n" + row4);
   EXPECT_NE(m.find("text.csv:4"), std::string::npos) << m;
-  EXPECT_NE(m.find("column yaw_rad"), std::string::npos) << m;
+  EXPECT_NE(m.find("column 'yaw_rad'"), std::string::npos) << m;
   m = msg("trailing.csv", head + row1 + row2 + "0.2,1m,0,0,5,0,0,0,0,0\n" + row4);
-  EXPECT_NE(m.find("column n_m"), std::string::npos) << m;
+  EXPECT_NE(m.find("column 'n_m'"), std::string::npos) << m;
   m = msg("back.csv", head + row1 + row2 + "0.05,1,0,0,5,0,0,0,0,0\n" + row4);
   EXPECT_NE(m.find("back.csv:4"), std::string::npos) << m;
-  EXPECT_NE(m.find("column t_s"), std::string::npos) << m;
+  EXPECT_NE(m.find("column 't_s'"), std::string::npos) << m;
   m = msg("nocol.csv", "t_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad\n0,0,0,0,0,0,0,0,0\n");
   EXPECT_NE(m.find("yaw_rad"), std::string::npos) << m;
   EXPECT_NE(m.find("nocol.csv"), std::string::npos) << m;

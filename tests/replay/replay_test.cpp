@@ -6,6 +6,7 @@
 
 #include "io/dataset_reader.hpp"
 #include "io/dataset_writer.hpp"
+#include "io/log_format.hpp"
 #include "replay/replay.hpp"
 #include "replay/replay_io.hpp"
 #include "sim/world.hpp"

@@ -175,3 +175,41 @@ TEST(ClosedLoopOptions, BadOptionsNameTheKey) {
 
 }  // namespace
 }  // namespace ffibvs::tune
+
+// The real simulator on a small scenario set (paper_ss4's world, 3 seeds, k only, 2 Ceres
+// iterations): Ceres accepts only cost-lowering steps, the values stay inside the bounds, and a
+// rerun (other thread count) gives the same result bit for bit: common random numbers.
+#include "io/config.hpp"
+#include "io/params_io.hpp"
+#include "io/world_io.hpp"
+
+namespace ffibvs::tune {
+namespace {
+
+TEST(TuneClosedLoop, RealSimulatorSmallSetIsDeterministicAndBounded) {
+  const io::Config c = io::Config::load(std::string(FFIBVS_SOURCE_DIR) + "/configs/paper_ss4.toml");
+  const stack::StackParams base = io::read_stack_params(c);
+  const std::vector<Scenario> sc = {Scenario{"paper_ss4", io::read_world_params(c)}};
+  ClosedLoopOptions o;
+  o.params = {{"ibvs.k_per_px", 0.002, 0.05, true}};
+  o.train_runs = 3;
+  o.max_iterations = 2;
+  o.threads = 2;
+  const ClosedLoopResult a = tune_closed_loop(base, sc, o);
+  EXPECT_TRUE(a.usable) << a.full_report;
+  EXPECT_LE(a.final_cost, a.initial_cost);
+  EXPECT_GT(a.initial_cost, 0.0);
+  for (const IterationRecord& it : a.trace) {
+    EXPECT_GE(it.values[0], 0.002);
+    EXPECT_LE(it.values[0], 0.05);
+  }
+  EXPECT_EQ(a.initial_values[0], 0.01);  // paper_ss4's k, inside the box
+  o.threads = 1;
+  const ClosedLoopResult b = tune_closed_loop(base, sc, o);
+  EXPECT_EQ(a.final_values, b.final_values);
+  EXPECT_EQ(a.final_cost, b.final_cost);
+  EXPECT_EQ(a.runs_simulated, b.runs_simulated);
+}
+
+}  // namespace
+}  // namespace ffibvs::tune

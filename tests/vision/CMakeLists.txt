@@ -5,6 +5,7 @@ ffibvs_add_test(test_vision_render SOURCES renderer_test.cpp LIBS ffibvs_vision 
 ffibvs_add_test(test_vision_detect SOURCES detector_test.cpp LIBS ffibvs_vision)
 ffibvs_add_test(test_vision_sequence SOURCES sequence_test.cpp LIBS ffibvs_vision)
 ffibvs_add_test(test_vision_io SOURCES vision_io_test.cpp LIBS ffibvs_vision)
+ffibvs_add_test(test_vision_camera SOURCES image_camera_test.cpp LIBS ffibvs_vision ffibvs_sim)
 
 # Command line: ffibvs pad / bands / detect, exit codes and messages naming the file or the key.
 set(_ff $<TARGET_FILE:ffibvs>)
@@ -33,6 +34,10 @@ ffibvs_vision_cli(Pad.DuplicateIds 2 "bad_duplicate_ids.toml:[0-9]+: pad\\.tags\
 ffibvs_vision_cli(Pad.OverlappingTags 2 "bad_overlapping_tags.toml:[0-9]+: pad\\.tags\\[8\\]\\.centre_D_m"
                   pad --config ${_vdata}/bad_overlapping_tags.toml --out ${_vout}/x.png)
 ffibvs_vision_cli(Bands.Default 0 "level 2 from 7.00 m down to 4.00 m: covered" bands --config ${_cfg})
+# The detection-rate curve and the accuracy table on 2 x 2 rendered views (both detectors).
+ffibvs_vision_cli(Bands.Curve 0 "curve: .*curve.csv.*accuracy: .*acc.csv"
+                  bands --config ${_cfg} --curve ${_vout}/curve.csv --accuracy ${_vout}/acc.csv --heights 2:4:2
+                  --views 2 --detector both)
 ffibvs_vision_cli(Bands.ProposedPad 0 "2    0.250 .* 10.26" bands --config ${_vdata}/proposed_pad.toml)
 ffibvs_vision_cli(Detect.UnreadableImage 2 "unreadable/frame0.png: cannot read as an image"
                   detect --config ${_cfg} --images ${_vdata}/unreadable --times ${_vdata}/unreadable/times.csv
@@ -59,3 +64,15 @@ set_tests_properties(Cli.Vision.Detect.MakeSmallImageTimes PROPERTIES FIXTURES_S
 ffibvs_vision_cli(Detect.WrongSize 2 "small/frame.png: image 571x571 px, expected 2048x1536 px"
                   detect --config ${_cfg} --images ${_vout}/small --times ${_vout}/small/times.csv --out ${_vout}/d.csv)
 set_tests_properties(Cli.Vision.Detect.WrongSize PROPERTIES FIXTURES_REQUIRED "vision_out;vision_small_image")
+
+# The image-level closed loop: 2 s of `ffibvs sim --camera images` above the pad (20 rendered and
+# detected frames); and an unknown --camera value.
+add_test(NAME Cli.Vision.Sim.MakeConfig
+         COMMAND ${CMAKE_COMMAND} "-DIN=${_cfg}|${_vdata}/sim_images_world.toml" -DOUT=${_vout}/sim_images.toml
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cat_files.cmake)
+set_tests_properties(Cli.Vision.Sim.MakeConfig PROPERTIES FIXTURES_SETUP vision_sim_config FIXTURES_REQUIRED vision_out)
+ffibvs_vision_cli(Sim.Images 0 "runs 1, .*timeouts 1"
+                  sim --config ${_vout}/sim_images.toml --out ${_vout}/sim_images --runs 1 --record 1 --force --camera images)
+set_tests_properties(Cli.Vision.Sim.Images PROPERTIES FIXTURES_REQUIRED "vision_out;vision_sim_config")
+ffibvs_vision_cli(Sim.BadCamera 2 "--camera: pictures not in \\{features,images\\}"
+                  sim --config ${_cfg} --out ${_vout}/sim_bad --camera pictures)

@@ -171,24 +171,36 @@ TEST(PadDetector, FastPathFindsABigTurnedTagTouchingTheImageTop) {
   no_fallback.fallback_full = false;
   PadDetector det(p), fast_only(p, no_fallback);
   const camera::PinholeCamera cam(kCam);
-  auto view_for = [&](double dx) { return view_at(0.82, dx, 0.1, {0.02, -0.03, 0.6}, {0.05, 0.0, 0.0}); };
-  auto top_v = [&](double dx) {  // smallest v of tag 4's corners, projected whether in the image or not
-    const ViewPose v = view_for(dx);
+  const Vec2 c4_D = p.tags[static_cast<std::size_t>(p.find(4))].centre_D_m;
+  // The camera s metres from above tag 4 along the image's down direction (horizontal): the tag
+  // stays centred left-right and moves up the image as s grows.
+  auto view_for = [&](double s) {
+    ViewPose v = view_at(0.82, 0.0, 0.0, {0.02, -0.03, 0.6}, {0.05, 0.0, 0.0});
+    Vec3 down_W = v.R_W_C.col(1);
+    down_W.z() = 0.0;
+    const Vec3 above = v.R_W_D * Vec3(c4_D.x(), c4_D.y(), 0.0);
+    v.p_W_cam_m = Vec3(above.x(), above.y(), -0.82) + s * down_W.normalized();
+    return v;
+  };
+  auto top_v = [&](double s) {  // smallest v of tag 4's corners, projected whether in the image or not
+    const ViewPose v = view_for(s);
     double v_min = 1e9;
     for (const Vec2& c_D : tag_corners_D_m(p.tags[static_cast<std::size_t>(p.find(4))])) {
-      Vec2 px;
+      Vec2 px = Vec2::Zero();
       EXPECT_TRUE(cam.project(v.p_C(c_D), px));
       v_min = std::min(v_min, px.y());
     }
     return v_min;
   };
-  double lo = -1.0, hi = 1.0;  // moving the camera toward the bow moves the pad down the image
+  double lo = 0.0, hi = 1.5;
+  ASSERT_GT(top_v(lo), 2.5);
+  ASSERT_LT(top_v(hi), 2.5);
   for (int it = 0; it < 60; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (top_v(mid) > 2.5 ? hi : lo) = mid;
+    (top_v(mid) > 2.5 ? lo : hi) = mid;
   }
-  const ViewPose v = view_for(hi);
-  ASSERT_NEAR(top_v(hi), 2.5, 0.05);
+  const ViewPose v = view_for(lo);
+  ASSERT_NEAR(top_v(lo), 2.5, 0.05);
   std::mt19937_64 rng(28);
   const cv::Mat img = r.render(v, rng);
   pad::CameraFrame pred = project_pad(cam, p, v, 0.0), full, fast;

@@ -13,6 +13,7 @@
 #include "io/world_io.hpp"
 #include "sim/monte_carlo.hpp"
 #include "verbs/verb.hpp"
+#include "verbs/vision_config.hpp"
 
 namespace ffibvs::tools {
 
@@ -58,6 +59,7 @@ Verb sim_verb() {
               std::string config, out;
               int runs = 10, threads = 0, record = 1;
               unsigned long long seed = 1;
+              std::string camera = "features";
               bool force = false;
             };
             auto o = std::make_shared<Opts>();
@@ -70,10 +72,17 @@ Verb sim_verb() {
             cmd->add_option("--record", o->record, "write a full dataset for the first N runs")
                 ->capture_default_str()->check(CLI::Range(0, 1000000));
             cmd->add_flag("--force", o->force, "replace an existing output directory's files");
+            cmd->add_option("--camera", o->camera, "features (ideal detections + pixel noise) or images (each frame "
+                                                   "rendered and its tags detected, docs/vision.md: slow, 1 thread)")
+                ->capture_default_str()->check(CLI::IsMember({"features", "images"}));
             return [o] {
               const io::Config c = io::Config::load(o->config);
               const stack::StackParams sp = io::read_stack_params(c);
-              const sim::WorldParams wp = io::read_world_params(c);
+              sim::WorldParams wp = io::read_world_params(c);
+              if (o->camera == "images")  // the image-level loop: render + detect in place of the features
+                wp.camera.frame_hook = image_camera_hook(read_vision_config(c));
+              else
+                c.touch("vision");
               c.touch("demo");
               c.touch("scenario");
               c.reject_unknown();
@@ -82,7 +91,8 @@ Verb sim_verb() {
               if (fs::exists(out / "summary.json") && !o->force)
                 throw InputError(out.string() + ": holds a previous run (summary.json); use --force or another --out");
               fs::create_directories(out);
-              const int threads = o->threads > 0 ? o->threads
+              const int threads = o->camera == "images" ? 1  // one renderer and tracker
+                                  : o->threads > 0 ? o->threads
                                                  : std::max(1u, std::thread::hardware_concurrency());
               const auto t0 = std::chrono::steady_clock::now();
               const auto now = [t0] {
@@ -101,16 +111,18 @@ Verb sim_verb() {
               // Per-run table.
               std::string csv =
                   "run,seed,termination,success,touchdown,in_landing_state,t_end_s,t_touchdown_s,"
-                  "touchdown_x_D_m,touchdown_y_D_m,touchdown_error_m,vz_rel_mps,holds,risings,resets\n";
+                  "touchdown_x_D_m,touchdown_y_D_m,touchdown_error_m,vz_rel_mps,holds,risings,resets,state_at_end,"
+                  "t_landing_state_s\n";
               char buf[512];
               for (std::size_t i = 0; i < mc.outcomes.size(); ++i) {
                 const auto& r = mc.outcomes[i];
-                std::snprintf(buf, sizeof buf, "%zu,%llu,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d\n", i,
+                std::snprintf(buf, sizeof buf, "%zu,%llu,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%s,%.6f\n", i,
                               static_cast<unsigned long long>(r.seed), sim::to_string(r.termination), r.success,
                               r.touchdown, r.in_landing_state, r.t_end_s, r.touchdown ? r.td.t_s : NAN,
                               r.touchdown ? r.td.touchdown_D_m.x() : NAN, r.touchdown ? r.td.touchdown_D_m.y() : NAN,
                               r.touchdown ? r.td.error_m : NAN, r.touchdown ? r.td.vz_rel_mps : NAN, r.holds,
-                              r.risings, r.resets);
+                              r.risings, r.resets, mission::to_string(r.state_at_end),
+                              r.t_landing_state_s >= 0.0 ? r.t_landing_state_s : NAN);
                 csv += buf;
               }
               io::write_file_atomic(out / "runs.csv", csv);

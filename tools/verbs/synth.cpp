@@ -48,6 +48,7 @@ Verb synth_verb() {
               const io::Config c = io::Config::load(o->config);
               (void)io::read_stack_params(c);  // the same config as ffibvs sim: validated whole
               const sim::WorldParams wp = io::read_world_params(c);
+              c.touch("vision");
               c.touch("demo");
               c.touch("scenario");
               c.reject_unknown();

@@ -4,11 +4,13 @@
 // DIR/tuned.toml (a complete config), DIR/report.json and DIR/trace.csv.
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "io/dataset_reader.hpp"
 #include "io/dataset_writer.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
@@ -70,7 +72,6 @@ bool overlap(std::uint64_t a, int na, std::uint64_t b, int nb) {
   return na > 0 && nb > 0 && a < b + static_cast<std::uint64_t>(nb) && b < a + static_cast<std::uint64_t>(na);
 }
 
-const char* source_prefix(tune::NoiseSource s) { return s == tune::NoiseSource::Gps ? "estimator.gps." : "estimator.camera."; }
 
 }  // namespace
 
@@ -134,57 +135,110 @@ Verb tune_verb() {
               stack::StackParams stack = defaults;
               std::string trace_csv;
 
-              // Problem 1: estimator noise on recorded simulated runs (truth known).
+              // Problem 1: estimator noise, on datasets or on recorded simulated runs of the base.
               if (t.estimator_noise) {
-                std::fprintf(stderr, "ffibvs tune: estimator noise (%s), %d recorded runs, seeds %llu..%llu\n",
-                             t.noise.objective == tune::NoiseObjective::Likelihood ? "likelihood" : "velocity error",
-                             t.noise_runs, static_cast<unsigned long long>(t.noise_seed),
-                             static_cast<unsigned long long>(t.noise_seed + t.noise_runs - 1));
-                std::vector<tune::NoiseSeries> data;
-                for (int i = 0; i < t.noise_runs; ++i) {
-                  sim::WorldRecord rec;
-                  sim::run_world(defaults, base_world, t.noise_seed + static_cast<std::uint64_t>(i), &rec);
-                  data.push_back(tune::gps_series_from_record(rec));
+                std::vector<io::Dataset> data;
+                std::vector<tune::NoiseSeries> series;
+                if (!t.datasets.empty()) {
+                  for (const fs::path& d : t.datasets) data.push_back(io::read_dataset(d));
+                } else {
+                  for (int i = 0; i < t.noise_runs; ++i) {
+                    sim::WorldRecord rec;
+                    const std::uint64_t seed = t.noise_seed + static_cast<std::uint64_t>(i);
+                    const sim::WorldOutcome out_i = sim::run_world(defaults, base_world, seed, &rec);
+                    data.push_back(io::dataset_from_world(rec, &out_i, "sim_seed_" + std::to_string(seed)));
+                    series.push_back(tune::gps_series_from_record(rec));
+                  }
                 }
-                const estimation::SourceParams& init = defaults.estimator.gps;
-                const tune::NoiseFitResult nf = tune::fit_source_noise(data, init, t.noise);
-                std::fprintf(stderr, "  %s\n", nf.brief_report.c_str());
+                std::fprintf(stderr, "ffibvs tune: estimator noise (%s) on %zu %s\n",
+                             t.noise_likelihood ? "likelihood, GPS filter"
+                             : t.stack_noise.objective == tune::StackNoiseObjective::FusedVelocityError
+                                 ? "fused velocity error, replayed stack"
+                                 : "NIS consistency, replayed stack",
+                             data.size(), t.datasets.empty() ? "simulated runs of the base config" : "datasets");
                 nlohmann::json j;
-                j["source"] = "gps";
-                j["objective"] = t.noise.objective == tune::NoiseObjective::Likelihood ? "likelihood" : "velocity_error";
-                j["record_seed_first"] = t.noise_seed;
-                j["record_runs"] = t.noise_runs;
-                j["initial_cost"] = nf.initial_cost;
-                j["final_cost"] = nf.final_cost;
-                j["iterations"] = nf.iterations;
-                j["usable"] = nf.usable;
-                j["ceres_brief_report"] = nf.brief_report;
-                j["ceres_full_report"] = nf.full_report;
-                j["cost_trace"] = nf.trace;
-                const std::vector<double> e0 = tune::velocity_errors(data.front(), nf.initial);
-                for (const std::string& f : t.noise.fit) {
-                  const double v0 = f == "q_psd" ? nf.initial.q_psd : f == "r_pos_m2" ? nf.initial.r_pos_m2
-                                  : f == "r_vel_m2s2" ? nf.initial.r_vel_m2s2 : nf.initial.r_pseudo;
-                  const double v1 = f == "q_psd" ? nf.fitted.q_psd : f == "r_pos_m2" ? nf.fitted.r_pos_m2
-                                  : f == "r_vel_m2s2" ? nf.fitted.r_vel_m2s2 : nf.fitted.r_pseudo;
-                  const std::string key = source_prefix(t.noise_source) + f;
-                  j["params"].push_back({{"key", key}, {"initial", v0}, {"final", v1},
-                                         {"lower", v0 / t.noise.range}, {"upper", v0 * t.noise.range},
+                j["datasets"] = nlohmann::json::array();
+                for (const fs::path& d : t.datasets) j["datasets"].push_back(d.string());
+                if (t.datasets.empty()) {
+                  j["record_seed_first"] = t.noise_seed;
+                  j["record_runs"] = t.noise_runs;
+                }
+                std::vector<std::string> keys;
+                std::vector<double> v0s, v1s;
+                if (t.noise_likelihood) {
+                  if (series.empty()) {
+                    for (const io::Dataset& d : data) {  // GPS series straight from the dataset
+                      tune::NoiseSeries s;
+                      for (const auto& m : d.ship_nav) {
+                        tune::NoiseStep st;
+                        st.t_s = m.t_rx_s;
+                        st.has_measurement = true;
+                        st.t_meas_s = m.m.t_s;
+                        st.p_NE_m = m.m.p_W_m.head<2>();
+                        st.v_NE_mps = m.m.v_W_mps.head<2>();
+                        s.steps.push_back(st);
+                      }
+                      series.push_back(s);
+                    }
+                  }
+                  const tune::NoiseFitResult nf = tune::fit_source_noise(series, defaults.estimator.gps, t.noise);
+                  j["objective"] = "likelihood";
+                  j["initial_cost"] = nf.initial_cost;
+                  j["final_cost"] = nf.final_cost;
+                  j["iterations"] = nf.iterations;
+                  j["usable"] = nf.usable;
+                  j["ceres_brief_report"] = nf.brief_report;
+                  j["ceres_full_report"] = nf.full_report;
+                  j["cost_trace"] = nf.trace;
+                  for (const std::string& f : t.noise.fit) {
+                    stack::StackParams a = defaults, b = defaults;
+                    a.estimator.gps = nf.initial;
+                    b.estimator.gps = nf.fitted;
+                    keys.push_back("estimator.gps." + f);
+                    v0s.push_back(tune::stack_value(a, keys.back()));
+                    v1s.push_back(tune::stack_value(b, keys.back()));
+                  }
+                  stack.estimator.gps = nf.fitted;
+                  std::fprintf(stderr, "  %s\n", nf.brief_report.c_str());
+                } else {
+                  const tune::StackNoiseFitResult nf = tune::fit_stack_noise(defaults, data, t.stack_noise);
+                  j["objective"] = t.stack_noise.objective == tune::StackNoiseObjective::FusedVelocityError
+                                       ? "fused_velocity_error" : "nis_consistency";
+                  j["initial_cost"] = nf.initial_cost;
+                  j["final_cost"] = nf.final_cost;
+                  j["iterations"] = nf.iterations;
+                  j["usable"] = nf.usable;
+                  j["ceres_brief_report"] = nf.brief_report;
+                  j["ceres_full_report"] = nf.full_report;
+                  j["cost_trace"] = nf.trace;
+                  keys = t.stack_noise.keys;
+                  v0s = nf.initial_values;
+                  v1s = nf.final_values;
+                  stack.estimator = nf.fitted;
+                  std::fprintf(stderr, "  %s\n", nf.brief_report.c_str());
+                  // Fused velocity RMS on the data, before and after (when there is truth).
+                  tune::StackNoiseFitOptions vo = t.stack_noise;
+                  vo.objective = tune::StackNoiseObjective::FusedVelocityError;
+                  double s0 = 0, s1 = 0;
+                  std::size_t n = 0;
+                  for (const io::Dataset& d : data) {
+                    for (double e : tune::stack_noise_residuals(defaults, d, vo)) s0 += e * e;
+                    for (double e : tune::stack_noise_residuals(stack, d, vo)) { s1 += e * e; ++n; }
+                  }
+                  if (n > 0) {
+                    j["fused_velocity_rms_initial_mps"] = std::sqrt(s0 / static_cast<double>(n));
+                    j["fused_velocity_rms_final_mps"] = std::sqrt(s1 / static_cast<double>(n));
+                    std::fprintf(stderr, "  fused velocity RMS %.4f -> %.4f m/s\n", std::sqrt(s0 / static_cast<double>(n)),
+                                 std::sqrt(s1 / static_cast<double>(n)));
+                  }
+                }
+                for (std::size_t i = 0; i < keys.size(); ++i) {
+                  j["params"].push_back({{"key", keys[i]}, {"initial", v0s[i]}, {"final", v1s[i]},
+                                         {"lower", v0s[i] / t.stack_noise.range}, {"upper", v0s[i] * t.stack_noise.range},
                                          {"log_space", true}});
-                  tuned_values.emplace_back(key, v1);
-                  std::fprintf(stderr, "  %s: %.6g -> %.6g\n", key.c_str(), v0, v1);
+                  tuned_values.emplace_back(keys[i], v1s[i]);
+                  std::fprintf(stderr, "  %s: %.6g -> %.6g\n", keys[i].c_str(), v0s[i], v1s[i]);
                 }
-                // Velocity RMS on the recorded runs, before and after.
-                double s0 = 0, s1 = 0;
-                std::size_t n = 0;
-                for (const auto& d : data) {
-                  for (double e : tune::velocity_errors(d, nf.initial)) s0 += e * e;
-                  for (double e : tune::velocity_errors(d, nf.fitted)) { s1 += e * e; ++n; }
-                }
-                j["velocity_rms_initial_mps"] = std::sqrt(s0 / std::max<std::size_t>(n, 1));
-                j["velocity_rms_final_mps"] = std::sqrt(s1 / std::max<std::size_t>(n, 1));
-                (void)e0;
-                stack.estimator.gps = nf.fitted;
                 rep["estimator_noise"] = j;
               }
 

@@ -4,12 +4,15 @@
 // docs/vision.md. Every key is checked: unknown keys and out-of-range values are errors naming
 // the file, the line and the key.
 
+#include <memory>
 #include <string>
 
 #include "io/params_io.hpp"
+#include "sim/world.hpp"
 #include "vision/aruco.hpp"
 #include "vision/bands.hpp"
 #include "vision/detector.hpp"
+#include "vision/image_camera.hpp"
 #include "vision/pad_print.hpp"
 #include "vision/renderer.hpp"
 
@@ -85,6 +88,18 @@ inline VisionConfig read_vision_config(const io::Config& c) {
   read(c, "vision.print.dpi", v.print.dpi);
   c.validated([&] { v.print.validate("vision.print"); });
   return v;
+}
+
+/// The simulator's camera hook for the image-level loop (`ffibvs sim --camera images`): each frame
+/// is rendered from the true camera and deck poses with the config's camera, pad and
+/// [vision.render], and its tags detected with [vision.detector] (vision::ImageCamera, the fast
+/// path tracking the previous frame). One ImageCamera shared by every call: use it from one thread.
+inline sim::CameraFrameHook image_camera_hook(const VisionConfig& v) {
+  auto cam = std::make_shared<vision::ImageCamera>(v.stack.pad, v.stack.camera, v.render, v.detector);
+  return [cam](const sim::CameraView& view, std::mt19937_64& rng, pad::CameraFrame& frame) {
+    const vision::ViewPose pose{view.deck.p_W_pad_m, view.deck.R_W_D, view.p_W_cam_m, view.R_W_C};
+    cam->capture(view.t_s, pose, rng, frame);
+  };
 }
 
 }  // namespace ffibvs::tools

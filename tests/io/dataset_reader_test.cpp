@@ -1,0 +1,204 @@
+// read_dataset and CsvReader on hand-written files: every bad-input case names file, line, column.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "io/csv_reader.hpp"
+#include "io/dataset_reader.hpp"
+#include "io/log_format.hpp"
+
+namespace ffibvs::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small valid dataset: 3 UAV samples, 2 ship samples, 2 frames (one without tags).
+std::map<std::string, std::string> valid_files() {
+  return {
+      {"uav_nav.csv",
+       "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad,yaw_rad\n"
+       "0,0,1,2,-10,0.5,0,0,0.01,0.02,0.3\n"
+       "0.1,0.1,1.05,2,-10,0.5,0,0,0.01,0.02,0.3\n"
+       "0.2,0.2,1.1,2,-10,0.5,0,0,0.01,0.02,0.3\n"},
+      {"ship_nav.csv",
+       "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,source\n"
+       "0,0.05,0,0,0,5,0,0,0,sim\n"
+       "0.1,0.15,0.5,0,0,5,0,0,0,sim\n"},
+      {"detections.csv",
+       "t_s,t_rx_s,tag_id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px\n"
+       "0.05,0.1,3,10,10,20,10,20,20,10,20\n"
+       "0.05,0.1,7,30,30,40,30,40,40,30,40\n"
+       "0.15,0.2,-1,,,,,,,,\n"},
+  };
+}
+
+fs::path write_dataset(const std::string& name, const std::map<std::string, std::string>& files) {
+  const fs::path dir = fs::temp_directory_path() / ("ffibvs_reader_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const auto& [f, text] : files) std::ofstream(dir / f, std::ios::binary) << text;
+  return dir;
+}
+
+// Reads a dataset whose file `file` has `text`, expects a CsvError at (file, line, column).
+void expect_error(const std::string& name, const std::string& file, const std::string& text, long line,
+                  const std::string& column, const std::string& what_part) {
+  auto files = valid_files();
+  files[file] = text;
+  const fs::path dir = write_dataset(name, files);
+  try {
+    read_dataset(dir);
+    ADD_FAILURE() << name << ": no error";
+  } catch (const CsvError& e) {
+    EXPECT_EQ(fs::path(e.file()).filename().string(), file) << name;
+    EXPECT_EQ(e.line(), line) << name << ": " << e.what();
+    EXPECT_EQ(e.column(), column) << name << ": " << e.what();
+    EXPECT_NE(std::string(e.what()).find(what_part), std::string::npos) << name << ": " << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+const char* kUavHeader = "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad,yaw_rad\n";
+
+TEST(ReadDataset, ValidSmallDataset) {
+  const fs::path dir = write_dataset("valid", valid_files());
+  const Dataset d = read_dataset(dir);
+  ASSERT_EQ(d.uav_nav.size(), 3u);
+  EXPECT_DOUBLE_EQ(d.uav_nav[1].m.p_W_m.x(), 1.05);
+  EXPECT_DOUBLE_EQ(d.uav_nav[2].m.attitude_rad.yaw, 0.3);
+  ASSERT_EQ(d.ship_nav.size(), 2u);
+  EXPECT_TRUE(d.has_ship_nav);
+  EXPECT_DOUBLE_EQ(d.ship_nav[1].t_rx_s, 0.15);
+  EXPECT_DOUBLE_EQ(d.ship_nav[1].m.v_W_mps.x(), 5.0);
+  ASSERT_EQ(d.camera.size(), 2u);
+  EXPECT_EQ(d.camera[0].m.count, 2);
+  EXPECT_EQ(d.camera[0].m.detections[1].id, 7);
+  EXPECT_DOUBLE_EQ(d.camera[0].m.detections[1].corners_px[2].y(), 40.0);
+  EXPECT_EQ(d.camera[1].m.count, 0);
+  EXPECT_DOUBLE_EQ(d.camera[1].t_rx_s, 0.2);
+  EXPECT_TRUE(d.truth.empty());
+  EXPECT_TRUE(d.commands.empty());
+  EXPECT_DOUBLE_EQ(d.last_rx_s(), 0.2);
+  fs::remove_all(dir);
+}
+
+TEST(ReadDataset, CameraOnlyWithoutShipNav) {
+  auto files = valid_files();
+  files.erase("ship_nav.csv");
+  const fs::path dir = write_dataset("camonly", files);
+  const Dataset d = read_dataset(dir);
+  EXPECT_FALSE(d.has_ship_nav);
+  EXPECT_TRUE(d.ship_nav.empty());
+  fs::remove_all(dir);
+}
+
+TEST(ReadDataset, MissingStream) {
+  auto files = valid_files();
+  files.erase("uav_nav.csv");
+  const fs::path dir = write_dataset("missing", files);
+  try {
+    read_dataset(dir);
+    ADD_FAILURE();
+  } catch (const CsvError& e) {
+    EXPECT_EQ(fs::path(e.file()).filename(), "uav_nav.csv");
+    EXPECT_NE(std::string(e.what()).find("missing stream"), std::string::npos);
+  }
+  fs::remove_all(dir);
+  EXPECT_THROW(read_dataset(fs::temp_directory_path() / "ffibvs_no_such_dataset"), InputError);
+}
+
+TEST(ReadDataset, MissingColumn) {
+  expect_error("miss_col", "uav_nav.csv",
+               "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad\n0,0,1,2,3,4,5,6,7,8\n", 1, "yaw_rad",
+               "missing column");
+}
+
+TEST(ReadDataset, DuplicatedColumn) {
+  expect_error("dup_col", "uav_nav.csv",
+               "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad,yaw_rad,n_m\n", 1, "n_m", "duplicated");
+}
+
+TEST(ReadDataset, UnknownUnit) {
+  expect_error("unit", "uav_nav.csv",
+               "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad,yaw_deg\n0,0,1,2,3,4,5,6,7,8,9\n", 1,
+               "yaw_deg", "unknown unit");
+}
+
+TEST(ReadDataset, WrongColumnCount) {
+  expect_error("few", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,4,5,6,7,8,9\n0.1,0.1,1,2,3,4,5,6,7,8\n",
+               3, "", "too few");
+  expect_error("many", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,4,5,6,7,8,9,10\n", 2, "", "too many");
+}
+
+TEST(ReadDataset, NonNumericText) {
+  expect_error("text", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,4,5,6,7,8,9\n0.1,0.1,1,2,x3,4,5,6,7,8,9\n",
+               3, "d_m", "not a number");
+  expect_error("partial", "uav_nav.csv", std::string(kUavHeader) + "0,0,1.5.2,2,3,4,5,6,7,8,9\n", 2, "n_m",
+               "not a number");
+}
+
+TEST(ReadDataset, EmptyNumericCell) {
+  expect_error("empty", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,,5,6,7,8,9\n", 2, "vn_mps", "empty cell");
+  expect_error("blank", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3, ,5,6,7,8,9\n", 2, "vn_mps", "empty cell");
+}
+
+TEST(ReadDataset, NanOrInfNotAllowed) {
+  expect_error("nan", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,4,5,6,nan,8,9\n", 2, "roll_rad", "NaN");
+  expect_error("inf", "ship_nav.csv",
+               "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,source\n0,0,inf,0,0,5,0,0,0,sim\n", 2, "n_m",
+               "Inf");
+}
+
+TEST(ReadDataset, TimeBackwardsOrRepeated) {
+  expect_error("back", "uav_nav.csv", std::string(kUavHeader) + "0.2,0.2,1,2,3,4,5,6,7,8,9\n0.1,0.2,1,2,3,4,5,6,7,8,9\n",
+               3, "t_s", "goes backwards");
+  expect_error("repeat", "uav_nav.csv", std::string(kUavHeader) + "0.2,0.2,1,2,3,4,5,6,7,8,9\n0.2,0.3,1,2,3,4,5,6,7,8,9\n",
+               3, "t_s", "repeated");
+  expect_error("rx_back", "uav_nav.csv", std::string(kUavHeader) + "0.1,0.3,1,2,3,4,5,6,7,8,9\n0.2,0.25,1,2,3,4,5,6,7,8,9\n",
+               3, "t_rx_s", "goes backwards");
+  expect_error("rx_early", "uav_nav.csv", std::string(kUavHeader) + "0.1,0.05,1,2,3,4,5,6,7,8,9\n", 2, "t_rx_s",
+               "before the sample time");
+  expect_error("frame_back", "detections.csv",
+               "t_s,t_rx_s,tag_id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px\n0.2,0.2,-1,,,,,,,,\n"
+               "0.1,0.2,-1,,,,,,,,\n",
+               3, "t_s", "goes backwards");
+}
+
+TEST(ReadDataset, TruncatedLastLine) {
+  expect_error("trunc", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,4,5,6,7,8,9\n0.1,0.1,1,2,3,4,5,6,7,8,9",
+               3, "", "truncated");
+}
+
+TEST(ReadDataset, DetectionRules) {
+  const std::string h = "t_s,t_rx_s,tag_id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px\n";
+  expect_error("det_empty_corner", "detections.csv", h + "0,0,3,10,10,20,10,20,,10,20\n", 2, "v2_px", "empty cell");
+  expect_error("det_notag_corners", "detections.csv", h + "0,0,-1,1,,,,,,,\n", 2, "u0_px", "must have empty");
+  expect_error("det_dup", "detections.csv", h + "0,0,3,1,1,2,1,2,2,1,2\n0,0,3,1,1,2,1,2,2,1,2\n", 3, "tag_id", "twice");
+  expect_error("det_id", "detections.csv", h + "0,0,3.5,1,1,2,1,2,2,1,2\n", 2, "tag_id", "not an integer");
+  expect_error("det_rx", "detections.csv", h + "0,0,3,1,1,2,1,2,2,1,2\n0,0.1,4,1,1,2,1,2,2,1,2\n", 3, "t_rx_s",
+               "differ");
+}
+
+TEST(ParseDouble, ExactAndStrict) {
+  EXPECT_EQ(*parse_double("0.1"), 0.1);
+  EXPECT_EQ(*parse_double("-1.2345678901234567e-5"), -1.2345678901234567e-5);
+  EXPECT_EQ(*parse_double("+3"), 3.0);
+  EXPECT_FALSE(parse_double(""));
+  EXPECT_FALSE(parse_double("1,5"));
+  EXPECT_FALSE(parse_double("1.5x"));
+  EXPECT_FALSE(parse_double("0x10"));
+  EXPECT_TRUE(std::isnan(*parse_double("nan")));
+  // Round trip of %.17g for awkward values.
+  for (double v : {0.1 + 0.2, 1.0 / 3.0, 6.02214076e23, -4.9406564584124654e-324}) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    EXPECT_EQ(*parse_double(buf), v) << buf;
+  }
+  EXPECT_EQ(*parse_integer("-12"), -12);
+  EXPECT_FALSE(parse_integer("12.0"));
+}
+
+}  // namespace
+}  // namespace ffibvs::io

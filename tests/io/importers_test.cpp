@@ -1,0 +1,253 @@
+// Importers on small files in tests/data/import written from the formats' specifications.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/csv_reader.hpp"
+#include "io/importers.hpp"
+
+namespace ffibvs::io {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kData = fs::path(FFIBVS_SOURCE_DIR) / "tests" / "data" / "import";
+constexpr double kDegRad = kPi / 180.0;
+
+// WGS-84 radii of curvature (independent of the ECEF route the importer takes); at height h the
+// arc length of a small angle is (radius + h) * angle.
+double meridian_radius(double lat_deg) {
+  const double e2 = 6.69437999014e-3, s = std::sin(lat_deg * kDegRad);
+  return 6378137.0 * (1 - e2) / std::pow(1 - e2 * s * s, 1.5);
+}
+double normal_radius(double lat_deg) {
+  const double e2 = 6.69437999014e-3, s = std::sin(lat_deg * kDegRad);
+  return 6378137.0 / std::sqrt(1 - e2 * s * s);
+}
+
+TEST(LocalTangentPlane, MatchesRadiiOfCurvature) {
+  const Geodetic o{48.1173, 11.5166667, 545.4};
+  const LocalTangentPlane ltp(o);
+  EXPECT_NEAR(ltp.ned_m(o).norm(), 0.0, 1e-9);
+  const double d = 1e-3;  // deg: ~111 m north, ~74 m east
+  const Vec3 n = ltp.ned_m({o.lat_deg + d, o.lon_deg, o.alt_m});
+  EXPECT_NEAR(n.x(), (meridian_radius(o.lat_deg + d / 2) + o.alt_m) * d * kDegRad, 2e-3);
+  EXPECT_NEAR(n.y(), 0.0, 1e-9);
+  EXPECT_NEAR(n.z(), n.x() * n.x() / (2 * 6371000.0), 2e-4);  // the plane leaves the curved surface
+  const Vec3 e = ltp.ned_m({o.lat_deg, o.lon_deg + d, o.alt_m});
+  EXPECT_NEAR(e.y(), (normal_radius(o.lat_deg) + o.alt_m) * std::cos(o.lat_deg * kDegRad) * d * kDegRad, 2e-3);
+  const Vec3 u = ltp.ned_m({o.lat_deg, o.lon_deg, o.alt_m + 10.0});
+  EXPECT_NEAR(u.z(), -10.0, 1e-9);
+}
+
+TEST(CheckNmea, FramingAndChecksum) {
+  NmeaSentence s;
+  EXPECT_EQ(check_nmea("$HEHDT,92.5,T*11\r\n", s), NmeaCheck::Ok);
+  EXPECT_EQ(s.type, "HDT");
+  ASSERT_EQ(s.fields.size(), 2u);
+  EXPECT_EQ(s.fields[0], "92.5");
+  EXPECT_EQ(check_nmea("$HEHDT,92.5,T*12", s), NmeaCheck::BadChecksum);
+  EXPECT_EQ(check_nmea("$HEHDT,92.6,T*11", s), NmeaCheck::BadChecksum);
+  EXPECT_EQ(check_nmea("$HEHDT,92.5,T", s), NmeaCheck::Partial);
+  EXPECT_EQ(check_nmea("HEHDT,92.5,T*11", s), NmeaCheck::Partial);
+  EXPECT_EQ(check_nmea("$HEHDT,92.5,T*1", s), NmeaCheck::Partial);
+  EXPECT_EQ(check_nmea("$HEHDT,92.5,T*ZZ", s), NmeaCheck::Partial);
+}
+
+TEST(ImportNmea, ShipFileEpochsAndCounts) {
+  std::ifstream in(kData / "ship.nmea");
+  ASSERT_TRUE(in);
+  ImportFrame frame;
+  ImportStats st;
+  const auto v = import_nmea(in, frame, NmeaOptions{0.05}, st);
+  EXPECT_EQ(st.lines, 17);
+  EXPECT_EQ(st.bad_checksum, 1);
+  EXPECT_EQ(st.partial, 1);
+  EXPECT_EQ(st.malformed, 2);    // a bad latitude, an altitude in feet
+  EXPECT_EQ(st.unsupported, 1);  // GSV
+  EXPECT_EQ(st.no_fix, 1);       // quality 0 / status V
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_EQ(st.used, 3);
+  ASSERT_TRUE(frame.origin);
+  EXPECT_NEAR(frame.origin->lat_deg, 48.0 + 7.038 / 60.0, 1e-12);
+  EXPECT_NEAR(frame.origin->lon_deg, 11.0 + 31.0 / 60.0, 1e-12);
+  EXPECT_DOUBLE_EQ(frame.origin->alt_m, 545.4);
+  // Epoch 1: the origin, VTG 18 km/h at 90 deg (VTG is preferred over RMC), HDT 92.5 deg.
+  EXPECT_DOUBLE_EQ(v[0].m.t_s, 0.0);
+  EXPECT_DOUBLE_EQ(v[0].t_rx_s, 0.05);
+  EXPECT_NEAR(v[0].m.p_W_m.norm(), 0.0, 1e-9);
+  EXPECT_NEAR(v[0].m.v_W_mps.x(), 0.0, 1e-12);
+  EXPECT_NEAR(v[0].m.v_W_mps.y(), 5.0, 1e-12);
+  EXPECT_NEAR(v[0].m.heading_rad, 92.5 * kDegRad, 1e-12);
+  // Epoch 2: 0.01' north, 0.5 m up, speed 0.
+  EXPECT_DOUBLE_EQ(v[1].m.t_s, 1.0);
+  const double lat0 = frame.origin->lat_deg;
+  EXPECT_NEAR(v[1].m.p_W_m.x(), (meridian_radius(lat0) + 545.4) * (0.01 / 60.0) * kDegRad, 1e-3);
+  EXPECT_NEAR(v[1].m.p_W_m.y(), 0.0, 1e-6);
+  EXPECT_NEAR(v[1].m.p_W_m.z(), -0.5, 1e-3);
+  EXPECT_NEAR(v[1].m.v_W_mps.norm(), 0.0, 1e-12);
+  EXPECT_NEAR(v[1].m.heading_rad, 93.0 * kDegRad, 1e-12);
+  // Epoch 3 (GN talker): 0.01' east; RMC 1.944 kn at 180 deg; no HDT: heading = course.
+  EXPECT_DOUBLE_EQ(v[2].m.t_s, 6.0);
+  EXPECT_NEAR(v[2].m.p_W_m.y(), (normal_radius(lat0) + 545.4) * std::cos(lat0 * kDegRad) * (0.01 / 60.0) * kDegRad, 1e-3);
+  EXPECT_NEAR(v[2].m.v_W_mps.x(), -1.944 * 1852.0 / 3600.0, 1e-12);
+  EXPECT_NEAR(std::abs(v[2].m.heading_rad), kPi, 1e-12);
+}
+
+TEST(ImportNmea, UtcPlacedOnUavClockAndMidnightWrap) {
+  // 23:59:59 then 00:00:01 the next day (dated by RMC): 2 s apart; on the UAV clock via the frame.
+  const auto s = [](const std::string& body) {
+    unsigned x = 0;
+    for (char c : body) x ^= static_cast<unsigned char>(c);
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "*%02X", x);
+    return "$" + body + buf + "\n";
+  };
+  std::stringstream in(s("GPRMC,235959.00,A,4807.0380,N,01131.0000,E,0.0,0.0,230394,,") +
+                       s("GPRMC,000001.00,A,4807.0380,N,01131.0000,E,0.0,0.0,240394,,"));
+  ImportFrame frame;
+  frame.t0_us = 5'000'000;
+  const long long utc_0 = (8847LL * 86400 + 86399) * 1'000'000;  // 1994-03-23 23:59:59 UTC
+  frame.utc_minus_clock_us = utc_0 - 6'000'000;                  // = UAV clock 6 s
+  ImportStats st;
+  const auto v = import_nmea(in, frame, {}, st);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_NEAR(v[0].m.t_s, 1.0, 1e-9);
+  EXPECT_NEAR(v[1].m.t_s, 3.0, 1e-9);
+}
+
+TEST(ImportPx4, UavAndShipTopics) {
+  Px4Options o;
+  o.uav_prefix = (kData / "px4_uav").string();
+  o.ship_prefix = (kData / "px4_ship").string();
+  o.link_latency_s = 0.05;
+  ImportFrame frame;
+  const Px4Import r = import_px4(o, frame);
+  ASSERT_EQ(r.uav_nav.size(), 4u);  // one row with xy_valid = 0 skipped
+  EXPECT_EQ(r.uav_stats.invalid_rows, 1);
+  ASSERT_TRUE(frame.t0_us);
+  EXPECT_EQ(*frame.t0_us, 995000);  // the first timestamp_sample
+  EXPECT_DOUBLE_EQ(frame.origin->lat_deg, 48.1173);
+  EXPECT_EQ(*frame.utc_minus_clock_us, 1600000000000000LL);
+  EXPECT_DOUBLE_EQ(r.uav_nav[0].m.t_s, 0.0);
+  EXPECT_DOUBLE_EQ(r.uav_nav[0].t_rx_s, 0.005);
+  EXPECT_DOUBLE_EQ(r.uav_nav[2].m.t_s, 0.3);
+  EXPECT_EQ(r.uav_nav[2].m.p_W_m, Vec3(13.0, -3.5, -11.25));
+  EXPECT_EQ(r.uav_nav[0].m.v_W_mps, Vec3(1.0, 0.5, 0.25));
+  // Attitude: the latest vehicle_attitude at or before the sample (q -> ZYX Euler).
+  EXPECT_NEAR(r.uav_nav[0].m.attitude_rad.roll, 0.1, 1e-12);
+  EXPECT_NEAR(r.uav_nav[0].m.attitude_rad.pitch, -0.05, 1e-12);
+  EXPECT_NEAR(r.uav_nav[0].m.attitude_rad.yaw, 0.5, 1e-12);
+  EXPECT_NEAR(r.uav_nav[1].m.attitude_rad.yaw, 1.0, 1e-12);
+  EXPECT_NEAR(r.uav_nav[2].m.attitude_rad.yaw, -2.0, 1e-12);
+  // Ship: clocks aligned by time_utc_usec (ship clock 7 s ahead), row without 3D fix skipped.
+  ASSERT_EQ(r.ship_nav.size(), 3u);
+  EXPECT_EQ(r.ship_stats.invalid_rows, 1);
+  EXPECT_NEAR(r.ship_nav[0].m.t_s, 0.005, 1e-12);
+  EXPECT_NEAR(r.ship_nav[1].m.t_s, 0.205, 1e-12);
+  EXPECT_NEAR(r.ship_nav[1].t_rx_s, 0.255, 1e-12);
+  EXPECT_NEAR(r.ship_nav[0].m.p_W_m.norm(), 0.0, 1e-6);
+  EXPECT_NEAR(r.ship_nav[1].m.p_W_m.x(), (meridian_radius(48.1173 + 0.00045) + 545.4) * 0.0009 * kDegRad, 2e-3);
+  EXPECT_EQ(r.ship_nav[1].m.v_W_mps, Vec3(5.0, 0.1, 0.0));
+  EXPECT_NEAR(r.ship_nav[1].m.heading_rad, kPi / 4, 1e-12);
+  // Touchdown: landed at 1.3 s on the UAV clock; the last valid target position (0.3, -0.4).
+  ASSERT_TRUE(r.touchdown);
+  EXPECT_NEAR(r.touchdown->t_s, 0.305, 1e-12);
+  EXPECT_NEAR(r.touchdown->error_m, 0.5, 1e-12);
+  EXPECT_NEAR(r.touchdown->p_D_m.norm(), 0.5, 1e-12);
+}
+
+TEST(ImportPx4, MissingTopicOrColumn) {
+  Px4Options o;
+  o.uav_prefix = (kData / "px4_nothing").string();
+  ImportFrame frame;
+  try {
+    import_px4(o, frame);
+    ADD_FAILURE();
+  } catch (const CsvError& e) {
+    EXPECT_NE(std::string(e.what()).find("vehicle_attitude"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("missing stream"), std::string::npos);
+  }
+  // Ship without a UTC link and no offset given: refused, not guessed.
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_px4_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* t : {"vehicle_local_position", "vehicle_attitude"})
+    fs::copy_file(kData / (std::string("px4_uav_") + t + "_0.csv"), dir / (std::string("u_") + t + "_0.csv"));
+  fs::copy_file(kData / "px4_ship_vehicle_attitude_0.csv", dir / "s_vehicle_attitude_0.csv");
+  fs::copy_file(kData / "px4_ship_sensor_gps_0.csv", dir / "s_sensor_gps_0.csv");
+  o.uav_prefix = (dir / "u").string();
+  o.ship_prefix = (dir / "s").string();
+  ImportFrame f2;
+  EXPECT_THROW(import_px4(o, f2), InputError);
+  o.ship_clock_offset_s = 7.0;
+  ImportFrame f3;
+  const Px4Import r = import_px4(o, f3);
+  ASSERT_EQ(r.ship_nav.size(), 3u);
+  EXPECT_NEAR(r.ship_nav[0].m.t_s, 0.005, 1e-12);
+  fs::remove_all(dir);
+}
+
+TEST(ImportDetections, FramesAndBadInput) {
+  ImportFrame frame;
+  frame.t0_us = 995000;
+  ImportStats st;
+  const auto v = import_detections(kData / "detections_mc.csv", frame, 0.0, st);
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_NEAR(v[0].m.t_s, 0.055, 1e-12);
+  EXPECT_NEAR(v[0].t_rx_s, 0.095, 1e-12);
+  EXPECT_EQ(v[0].m.count, 2);
+  EXPECT_EQ(v[0].m.detections[1].id, 12);
+  EXPECT_EQ(v[0].m.detections[0].corners_px[0], Vec2(100.5, 200.25));
+  EXPECT_EQ(v[1].m.count, 0);
+  EXPECT_EQ(v[2].m.detections[0].corners_px[3], Vec2(101, 251));
+  const auto bad = [&](const char* file, long line, const char* column) {
+    ImportFrame f;
+    ImportStats s;
+    try {
+      import_detections(kData / file, f, 0.0, s);
+      ADD_FAILURE() << file;
+    } catch (const CsvError& e) {
+      EXPECT_EQ(e.line(), line) << e.what();
+      EXPECT_EQ(e.column(), column) << e.what();
+    }
+  };
+  bad("detections_mc_empty_cell.csv", 2, "v0_px");
+  bad("detections_mc_backwards.csv", 3, "time_us");
+  bad("detections_mc_truncated.csv", 3, "");
+}
+
+TEST(DatasetCsv, ImportedStreamsReadBack) {
+  ImportFrame frame;
+  Px4Options o;
+  o.uav_prefix = (kData / "px4_uav").string();
+  o.ship_prefix = (kData / "px4_ship").string();
+  const Px4Import r = import_px4(o, frame);
+  ImportStats st;
+  const auto det = import_detections(kData / "detections_mc.csv", frame, 0.0, st);
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_import_roundtrip";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "uav_nav.csv") << uav_nav_csv(r.uav_nav);
+  std::ofstream(dir / "ship_nav.csv") << ship_nav_csv(r.ship_nav, "px4");
+  std::ofstream(dir / "detections.csv") << detections_csv(det);
+  const Dataset d = read_dataset(dir);
+  ASSERT_EQ(d.uav_nav.size(), r.uav_nav.size());
+  ASSERT_EQ(d.camera.size(), det.size());
+  EXPECT_EQ(d.uav_nav[3].m.attitude_rad.yaw, r.uav_nav[3].m.attitude_rad.yaw);  // exact round trip
+  EXPECT_EQ(d.ship_nav[2].m.p_W_m, r.ship_nav[2].m.p_W_m);
+  EXPECT_EQ(d.camera[0].m.detections[1].corners_px[2], det[0].m.detections[1].corners_px[2]);
+  fs::remove_all(dir);
+  const ImportFrame back = [&] {
+    fs::create_directories(dir);
+    std::ofstream(dir / "import.json") << import_frame_json(frame);
+    return read_import_frame(dir);
+  }();
+  EXPECT_EQ(*back.t0_us, *frame.t0_us);
+  EXPECT_EQ(back.origin->lat_deg, frame.origin->lat_deg);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ffibvs::io

@@ -1,0 +1,75 @@
+// write_report's errors and detect_run_kind: no Python with matplotlib needed.
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "report/report.hpp"
+#include "test_util.hpp"
+
+namespace ffibvs::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool contains(const std::string& s, const std::string& sub) { return s.find(sub) != std::string::npos; }
+
+TEST(WriteReport, FailingScriptShowsItsNameStatusAndStderr) {
+  const auto d = test::scratch_dir();
+  const fs::path run = d / "ds";
+  test::write_file(run / "meta.json", R"({"seed": 1, "config": ""})");
+  test::write_file(run / "commands.csv", "t_s\n");
+  test::write_file(d / "plots" / "report_plots.py", "");
+  // The "python" runs the script path it is given; this one fails like a traceback would.
+  const auto py = d / "py";
+  test::write_file(py, "#!/bin/sh\necho 'Traceback: ValueError: boom' >&2\nexit 5\n", true);
+  ReportOptions o;
+  o.run_dir = run;
+  o.plots_dir = d / "plots";
+  try {
+    write_report(o, PythonFound{py.string(), "--python", "fake"});
+    FAIL() << "a failing script was not reported";
+  } catch (const InputError& e) {
+    FAIL() << "wrong error type: " << e.what();
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_TRUE(contains(m, "report_plots.py")) << m;
+    EXPECT_TRUE(contains(m, "exit status 5")) << m;
+    EXPECT_TRUE(contains(m, "ValueError: boom")) << m;
+  }
+}
+
+TEST(DetectRunKind, ByMarkerFiles) {
+  const auto d = test::scratch_dir();
+  test::write_file(d / "sim" / "summary.json", "{}");
+  test::write_file(d / "sim" / "runs.csv", "run\n");
+  test::write_file(d / "ds" / "meta.json", "{}");
+  test::write_file(d / "ds" / "commands.csv", "t_s\n");
+  test::write_file(d / "replay" / "replay.csv", "t_s\n");
+  test::write_file(d / "replay" / "scores.json", "{}");
+  test::write_file(d / "tune" / "report.json", "{}");
+  test::write_file(d / "tune" / "trace.csv", "iter\n");
+  test::write_file(d / "half" / "summary.json", "{}");  // runs.csv missing: not a sim output
+  EXPECT_EQ(detect_run_kind(d / "sim"), RunKind::Sim);
+  EXPECT_EQ(detect_run_kind(d / "ds"), RunKind::Dataset);
+  EXPECT_EQ(detect_run_kind(d / "replay"), RunKind::Replay);
+  EXPECT_EQ(detect_run_kind(d / "tune"), RunKind::Tune);
+  EXPECT_EQ(detect_run_kind(d / "half"), RunKind::Unknown);
+  EXPECT_EQ(detect_run_kind(d / "absent"), RunKind::Unknown);
+}
+
+TEST(WriteReport, NotARunDirectoryIsAnInputError) {
+  const auto d = test::scratch_dir();
+  ReportOptions o;
+  o.run_dir = d;
+  const PythonFound py{"/usr/bin/python3", "test", ""};
+  try {
+    write_report(o, py);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_TRUE(contains(e.what(), "not a run directory")) << e.what();
+  }
+  o.run_dir = d / "absent";
+  EXPECT_THROW(write_report(o, py), InputError);
+}
+
+}  // namespace
+}  // namespace ffibvs::report

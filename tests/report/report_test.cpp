@@ -1,0 +1,211 @@
+// write_report on a small simulated run made here through the library: every expected figure,
+// each of its size and not blank (checked by scripts/plots/png_stats.py, independent of the
+// plotting code), the paper's numbers beside ours, and clear errors for bad inputs.
+#include "report/report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "io/config.hpp"
+#include "io/dataset_writer.hpp"
+#include "io/params_io.hpp"
+#include "io/world_io.hpp"
+#include "report/subprocess.hpp"
+#include "sim/monte_carlo.hpp"
+#include "test_util.hpp"
+
+namespace ffibvs::report {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kDefaultConfig = FFIBVS_SOURCE_DIR "/configs/default.toml";
+
+// A figure is blank when it is uniform (variance ~0) or holds only grey axes, ticks and text
+// (no coloured pixel): empty axes measure variance ~0.0066 and coloured fraction 0, the
+// report's figures variance > 0.014 and coloured fraction > 0.04.
+constexpr double kMinVariance = 0.003;
+constexpr double kMinColoredFraction = 0.01;
+
+bool contains(const std::string& s, const std::string& sub) { return s.find(sub) != std::string::npos; }
+
+std::string read_text(const fs::path& f) {
+  std::ifstream in(f);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::optional<PythonFound> python_or_skip_reason(std::string& reason) {
+  const char* path = std::getenv("PATH");
+  const char* env = std::getenv("FFIBVS_PYTHON");
+  const PythonSearch s = find_python({"", env ? env : "", path ? path : ""});
+  if (!s.found) reason = s.error_message();
+  return s.found;
+}
+
+#define REQUIRE_PYTHON(py)                                        \
+  std::string skip_reason_;                                       \
+  const auto py##_opt = python_or_skip_reason(skip_reason_);      \
+  if (!py##_opt) GTEST_SKIP() << "no matplotlib: " << skip_reason_; \
+  const PythonFound& py = *py##_opt
+
+/// A small `ffibvs sim`-like output: 3 runs of the default (paper) scenario, run 0 recorded.
+/// runs.csv and summary.json carry the columns and keys the sim verb writes (tools/verbs/sim.cpp);
+/// the CLI test Report.Cli.SimEndToEnd covers the verb's own files.
+fs::path make_sim_output(const fs::path& dir) {
+  const io::Config c = io::Config::load(kDefaultConfig);
+  const stack::StackParams sp = io::read_stack_params(c);
+  const sim::WorldParams wp = io::read_world_params(c);
+  const sim::MonteCarloResult mc = sim::run_monte_carlo(sp, wp, 3, 1, 1);
+  std::string csv =
+      "run,seed,termination,success,touchdown,in_landing_state,t_end_s,t_touchdown_s,"
+      "touchdown_x_D_m,touchdown_y_D_m,touchdown_error_m,vz_rel_mps,holds,risings,resets\n";
+  char buf[512];
+  for (std::size_t i = 0; i < mc.outcomes.size(); ++i) {
+    const auto& r = mc.outcomes[i];
+    std::snprintf(buf, sizeof buf, "%zu,%llu,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d\n", i,
+                  static_cast<unsigned long long>(r.seed), sim::to_string(r.termination), r.success, r.touchdown,
+                  r.in_landing_state, r.t_end_s, r.touchdown ? r.td.t_s : NAN,
+                  r.touchdown ? r.td.touchdown_D_m.x() : NAN, r.touchdown ? r.td.touchdown_D_m.y() : NAN,
+                  r.touchdown ? r.td.error_m : NAN, r.touchdown ? r.td.vz_rel_mps : NAN, r.holds, r.risings,
+                  r.resets);
+    csv += buf;
+  }
+  fs::create_directories(dir);
+  io::write_file_atomic(dir / "runs.csv", csv);
+  sim::WorldRecord rec;
+  const sim::WorldOutcome r0 = sim::run_world(sp, wp, 1, &rec);
+  io::write_world_dataset(dir / "run_0000", rec, r0,
+                          io::DatasetMeta{"sim", "test", 1, kDefaultConfig, read_text(kDefaultConfig)});
+  const auto& m = mc.summary;
+  const auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json j{{"runs", m.runs}, {"successes", m.successes}, {"success_rate", m.success_rate},
+         {"touchdowns", m.touchdowns}, {"touchdowns_in_landing_state", m.touchdowns_in_landing},
+         {"sea", m.sea}, {"deck_collisions", m.deck_collisions}, {"timeouts", m.timeouts},
+         {"touchdown_error_mean_m", num(m.touchdown_error_mean_m)}, {"touchdown_error_std_m", num(m.touchdown_error_std_m)},
+         {"touchdown_error_max_m", num(m.touchdown_error_max_m)},
+         {"touchdown_vz_rel_max_mps", num(m.touchdown_vz_rel_max_mps)},
+         {"mean_time_to_land_s", num(m.mean_time_to_land_s)}, {"sim_seconds", m.sim_seconds},
+         {"wall_seconds", m.wall_seconds}, {"realtime_factor", m.realtime_factor}, {"seed", 1},
+         {"config_file", kDefaultConfig}, {"tool_version", "test"}};
+  io::write_file_atomic(dir / "summary.json", j.dump(2));
+  return dir;
+}
+
+/// Pixel statistics of PNG files, by file name, from scripts/plots/png_stats.py.
+std::map<std::string, json> png_stats(const PythonFound& py, const fs::path& dir, const std::vector<std::string>& files) {
+  std::vector<std::string> argv{py.path, (default_plots_dir() / "png_stats.py").string()};
+  for (const auto& f : files) argv.push_back((dir / f).string());
+  const ProcessResult r = run_process(argv);
+  EXPECT_TRUE(r.ok()) << r.status_text() << "\n" << r.err;
+  std::map<std::string, json> out;
+  if (!r.ok()) return out;
+  const json parsed = json::parse(r.out);  // named: a range-for over a temporary's member dangles
+  for (const auto& s : parsed.at("files"))
+    out[fs::path(s.at("file").get<std::string>()).filename().string()] = s;
+  return out;
+}
+
+// Expected figures and their sizes in pixels.
+const std::map<std::string, std::pair<int, int>> kRunFigures{
+    {"ship_motion.png", {900, 720}}, {"altitude.png", {900, 450}},     {"horizontal_error.png", {900, 560}},
+    {"timeline.png", {900, 450}},    {"ship_velocity.png", {900, 560}}, {"nis.png", {900, 560}}};
+const std::map<std::string, std::pair<int, int>> kMonteCarloFigures{{"touchdowns.png", {720, 720}},
+                                                                    {"histograms.png", {900, 640}}};
+
+void expect_figures(const PythonFound& py, const ReportResult& r, const fs::path& out,
+                    std::map<std::string, std::pair<int, int>> expected) {
+  std::vector<std::string> names;
+  for (const auto& f : r.figures) names.push_back(f.file);
+  for (const auto& [name, size] : expected)
+    EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name << " not in the report";
+  EXPECT_EQ(names.size(), expected.size());
+  const auto stats = png_stats(py, out, names);
+  for (const auto& [name, size] : expected) {
+    ASSERT_TRUE(stats.count(name)) << name;
+    const json& s = stats.at(name);
+    EXPECT_EQ(s.at("width").get<int>(), size.first) << name;
+    EXPECT_EQ(s.at("height").get<int>(), size.second) << name;
+    EXPECT_GT(s.at("variance").get<double>(), kMinVariance) << name << " is blank";
+    EXPECT_GT(s.at("colored_fraction").get<double>(), kMinColoredFraction) << name << " has no data drawn";
+  }
+  const std::string md = read_text(r.markdown);
+  for (const auto& f : r.figures) EXPECT_TRUE(contains(md, "](" + f.file + ")")) << f.file << " not linked";
+}
+
+TEST(PngStats, BlankAndEmptyAxesFiguresFailTheCheck) {
+  // The check must be able to fail: a uniform PNG and a figure with empty axes are rejected.
+  REQUIRE_PYTHON(py);
+  const auto d = test::scratch_dir();
+  const ProcessResult r = run_process(
+      {py.path, "-c",
+       "import sys, matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot as plt\n"
+       "f = plt.figure(figsize=(9, 4.5), dpi=100); f.savefig(sys.argv[1] + '/white.png')\n"
+       "f = plt.figure(figsize=(9, 4.5), dpi=100); f.subplots(2, 1); f.savefig(sys.argv[1] + '/axes.png')\n",
+       d.string()});
+  ASSERT_TRUE(r.ok()) << r.err;
+  const auto s = png_stats(py, d, {"white.png", "axes.png"});
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s.at("white.png").at("width").get<int>(), 900);
+  EXPECT_EQ(s.at("white.png").at("height").get<int>(), 450);
+  EXPECT_LT(s.at("white.png").at("variance").get<double>(), kMinVariance);
+  EXPECT_LT(s.at("axes.png").at("colored_fraction").get<double>(), kMinColoredFraction);
+}
+
+TEST(WriteReport, SimRunHasEveryFigureAndThePapersNumbers) {
+  REQUIRE_PYTHON(py);
+  const auto d = test::scratch_dir();
+  const fs::path run = make_sim_output(d / "sim");
+  ASSERT_EQ(detect_run_kind(run), RunKind::Sim);
+  ReportOptions o;
+  o.run_dir = run;
+  const ReportResult r = write_report(o, py);
+  EXPECT_EQ(r.kind, RunKind::Sim);
+  EXPECT_EQ(r.markdown, run / "report" / "report.md");
+  EXPECT_TRUE(r.paper_scenario);  // configs/default.toml is the paper's scenario
+  auto expected = kRunFigures;
+  expected.insert(kMonteCarloFigures.begin(), kMonteCarloFigures.end());
+  expect_figures(py, r, run / "report", expected);
+  const std::string md = read_text(r.markdown);
+  EXPECT_TRUE(contains(md, "| touchdown error, mean [m] |")) << md;
+  EXPECT_TRUE(contains(md, "| 0.52 |")) << md;
+  EXPECT_TRUE(contains(md, "| 0.15 |")) << md;
+  EXPECT_TRUE(contains(md, "| 0.77 |")) << md;
+  EXPECT_TRUE(contains(md, "| ship speed [m/s] | 5.14 | 5.14 |")) << md;
+  // The pad layout the script drew: every tag of the paper's pad.
+  const std::string pad = read_text(run / "report" / "data" / "pad.csv");
+  EXPECT_TRUE(contains(pad, "id,level,slot,x_D_m,y_D_m,size_m\n"));
+  EXPECT_EQ(std::count(pad.begin(), pad.end(), '\n'), 10);
+}
+
+TEST(WriteReport, NotThePapersScenarioHasNoPaperColumn) {
+  REQUIRE_PYTHON(py);
+  const auto d = test::scratch_dir();
+  io::Config c = io::Config::parse(read_text(kDefaultConfig) + "\n[world]\nship_model = \"waves\"\n", "waves.toml");
+  const stack::StackParams sp = io::read_stack_params(c);
+  const sim::WorldParams wp = io::read_world_params(c);
+  sim::WorldRecord rec;
+  const sim::WorldOutcome out = sim::run_world(sp, wp, 3, &rec);
+  const std::string text = read_text(kDefaultConfig) + "\n[world]\nship_model = \"waves\"\n";
+  io::write_world_dataset(d / "ds", rec, out, io::DatasetMeta{"sim", "test", 3, "waves.toml", text});
+  ASSERT_EQ(detect_run_kind(d / "ds"), RunKind::Dataset);
+  ReportOptions o;
+  o.run_dir = d / "ds";
+  o.out_dir = d / "rep";
+  const ReportResult r = write_report(o, py);
+  EXPECT_EQ(r.kind, RunKind::Dataset);
+  EXPECT_FALSE(r.paper_scenario);
+  expect_figures(py, r, d / "rep", kRunFigures);
+  const std::string md = read_text(r.markdown);
+  EXPECT_FALSE(contains(md, "paper (simulation")) << md;
+  EXPECT_TRUE(contains(md, "## Outcome")) << md;
+}
+
+}  // namespace
+}  // namespace ffibvs::report
