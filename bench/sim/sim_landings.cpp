@@ -1,7 +1,8 @@
-// sim_landings: N closed-loop landings of the landing stack (configs/default.toml) in the world
-// simulator (lib/sim/world.hpp), on K threads, with a per-run table and the summary beside the
-// paper's figures. A measurement tool for docs/simulator.md, not a product verb (the lead owns
-// `ffibvs sim`).
+// sim_landings: N closed-loop landings of the landing stack in the world simulator
+// (lib/sim/world.hpp), on K threads, with a per-run table and the summary beside the paper's
+// figures. Stack and [world] from --config (default configs/default.toml, which has no [world]:
+// WorldParams{} defaults); the options below override the config's world. A measurement tool for
+// docs/simulator.md; `ffibvs sim` is the product verb.
 //
 //   sim_landings [--config FILE] [--runs N] [--seed S] [--threads K] [--model A|B]
 //                [--pad X,Y,Z] [--calm] [--no-wind] [--quiet] [--transitions]
@@ -10,10 +11,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 
 #include "io/config.hpp"
 #include "io/params_io.hpp"
+#include "io/world_io.hpp"
 #include "sim/monte_carlo.hpp"
 
 using namespace ffibvs;
@@ -33,7 +36,8 @@ int main(int argc, char** argv) {
   int runs = 10, threads = 2;
   unsigned long long seed = 1;
   bool quiet = false, transitions = false, calm = false, no_wind = false;
-  sim::WorldParams wp;
+  std::optional<sim::ShipModel> model;
+  std::optional<Vec3> pad;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&]() -> const char* {
@@ -46,13 +50,13 @@ int main(int argc, char** argv) {
     else if (a == "--threads") threads = std::atoi(value());
     else if (a == "--model") {
       const std::string m = value();
-      if (m == "A") wp.ship_model = sim::ShipModel::TableA;
-      else if (m == "B") wp.ship_model = sim::ShipModel::WavesB;
+      if (m == "A") model = sim::ShipModel::TableA;
+      else if (m == "B") model = sim::ShipModel::WavesB;
       else usage("--model takes A or B");
     } else if (a == "--pad") {
       double x, y, z;
       if (std::sscanf(value(), "%lf,%lf,%lf", &x, &y, &z) != 3) usage("--pad takes X,Y,Z");
-      wp.p_S_pad_m = Vec3(x, y, z);
+      pad = Vec3(x, y, z);
     } else if (a == "--calm") calm = true;
     else if (a == "--no-wind") no_wind = true;
     else if (a == "--quiet") quiet = true;
@@ -60,6 +64,11 @@ int main(int argc, char** argv) {
     else usage(("unknown option " + a).c_str());
   }
   if (runs < 1 || threads < 1) usage("--runs and --threads must be >= 1");
+  const io::Config c = io::Config::load(config);
+  const stack::StackParams sp = io::read_stack_params(c);
+  sim::WorldParams wp = io::read_world_params(c);
+  if (model) wp.ship_model = *model;
+  if (pad) wp.p_S_pad_m = *pad;
   if (calm) {
     for (auto& d : wp.ship_a.dof)
       for (auto& s : d) s.amplitude = 0.0;
@@ -69,9 +78,6 @@ int main(int argc, char** argv) {
     wp.wind.gust_sigma_horizontal_mps = 0.0;
     wp.wind.gust_sigma_vertical_mps = 0.0;
   }
-
-  const io::Config c = io::Config::load(config);
-  const stack::StackParams sp = io::read_stack_params(c);
 
   std::printf("sim_landings: %d landings, seeds %llu..%llu, model %s, pad p_S = (%.1f, %.1f, %.1f) m, "
               "%d threads, config %s\n", runs, seed, seed + runs - 1,

@@ -54,6 +54,13 @@ std::optional<long long> parse_integer(std::string_view s) {
 
 namespace detail {
 
+void throw_cell(const std::string& file, long line, std::string_view column, std::string_view text,
+                const char* what) {
+  std::string m;
+  m.append("'").append(text).append("' ").append(what);
+  throw CsvError(file, line, std::string(column), m);
+}
+
 struct CsvCore::Impl {
   std::string file;
   std::unique_ptr<::io::LineReader> in;

@@ -54,6 +54,10 @@ std::optional<double> parse_double(std::string_view s);
 std::optional<long long> parse_integer(std::string_view s);
 
 namespace detail {
+/// Throws CsvError "<file>:<line>: column '<column>': '<text>' <what>".
+[[noreturn]] void throw_cell(const std::string& file, long line, std::string_view column, std::string_view text,
+                             const char* what);
+
 /// Type-erased csv.h reader (implementation in csv_reader.cpp keeps csv.h out of this header).
 class CsvCore {
  public:
@@ -100,8 +104,8 @@ class CsvReader {
       fail(i, "empty cell where a number is required");
     }
     const std::optional<double> v = parse_double(s);
-    if (!v) fail(i, "'" + std::string(s) + "' is not a number");
-    if (!std::isfinite(*v)) fail(i, "'" + std::string(s) + "': NaN or Inf not allowed");
+    if (!v) detail::throw_cell(core_.file(), core_.line(), columns_[i], s, "is not a number");
+    if (!std::isfinite(*v)) detail::throw_cell(core_.file(), core_.line(), columns_[i], s, "NaN or Inf not allowed");
     return *v;
   }
   /// Column i as an integer (throws CsvError for empty or non-integer text).
@@ -109,7 +113,7 @@ class CsvReader {
     const std::string_view s = core_.cell(i);
     if (s.empty()) fail(i, "empty cell where an integer is required");
     const std::optional<long long> v = parse_integer(s);
-    if (!v) fail(i, "'" + std::string(s) + "' is not an integer");
+    if (!v) detail::throw_cell(core_.file(), core_.line(), columns_[i], s, "is not an integer");
     return *v;
   }
   /// Throws CsvError for column i of the current line.

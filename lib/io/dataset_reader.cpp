@@ -196,7 +196,7 @@ void read_touchdown(const fs::path& file, Dataset& d) {
 
 }  // namespace
 
-Dataset read_dataset(const fs::path& dir) {
+Dataset read_dataset(const fs::path& dir, bool require_detections) {
   if (!fs::is_directory(dir)) throw InputError(dir.string() + ": not a dataset directory");
   Dataset d;
   d.name = fs::path(dir).lexically_normal().filename().string();
@@ -207,7 +207,8 @@ Dataset read_dataset(const fs::path& dir) {
     return p;
   };
   read_uav_nav(required(logfmt::kUavNavFile), d);
-  read_detections(required(logfmt::kDetectionsFile), d);
+  if (require_detections || fs::exists(dir / logfmt::kDetectionsFile))
+    read_detections(required(logfmt::kDetectionsFile), d);
   if (fs::exists(dir / logfmt::kShipNavFile)) {
     d.has_ship_nav = true;
     read_ship_nav(dir / logfmt::kShipNavFile, d);

@@ -71,8 +71,9 @@ struct Dataset {
 /// t_s strictly increasing per stream (per frame for detections: a frame's rows are consecutive
 /// and share t_s and t_rx_s), t_rx_s non-decreasing and >= t_s, tag ids within [0, 1000) or -1
 /// for a frame without tags, at most pad::kMaxTags tags per frame. Throws CsvError (file, line,
-/// column) or InputError.
-Dataset read_dataset(const std::filesystem::path& dir);
+/// column) or InputError. With require_detections = false a missing detections.csv gives no
+/// camera frames (the caller fills them, e.g. from images: vision::detect_images).
+Dataset read_dataset(const std::filesystem::path& dir, bool require_detections = true);
 
 /// The same dataset from an in-memory run: measurements with t_rx_s = the delivery tick (as the
 /// dataset writer records them), truth from the ticks, commands from the ticks' steps, events

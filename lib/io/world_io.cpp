@@ -1,6 +1,8 @@
 #include "io/world_io.hpp"
 
+#include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "io/csv_reader.hpp"
@@ -48,6 +50,19 @@ std::vector<sim::TimeWindow> read_windows(const Config& c, const std::string& ke
   return out;
 }
 
+/// Cell i as a finite number (parse_double: std::from_chars over the whole cell), else CsvError.
+/// (The message is appended piecewise: GCC 12's -Wrestrict misfires on "literal" + std::string.)
+template <std::size_t N>
+double finite_cell(const CsvReader<N>& in, std::size_t i) {
+  const std::string_view s = in.text(i);
+  if (s.empty()) in.fail(i, "empty cell where a number is required");
+  const std::optional<double> v = parse_double(s);
+  if (v && std::isfinite(*v)) return *v;
+  std::string m(1, '\'');
+  m.append(s).append(v ? "': NaN or Inf not allowed" : "' is not a number");
+  in.fail(i, m);
+}
+
 }  // namespace
 
 std::vector<sim::ShipTrackSample> read_ship_track_csv(const std::filesystem::path& path) {
@@ -56,7 +71,7 @@ std::vector<sim::ShipTrackSample> read_ship_track_csv(const std::filesystem::pat
   std::vector<sim::ShipTrackSample> out;
   while (in.next_row()) {
     double v[10];
-    for (std::size_t i = 0; i < 10; ++i) v[i] = in.number(i, CellRule::Finite);
+    for (std::size_t i = 0; i < 10; ++i) v[i] = finite_cell(in, i);
     sim::ShipTrackSample s;
     s.t_s = v[0];
     s.p_W_m = Vec3(v[1], v[2], v[3]);

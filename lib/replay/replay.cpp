@@ -210,15 +210,6 @@ ReplayResult run_replay(const stack::StackParams& params, const Dataset& d, cons
   const std::vector<double> ticks = replay_ticks(d, o);
   ReplayResult res;
   res.steps.reserve(ticks.size());
-  Scores& s = res.scores;
-  s.name = d.name;
-  s.camera_only = !d.has_ship_nav || d.ship_nav.empty();
-  s.has_truth = !d.truth.empty();
-  NisAcc gps, cam;
-  TruthAcc tr;
-  tr.band = chi_square_band(4, o.band_probability);
-  Vec4 cmd_sq = Vec4::Zero(), cmd_max = Vec4::Zero();
-
   replay_loop(params, d, o, ticks,
               [&](const stack::StackStep& st, bool has_truth, const Vec2& p, const Vec2& v,
                   const io::LoggedCommand* logged) {
@@ -227,40 +218,58 @@ ReplayResult run_replay(const stack::StackParams& params, const Dataset& d, cons
                 r.has_truth = has_truth;
                 r.p_true_NE_m = p;
                 r.v_true_NE_mps = v;
-                gps.add(st.estimate.gps);
-                cam.add(st.estimate.camera);
-                if (has_truth && st.estimate.valid) tr.add(st.estimate.fused, p, v);
                 if (logged) {
+                  r.has_logged = true;
                   r.logged_command_W = logged->command_W;
-                  const Vec4 diff = st.command_W - logged->command_W;
-                  cmd_sq += diff.cwiseAbs2();
-                  cmd_max = cmd_max.cwiseMax(diff.cwiseAbs());
-                  ++s.commands_compared;
-                  s.state_mismatches += st.mission.state != logged->state;
+                  r.logged_state = logged->state;
                 }
                 res.steps.push_back(r);
               });
+  res.scores = score_steps(res.steps, d, o);
+  return res;
+}
+
+Scores score_steps(const std::vector<ReplayStep>& steps, const Dataset& d, const ReplayOptions& o) {
+  o.validate("replay");
+  Scores s;
+  s.name = d.name;
+  s.camera_only = !d.has_ship_nav || d.ship_nav.empty();
+  NisAcc gps, cam;
+  TruthAcc tr;
+  tr.band = chi_square_band(4, o.band_probability);
+  Vec4 cmd_sq = Vec4::Zero(), cmd_max = Vec4::Zero();
+  for (const ReplayStep& r : steps) {
+    const stack::StackStep& st = r.step;
+    gps.add(st.estimate.gps);
+    cam.add(st.estimate.camera);
+    if (r.has_truth) s.has_truth = true;
+    if (r.has_truth && st.estimate.valid) tr.add(st.estimate.fused, r.p_true_NE_m, r.v_true_NE_mps);
+    if (r.has_logged) {
+      const Vec4 diff = st.command_W - r.logged_command_W;
+      cmd_sq += diff.cwiseAbs2();
+      cmd_max = cmd_max.cwiseMax(diff.cwiseAbs());
+      ++s.commands_compared;
+      s.state_mismatches += st.mission.state != r.logged_state;
+    }
+  }
 
   // Per-tick durations: the interval to the next tick (the last tick repeats the one before).
-  const std::size_t n = res.steps.size();
+  const std::size_t n = steps.size();
   s.ticks = static_cast<int>(n);
   if (n > 0) {
-    s.t_start_s = res.steps.front().step.t_s;
-    s.t_end_s = res.steps.back().step.t_s;
+    s.t_start_s = steps.front().step.t_s;
+    s.t_end_s = steps.back().step.t_s;
   }
   const auto dt = [&](std::size_t k) {
     if (n < 2) return 1.0 / o.control_rate_hz;
-    return k + 1 < n ? res.steps[k + 1].step.t_s - res.steps[k].step.t_s
-                     : res.steps[k].step.t_s - res.steps[k - 1].step.t_s;
+    return k + 1 < n ? steps[k + 1].step.t_s - steps[k].step.t_s : steps[k].step.t_s - steps[k - 1].step.t_s;
   };
   bool seen = false, lost = false;
   double t_lost = 0.0;
-  mission::State prev = mission::State::Rendezvous;
   for (std::size_t k = 0; k < n; ++k) {
-    const stack::StackStep& st = res.steps[k].step;
+    const stack::StackStep& st = steps[k].step;
     s.time_in_state_s[static_cast<std::size_t>(st.mission.state)] += dt(k);
-    if (k > 0 && st.mission.state != prev) ++s.transitions;
-    prev = st.mission.state;
+    if (k > 0 && st.mission.state != steps[k - 1].step.mission.state) ++s.transitions;
     if (st.mission.state == mission::State::Landing && std::isnan(s.t_landing_state_s)) s.t_landing_state_s = st.t_s;
     const bool visible = st.level_visible[0] || st.level_visible[1] || st.level_visible[2];
     if (visible) {
@@ -294,7 +303,7 @@ ReplayResult run_replay(const stack::StackParams& params, const Dataset& d, cons
     s.t_touchdown_s = d.touchdown->t_s;
     s.touchdown_error_m = d.touchdown->error_m;
   }
-  return res;
+  return s;
 }
 
 EstimatorReplay run_estimator_only(const stack::StackParams& params,

@@ -100,6 +100,8 @@ struct ReplayStep {
   Vec2 v_true_NE_mps = Vec2::Zero();  ///< True pad velocity [m/s].
   /// Logged command at this tick (NaN when the log has none).
   Vec4 logged_command_W = Vec4::Constant(std::nan(""));
+  bool has_logged = false;                                  ///< The log has this tick.
+  mission::State logged_state = mission::State::Rendezvous;  ///< Its logged state.
 };
 
 /// The replay of one dataset.
@@ -112,6 +114,10 @@ struct ReplayResult {
 /// std::invalid_argument when TickSource::Logged is asked of a log without ticks.
 ReplayResult run_replay(const stack::StackParams& params, const Dataset& d,
                         const ReplayOptions& options = {});
+
+/// Scores of replayed steps (run_replay calls it; exposed to score hand-made steps): every
+/// number of Scores from `steps` alone, plus the logged touchdown of `d` and d's name and mode.
+Scores score_steps(const std::vector<ReplayStep>& steps, const Dataset& d, const ReplayOptions& options = {});
 
 /// The control tick times replay uses for `d` under `options` [s].
 std::vector<double> replay_ticks(const Dataset& d, const ReplayOptions& options);

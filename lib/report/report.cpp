@@ -284,6 +284,33 @@ std::string touchdown_table(const json& td) {
   return md;
 }
 
+// Scalars of a JSON document as a two-column table, nested keys dotted ("nis_gps.mean"); arrays
+// and long texts (Ceres full reports) are left out.
+void flatten(const json& j, const std::string& prefix, std::string& md, int depth) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    const json& v = it.value();
+    if (v.is_object() && depth < 3) flatten(v, key, md, depth + 1);
+    else if (v.is_number_integer() || v.is_boolean()) md += md_row({"`" + key + "`", v.dump()});
+    else if (v.is_number()) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.6g", v.get<double>());
+      md += md_row({"`" + key + "`", b});
+    } else if (v.is_string() && v.get<std::string>().size() <= 100 && v.get<std::string>().find('\n') == std::string::npos)
+      md += md_row({"`" + key + "`", v.get<std::string>()});
+    else if (v.is_null()) md += md_row({"`" + key + "`", "—"});
+  }
+}
+
+std::string key_value_table(const json& j) {
+  std::string md = md_row({"key", "value"}) + "|---|---|\n";
+  if (j.is_object()) flatten(j, "", md, 0);
+  else if (j.is_array())
+    for (std::size_t i = 0; i < j.size(); ++i)
+      if (j[i].is_object()) flatten(j[i], "[" + std::to_string(i) + "]", md, 1);
+  return md;
+}
+
 struct Prepared {
   json context;
   pad::PadLayout pad = pad::PadLayout::paper_default();
@@ -324,7 +351,7 @@ const char* to_string(RunKind k) {
 
 RunKind detect_run_kind(const fs::path& d) {
   if (is_file(d / "summary.json") && is_file(d / "runs.csv")) return RunKind::Sim;
-  if (is_file(d / "replay.csv") && is_file(d / "scores.json")) return RunKind::Replay;
+  if (is_file(d / io::logfmt::kReplayFile)) return RunKind::Replay;
   if (is_file(d / "report.json") && is_file(d / "trace.csv")) return RunKind::Tune;
   if (is_file(d / io::logfmt::kMetaFile) && is_file(d / io::logfmt::kCommandsFile)) return RunKind::Dataset;
   return RunKind::Unknown;
@@ -339,15 +366,17 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
   res.kind = detect_run_kind(o.run_dir);
   switch (res.kind) {
     case RunKind::Sim:
-    case RunKind::Dataset: break;
+    case RunKind::Dataset:
     case RunKind::Replay:
-    case RunKind::Tune:
-      throw InputError(o.run_dir.string() + ": a " + to_string(res.kind) +
-                       " output; reports of " + to_string(res.kind) + " outputs are not supported yet");
+    case RunKind::Tune: break;
     case RunKind::Unknown:
+      if (is_file(o.run_dir / io::logfmt::kBatchFile))
+        throw InputError(o.run_dir.string() + ": a batch of replays (batch.csv); reports are per log: run "
+                         "`ffibvs report` on one log's directory, " + (o.run_dir / "<log>").string());
       throw InputError(o.run_dir.string() +
                        ": not a run directory (expected summary.json + runs.csv from `ffibvs sim`, a dataset "
-                       "with meta.json + commands.csv, replay.csv + scores.json, or report.json + trace.csv)");
+                       "with meta.json + commands.csv, replay.csv from `ffibvs replay`, or report.json + "
+                       "trace.csv from `ffibvs tune`)");
   }
   const fs::path run_dir = fs::absolute(o.run_dir).lexically_normal();
   const fs::path out_dir = fs::absolute(o.out_dir.empty() ? o.run_dir / "report" : o.out_dir).lexically_normal();
@@ -370,16 +399,18 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
       dataset = sets.front();
     }
     apply_config(p, find_config(dataset, summary));
-  } else {
+  } else if (res.kind == RunKind::Dataset) {
     dataset = run_dir;
     apply_config(p, find_config(dataset, json::object()));
+  } else {
+    p.config_origin = "not needed";
   }
   res.paper_scenario = p.paper && res.kind == RunKind::Sim;
 
   // Inputs of the plot script.
   const fs::path pad_csv = out_dir / "data" / "pad.csv";
   write_pad_csv(pad_csv, p.pad);
-  std::string label;
+  std::string label = run_dir.filename().string();
   if (dataset) {
     const json meta = read_json(*dataset / io::logfmt::kMetaFile);
     label = dataset->filename().string() + ", seed " + std::to_string(meta.value("seed", 0ULL));
@@ -428,6 +459,15 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
             "are missing.\n";
     else
       md += "\nThe figures of one landing show " + label + " (the first recorded run unless `--dataset` chose another).\n";
+  } else if (res.kind == RunKind::Replay) {
+    md += "Replay (`ffibvs replay`) output `" + run_dir.string() + "`.\n";
+    if (is_file(run_dir / io::logfmt::kScoresFile))
+      md += "\n## Scores\n\n" + key_value_table(read_json(run_dir / io::logfmt::kScoresFile)) +
+            "\nDefinitions: docs/replay.md.\n";
+  } else if (res.kind == RunKind::Tune) {
+    md += "Tuning (`ffibvs tune`) output `" + run_dir.string() + "`.";
+    if (is_file(run_dir / "tuned.toml")) md += " The tuned configuration is `" + (run_dir / "tuned.toml").string() + "`.";
+    md += "\n\n## Results\n\n" + key_value_table(read_json(run_dir / "report.json")) + "\nDefinitions: docs/tune.md.\n";
   } else {
     md += "One dataset (`" + run_dir.string() + "`), " + label + ". Configuration read from " + p.config_origin + ".\n";
     if (is_file(run_dir / io::logfmt::kTouchdownFile))

@@ -18,7 +18,7 @@ namespace ffibvs::report {
 enum class RunKind {
   Sim,      ///< `ffibvs sim` output: summary.json + runs.csv (+ run_XXXX/ datasets)
   Dataset,  ///< one dataset directory: meta.json + commands.csv (docs/log-format.md)
-  Replay,   ///< `ffibvs replay` output: replay.csv + scores.json
+  Replay,   ///< one log's `ffibvs replay` output: replay.csv (+ scores.json)
   Tune,     ///< `ffibvs tune` output: report.json + trace.csv
   Unknown,
 };
@@ -69,7 +69,7 @@ struct ReportResult {
 std::filesystem::path default_plots_dir();
 
 /// Writes the report of `o.run_dir` with the interpreter `python`. Throws InputError for a
-/// directory that is not a run or a kind not supported yet, std::runtime_error (with the
+/// directory that is not a run (or a replay batch: report one log's directory), std::runtime_error (with the
 /// script's name, exit status and stderr) when a plot script fails.
 ReportResult write_report(const ReportOptions& o, const PythonFound& python);
 

@@ -597,7 +597,7 @@ void ClosedLoop::sample_camera(double t) {
 }
 
 void ClosedLoop::deliver(double t) {
-  // The delivery rule shared with replay (stack/feed.hpp): ship, then UAV, then camera.
+  // The delivery rule shared with replay (stack/feed.hpp): arrival order; ties ship, camera, UAV.
   stack::feed_due(
       t, q_ship_, q_uav_, q_cam_, [](const auto& x) { return x.t_arrival_s; },
       stack::Overloaded{

@@ -4,16 +4,21 @@
 /// (sim/world.cpp) and by replay (replay/replay.hpp) so that it exists once:
 ///
 ///   Before LandingStack::step(t), every measurement not yet given whose reception time t_rx
-///   satisfies t_rx <= t + kFeedTolerance_s is added: first the ship GPS/INS samples, then the
-///   UAV GPS/INS samples, then the camera frames; within each source in reception order.
+///   satisfies t_rx <= t + kFeedTolerance_s is added, in t_rx order; equal t_rx: ship GPS/INS
+///   first, then camera frames, then UAV GPS/INS; within one source, in its reception order.
 ///
-/// The order across sources inside one tick is fixed (ship, UAV, camera) rather than by t_rx, so
-/// the stack sees the same sequence whether a log records the exact arrival time or only the
-/// control tick at which the sample was consumed (both are common in flight logs, and the
-/// simulator's datasets record the tick). Only UAV before camera matters to the stack: a camera
-/// frame is turned into a pad fix with the latest UAV attitude and position.
+/// Only the UAV/camera order matters to the stack: a camera frame is turned into a pad fix with
+/// the latest UAV attitude and position. A frame received at the same instant as a UAV sample
+/// was exposed earlier (camera latency exceeds navigation latency), so it goes first, with the
+/// older navigation sample. The same tie rule makes a log whose t_rx is the control tick that
+/// consumed the sample (all of a tick's measurements tie) replay as the simulator ran, as long as
+/// the UAV samples of a tick arrived after its ship samples and frames (the simulator's default:
+/// zero UAV latency, so they arrive on the tick). Exact replay for any latencies needs the true
+/// reception time in t_rx.
 
+#include <algorithm>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "stack/measurements.hpp"
@@ -56,18 +61,26 @@ class ReceivedCursor {
 template <class ShipQueue, class UavQueue, class CameraQueue, class TimeOf, class Sink>
 int feed_due(double t_s, ShipQueue& ship, UavQueue& uav, CameraQueue& camera, TimeOf&& t_rx_of,
              Sink&& sink) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
   int n = 0;
-  const auto drain = [&](auto& q) {
-    while (!q.empty() && is_due(t_rx_of(q.front()), t_s)) {
-      sink(q.front());
-      q.pop();
-      ++n;
+  for (;;) {
+    const double ts = ship.empty() ? inf : t_rx_of(ship.front());
+    const double tc = camera.empty() ? inf : t_rx_of(camera.front());
+    const double tu = uav.empty() ? inf : t_rx_of(uav.front());
+    const double first = std::min(ts, std::min(tc, tu));
+    if (!is_due(first, t_s)) return n;
+    ++n;
+    if (ts == first) {
+      sink(ship.front());
+      ship.pop();
+    } else if (tc == first) {
+      sink(camera.front());
+      camera.pop();
+    } else {
+      sink(uav.front());
+      uav.pop();
     }
-  };
-  drain(ship);
-  drain(uav);
-  drain(camera);
-  return n;
+  }
 }
 
 /// Combines lambdas into one overloaded callable (for feed_due's sink).

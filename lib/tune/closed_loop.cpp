@@ -162,7 +162,8 @@ ClosedLoopResult tune_closed_loop(const stack::StackParams& base, const std::vec
   for (std::size_t i = 0; i < n; ++i) {
     const double v = stack_value(base, options.params[i].key);
     u[i] = coords.to_u_feasible(i, v);
-    res.initial_values.push_back(coords.to_value(i, u[i]));
+    const bool inside = u[i] == coords.to_u(i, v);  // not clamped: report the exact start
+    res.initial_values.push_back(inside ? v : coords.to_value(i, u[i]));
   }
 
   std::atomic<long> runs{0};
@@ -204,6 +205,11 @@ ClosedLoopResult tune_closed_loop(const stack::StackParams& base, const std::vec
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-4;
   so.initial_trust_region_radius = options.initial_trust_region_radius;
+  // With bounds, Ceres' trust region follows each step with a projected Armijo line search.
+  // With cubic interpolation it evaluates the gradient (a Jacobian: 2n + 1 closed-loop runs
+  // per block) at every trial point; bisection needs costs only (one run per block).
+  so.line_search_interpolation_type = ceres::BISECTION;
+  so.max_num_line_search_step_size_iterations = 3;
   so.num_threads = options.threads;
   so.update_state_every_iteration = true;  // the callback reads u
   so.logging_type = ceres::SILENT;

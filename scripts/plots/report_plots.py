@@ -3,8 +3,8 @@ OUT/figures.json (the manifest the C++ side turns into report.md).
 
     report_plots.py --context CONTEXT.json
 
-CONTEXT.json is written by the C++ side (lib/report/report.cpp) and holds: kind ("sim" or
-"dataset"), run_dir, out_dir, dataset (the dataset dir to detail, or null), label, pad_csv,
+CONTEXT.json is written by the C++ side (lib/report/report.cpp) and holds: kind ("sim",
+"dataset", "replay" or "tune"), run_dir, out_dir, dataset (the dataset dir to detail, or null), label, pad_csv,
 nis_dof {gps, cam} and paper (null, or the paper's numbers when the scenario is the paper's).
 Python 3, matplotlib and numpy only; Agg backend."""
 
@@ -15,6 +15,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import ffplot  # noqa: E402
+import replay_tune_plots  # noqa: E402
 import sim_plots  # noqa: E402
 
 
@@ -34,6 +35,12 @@ def main():
         sim_plots.histograms(figs, runs, ctx.get("paper"))
     elif kind == "dataset":
         sim_plots.dataset_figures(figs, ctx["run_dir"], dof, ctx.get("label", ""))
+    elif kind == "replay":
+        rep = ffplot.Table(os.path.join(ctx["run_dir"], "replay.csv"))
+        replay_tune_plots.replay_figures(figs, rep, ctx.get("label", ""))
+    elif kind == "tune":
+        trace = ffplot.Table(os.path.join(ctx["run_dir"], "trace.csv"))
+        replay_tune_plots.tune_convergence(figs, trace, ctx.get("label", ""))
     else:
         sys.stderr.write("report_plots.py: unknown kind '%s'\n" % kind)
         return 2

@@ -326,8 +326,8 @@ TEST(RunSynth, ShipNavEqualsTheWorldsForTheSameSeed) {
   for (const auto& m : s.ship_nav)
     if (m.t_delivered_s <= o.t_end_s) ++n;
   ASSERT_EQ(rec.ship_nav.size(), n);
-  ASSERT_GT(n, 100u);
-  EXPECT_LT(n, 160u);  // ~20 % lost of 200
+  // 200 samples delivered by t = 40 s, 20 % lost: 160 +- 4 binomial sigmas (5.7 each).
+  EXPECT_NEAR(static_cast<double>(n), 160.0, 4.0 * std::sqrt(200 * 0.2 * 0.8));
   for (std::size_t i = 0; i < n; ++i) {
     const auto& a = rec.ship_nav[i];
     const auto& b = s.ship_nav[i];

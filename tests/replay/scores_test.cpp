@@ -1,1 +1,132 @@
+// Scores checked by hand on a small hand-made replay (score_steps) and the chi-square bands.
 #include <gtest/gtest.h>
+
+#include "replay/replay.hpp"
+#include "replay/replay_io.hpp"
+
+namespace ffibvs::replay {
+namespace {
+
+using mission::State;
+
+TEST(ChiSquareBand, MatchesTables) {
+  const auto b2 = chi_square_band(2, 0.95);
+  EXPECT_NEAR(b2[0], 0.0506356, 1e-6);
+  EXPECT_NEAR(b2[1], 7.3777589, 1e-6);
+  const auto b4 = chi_square_band(4, 0.95);
+  EXPECT_NEAR(b4[0], 0.4844186, 1e-6);
+  EXPECT_NEAR(b4[1], 11.1432868, 1e-6);
+  const auto b1 = chi_square_band(1, 0.9);
+  EXPECT_NEAR(b1[0], 0.00393214, 1e-7);
+  EXPECT_NEAR(b1[1], 3.8414588, 1e-6);
+  EXPECT_THROW(chi_square_band(0, 0.95), std::invalid_argument);
+}
+
+// Six ticks at 0.1 s; every expected number below is worked out by hand in the comments.
+std::vector<ReplayStep> hand_steps() {
+  const State st[6] = {State::Rendezvous, State::Rendezvous, State::Ibvs1, State::Ibvs1, State::Hold, State::Landing};
+  const bool vis[6] = {false, true, false, false, true, false};
+  std::vector<ReplayStep> v(6);
+  for (int k = 0; k < 6; ++k) {
+    ReplayStep& r = v[static_cast<std::size_t>(k)];
+    r.step.t_s = 0.1 * k;
+    r.step.mission.state = st[k];
+    r.step.level_visible[0] = vis[k];
+    auto& e = r.step.estimate;
+    e.valid = k >= 1;
+    e.fused.P_p_m2 = Eigen::Matrix2d::Identity();
+    e.fused.P_v_m2s2 = 0.25 * Eigen::Matrix2d::Identity();
+    r.has_truth = true;
+    r.p_true_NE_m = Vec2(5.0, 6.0);
+    r.v_true_NE_mps = Vec2(1.0, 2.0);
+    // Errors (1, -1) m and (0.5, 0) m/s: NEES = (1 + 0.5^2/0.25) + (1 + 0) = 3; tick 5: 10 m north.
+    e.fused.p_NE_m = r.p_true_NE_m + Vec2(k == 5 ? 10.0 : 1.0, -1.0);
+    e.fused.v_NE_mps = r.v_true_NE_mps + Vec2(0.5, 0.0);
+    r.has_logged = true;
+    r.logged_state = k == 4 ? State::Ibvs1 : st[k];
+    r.step.command_W = Vec4(1.0, 2.0, 0.5, 0.0);
+    r.logged_command_W = r.step.command_W;
+    if (k == 2) r.logged_command_W += Vec4(-0.3, 0.0, 0.0, 0.1);
+  }
+  v[1].step.estimate.gps.nis = 4.0;
+  v[1].step.estimate.gps.nis_dof = 4;
+  v[3].step.estimate.gps.nis = 20.0;  // outside [0.48, 11.14]
+  v[3].step.estimate.gps.nis_dof = 4;
+  v[3].step.estimate.gps.gated = true;
+  v[2].step.estimate.camera.nis = 1.0;
+  v[2].step.estimate.camera.nis_dof = 2;
+  return v;
+}
+
+TEST(ScoreSteps, HandComputedLog) {
+  Dataset d;
+  d.name = "hand";
+  d.has_ship_nav = true;
+  d.ship_nav.push_back({});
+  io::TouchdownLog td;
+  td.touchdown = true;
+  td.t_s = 12.5;
+  td.error_m = 0.25;
+  d.touchdown = td;
+  const Scores s = score_steps(hand_steps(), d);
+  EXPECT_FALSE(s.camera_only);
+  EXPECT_EQ(s.ticks, 6);
+  EXPECT_DOUBLE_EQ(s.t_end_s, 0.5);
+  // Time in state: the interval to the next tick, the last tick the one before.
+  EXPECT_NEAR(s.time_in_state_s[static_cast<int>(State::Rendezvous)], 0.2, 1e-12);
+  EXPECT_NEAR(s.time_in_state_s[static_cast<int>(State::Ibvs1)], 0.2, 1e-12);
+  EXPECT_NEAR(s.time_in_state_s[static_cast<int>(State::Hold)], 0.1, 1e-12);
+  EXPECT_NEAR(s.time_in_state_s[static_cast<int>(State::Landing)], 0.1, 1e-12);
+  EXPECT_EQ(s.transitions, 3);
+  EXPECT_NEAR(s.t_landing_state_s, 0.5, 1e-12);
+  // Markers: first seen at 0.1; lost at 0.2 until 0.4 (gap 0.2); lost again at 0.5 (open, 0 s).
+  EXPECT_EQ(s.marker_losses, 2);
+  EXPECT_NEAR(s.longest_marker_gap_s, 0.2, 1e-12);
+  // Truth: 5 valid ticks; north position errors 1, 1, 1, 1, 10.
+  EXPECT_EQ(s.truth_ticks, 5);
+  EXPECT_NEAR(s.pos_rmse_NE_m.x(), std::sqrt((4.0 + 100.0) / 5.0), 1e-12);
+  EXPECT_NEAR(s.pos_rmse_NE_m.y(), 1.0, 1e-12);
+  EXPECT_NEAR(s.vel_rmse_NE_mps.x(), 0.5, 1e-12);
+  EXPECT_NEAR(s.vel_rmse_NE_mps.y(), 0.0, 1e-12);
+  EXPECT_NEAR(s.nees_mean, (4 * 3.0 + (100.0 + 1.0 + 1.0)) / 5.0, 1e-12);
+  EXPECT_NEAR(s.nees_in_band_fraction, 0.8, 1e-12);
+  // NIS per source.
+  EXPECT_EQ(s.gps.updates, 2);
+  EXPECT_EQ(s.gps.gated, 1);
+  EXPECT_EQ(s.gps.dof, 4);
+  EXPECT_NEAR(s.gps.mean, 12.0, 1e-12);
+  EXPECT_NEAR(s.gps.in_band_fraction, 0.5, 1e-12);
+  EXPECT_EQ(s.camera.updates, 1);
+  EXPECT_NEAR(s.camera.mean, 1.0, 1e-12);
+  EXPECT_NEAR(s.camera.in_band_fraction, 1.0, 1e-12);
+  // Commands: one tick differs by (0.3, 0, 0, -0.1); one state differs.
+  EXPECT_EQ(s.commands_compared, 6);
+  EXPECT_NEAR(s.command_max_abs_diff[0], 0.3, 1e-12);
+  EXPECT_NEAR(s.command_max_abs_diff[3], 0.1, 1e-12);
+  EXPECT_NEAR(s.command_rms_diff[0], std::sqrt(0.09 / 6.0), 1e-12);
+  EXPECT_EQ(s.command_max_abs_diff[1], 0.0);
+  EXPECT_EQ(s.state_mismatches, 1);
+  EXPECT_DOUBLE_EQ(s.t_touchdown_s, 12.5);
+  EXPECT_DOUBLE_EQ(s.touchdown_error_m, 0.25);
+}
+
+TEST(ScoreSteps, CameraOnlyAndNoTruth) {
+  Dataset d;
+  std::vector<ReplayStep> steps = hand_steps();
+  for (auto& r : steps) r.has_truth = r.has_logged = false;
+  const Scores s = score_steps(steps, d);
+  EXPECT_TRUE(s.camera_only);
+  EXPECT_FALSE(s.has_truth);
+  EXPECT_TRUE(std::isnan(s.nees_mean));
+  EXPECT_TRUE(std::isnan(s.pos_rmse_NE_m.x()));
+  EXPECT_EQ(s.commands_compared, 0);
+  EXPECT_TRUE(std::isnan(s.t_touchdown_s));
+  const std::string j = scores_json({s});
+  EXPECT_NE(j.find("\"mode\": \"camera_only\""), std::string::npos);
+  EXPECT_NE(j.find("\"nees_mean\": null"), std::string::npos);
+  const std::string b = batch_csv({s, s});
+  EXPECT_EQ(std::count(b.begin(), b.end(), '\n'), 3);
+}
+
+}  // namespace
+}  // namespace ffibvs::replay

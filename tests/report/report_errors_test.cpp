@@ -45,6 +45,8 @@ TEST(DetectRunKind, ByMarkerFiles) {
   test::write_file(d / "ds" / "commands.csv", "t_s\n");
   test::write_file(d / "replay" / "replay.csv", "t_s\n");
   test::write_file(d / "replay" / "scores.json", "{}");
+  test::write_file(d / "batch" / "scores.json", "[]");
+  test::write_file(d / "batch" / "batch.csv", "log\n");
   test::write_file(d / "tune" / "report.json", "{}");
   test::write_file(d / "tune" / "trace.csv", "iter\n");
   test::write_file(d / "half" / "summary.json", "{}");  // runs.csv missing: not a sim output
@@ -53,6 +55,7 @@ TEST(DetectRunKind, ByMarkerFiles) {
   EXPECT_EQ(detect_run_kind(d / "replay"), RunKind::Replay);
   EXPECT_EQ(detect_run_kind(d / "tune"), RunKind::Tune);
   EXPECT_EQ(detect_run_kind(d / "half"), RunKind::Unknown);
+  EXPECT_EQ(detect_run_kind(d / "batch"), RunKind::Unknown);
   EXPECT_EQ(detect_run_kind(d / "absent"), RunKind::Unknown);
 }
 
@@ -69,6 +72,15 @@ TEST(WriteReport, NotARunDirectoryIsAnInputError) {
   }
   o.run_dir = d / "absent";
   EXPECT_THROW(write_report(o, py), InputError);
+  // A replay batch: reports are per log, and the message says so.
+  test::write_file(d / "batch" / "batch.csv", "log\n");
+  o.run_dir = d / "batch";
+  try {
+    write_report(o, py);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_TRUE(contains(e.what(), "batch of replays")) << e.what();
+  }
 }
 
 }  // namespace

@@ -7,11 +7,13 @@
 
 #include <cmath>
 #include <map>
+#include <random>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "io/config.hpp"
 #include "io/dataset_writer.hpp"
+#include "io/log_format.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 #include "report/subprocess.hpp"
@@ -205,6 +207,107 @@ TEST(WriteReport, NotThePapersScenarioHasNoPaperColumn) {
   const std::string md = read_text(r.markdown);
   EXPECT_FALSE(contains(md, "paper (simulation")) << md;
   EXPECT_TRUE(contains(md, "## Outcome")) << md;
+}
+
+
+/// A replay.csv with every column of io::logfmt::kReplayColumns: a ship doing 5 m/s north with a
+/// 1 m/s sway oscillation, estimates off by a small error, NIS with chi-square-like values.
+void write_replay_csv(const fs::path& file) {
+  std::string s;
+  for (const auto& c : io::logfmt::kReplayColumns) s += (s.empty() ? "" : ",") + std::string(c);
+  s += "\n";
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01;
+  const char* states[] = {"Rendezvous", "Ibvs1", "Ibvs2", "Ibvs3", "Landing"};
+  for (int k = 0; k < 600; ++k) {
+    const double t = 0.1 * k;
+    std::map<std::string, std::string> v;
+    const auto f = [](double x) { return std::to_string(x); };
+    const double vn = 5.0 + 0.3 * std::sin(0.5 * t), ve = std::sin(0.8 * t);
+    v["t_s"] = f(t);
+    v["state"] = states[std::min(4, k / 120)];
+    v["velocity_source"] = "IbvsFeedForward";
+    v["ibvs_level"] = std::to_string(std::min(3, k / 120));
+    v["cmd_vn_mps"] = f(vn + 0.2 * n01(rng));
+    v["cmd_ve_mps"] = f(ve + 0.2 * n01(rng));
+    v["cmd_vd_mps"] = f(0.3);
+    v["cmd_yaw_rate_radps"] = f(0.01 * n01(rng));
+    v["log_cmd_vn_mps"] = v["cmd_vn_mps"];
+    v["log_cmd_ve_mps"] = v["cmd_ve_mps"];
+    v["log_cmd_vd_mps"] = v["cmd_vd_mps"];
+    v["log_cmd_yaw_rate_radps"] = v["cmd_yaw_rate_radps"];
+    v["est_valid"] = "1";
+    v["est_vn_mps"] = f(vn + 0.05 * n01(rng));
+    v["est_ve_mps"] = f(ve + 0.05 * n01(rng));
+    v["est_var_vn_m2s2"] = v["est_var_ve_m2s2"] = f(0.0025);
+    v["gps_vn_mps"] = f(vn + 0.08 * n01(rng));
+    v["gps_ve_mps"] = f(ve + 0.08 * n01(rng));
+    v["true_vn_mps"] = f(vn);
+    v["true_ve_mps"] = f(ve);
+    double chi4 = 0, chi2 = 0;
+    for (int i = 0; i < 4; ++i) chi4 += std::pow(n01(rng), 2);
+    for (int i = 0; i < 2; ++i) chi2 += std::pow(n01(rng), 2);
+    v["nis_gps"] = f(chi4);
+    v["nis_gps_dof"] = "4";
+    if (k >= 120) {
+      v["nis_cam"] = f(chi2);
+      v["nis_cam_dof"] = "2";
+    }
+    v["vis1"] = v["vis2"] = v["vis3"] = "1";
+    std::string row;
+    for (const auto& c : io::logfmt::kReplayColumns) row += (row.empty() ? "" : ",") + v[std::string(c)];
+    s += row + "\n";
+  }
+  test::write_file(file, s);
+}
+
+TEST(WriteReport, ReplayOutputHasVelocityNisAndCommands) {
+  REQUIRE_PYTHON(py);
+  const auto d = test::scratch_dir();
+  write_replay_csv(d / "rep" / "replay.csv");
+  test::write_file(d / "rep" / "scores.json",
+                   R"({"mode": "gps_and_camera", "ticks": 600, "vel_rmse_n_mps": 0.05,)"
+                   R"( "nis_gps": {"updates": 600, "dof": 4, "mean": 4.0, "in_band_fraction": 0.95}})");
+  ASSERT_EQ(detect_run_kind(d / "rep"), RunKind::Replay);
+  ReportOptions o;
+  o.run_dir = d / "rep";
+  const ReportResult r = write_report(o, py);
+  EXPECT_EQ(r.kind, RunKind::Replay);
+  expect_figures(py, r, d / "rep" / "report",
+                 {{"replay_velocity.png", {900, 560}}, {"replay_nis.png", {900, 560}}, {"replay_commands.png", {900, 720}}});
+  const std::string md = read_text(r.markdown);
+  EXPECT_TRUE(contains(md, "| `nis_gps.mean` | 4 |")) << md;
+  EXPECT_TRUE(contains(md, "| `mode` | gps_and_camera |")) << md;
+}
+
+TEST(WriteReport, TuneOutputHasConvergence) {
+  REQUIRE_PYTHON(py);
+  const auto d = test::scratch_dir();
+  // The header tools/verbs/tune.cpp writes, then one column per tuned key.
+  std::string trace =
+      "iteration,cost,cost_change,gradient_max_norm,step_norm,trust_region_radius,step_is_successful,"
+      "runs_simulated,ibvs.k_per_px,estimator.gps.q_psd\n";
+  for (int i = 0; i < 8; ++i) {
+    char b[256];
+    std::snprintf(b, sizeof b, "%d,%.6g,%.6g,1,1,1e4,%d,%d,%.6g,%.6g\n", i, 10.0 * std::exp(-0.6 * i) + 1.0, -0.5,
+                  i == 3 ? 0 : 1, 20 * (i + 1), 0.01 * (1 + 0.2 * i), 1.0 / (1 + i));
+    trace += b;
+  }
+  test::write_file(d / "tune" / "trace.csv", trace);
+  test::write_file(d / "tune" / "report.json",
+                   R"({"closed_loop": {"initial_cost": 11.0, "final_cost": 1.1, "iterations": 7,)"
+                   R"( "ceres_full_report": "long\ntext"}})");
+  test::write_file(d / "tune" / "tuned.toml", "[ibvs]\nk_per_px = 0.024\n");
+  ASSERT_EQ(detect_run_kind(d / "tune"), RunKind::Tune);
+  ReportOptions o;
+  o.run_dir = d / "tune";
+  const ReportResult r = write_report(o, py);
+  EXPECT_EQ(r.kind, RunKind::Tune);
+  expect_figures(py, r, d / "tune" / "report", {{"tune_convergence.png", {900, 640}}});
+  const std::string md = read_text(r.markdown);
+  EXPECT_TRUE(contains(md, "| `closed_loop.final_cost` | 1.1 |")) << md;
+  EXPECT_FALSE(contains(md, "ceres_full_report")) << md;
+  EXPECT_TRUE(contains(md, "tuned.toml")) << md;
 }
 
 }  // namespace

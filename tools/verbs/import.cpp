@@ -1,16 +1,162 @@
-// ffibvs import: placeholder registered so the verb list is fixed; its owner replaces this file.
-#include <iostream>
+// ffibvs import: real flight logs to a dataset directory (lib/io/importers.hpp, docs/import.md).
+//   ffibvs import px4 --uav PREFIX [--ship PREFIX] --out DIR
+//   ffibvs import nmea FILE --out DIR
+//   ffibvs import detections FILE --out DIR
+// Several imports may fill one directory: DIR/import.json keeps the shared origin and clock.
 
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "io/dataset_writer.hpp"
+#include "io/importers.hpp"
+#include "io/log_format.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {
 
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Common {
+  std::string out;
+  bool force = false;
+};
+
+void add_common(CLI::App* c, Common& o) {
+  c->add_option("--out,-o", o.out, "dataset directory (created; other streams in it are kept)")->required();
+  c->add_flag("--force", o.force, "replace streams this import writes if they exist");
+}
+
+fs::path prepare(const Common& o, std::initializer_list<std::string_view> files) {
+  const fs::path dir(o.out);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) throw InputError(dir.string() + ": cannot create: " + ec.message());
+  if (!o.force)
+    for (std::string_view f : files)
+      if (fs::exists(dir / f)) throw InputError((dir / f).string() + ": exists (use --force)");
+  return dir;
+}
+
+void print_stats(const char* what, const io::ImportStats& s) {
+  std::cerr << "import " << what << ": " << s.lines << " lines, " << s.used << " samples";
+  if (s.bad_checksum) std::cerr << ", " << s.bad_checksum << " bad checksum";
+  if (s.partial) std::cerr << ", " << s.partial << " partial";
+  if (s.malformed) std::cerr << ", " << s.malformed << " malformed";
+  if (s.unsupported) std::cerr << ", " << s.unsupported << " other sentences";
+  if (s.no_fix) std::cerr << ", " << s.no_fix << " epochs without fix/velocity";
+  if (s.invalid_rows) std::cerr << ", " << s.invalid_rows << " invalid rows";
+  std::cerr << " (skipped, never repaired)\n";
+}
+
+std::string touchdown_json(const io::TouchdownLog& t) {
+  nlohmann::json j;
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  j["touchdown"] = t.touchdown;
+  j["source"] = "px4 landing_target_pose at vehicle_land_detected.landed";
+  if (t.touchdown) {
+    j["t_touchdown_s"] = num(t.t_s);
+    if (std::isfinite(t.p_D_m.x())) {
+      j["touchdown_x_D_m"] = t.p_D_m.x();
+      j["touchdown_y_D_m"] = t.p_D_m.y();
+    }
+    if (std::isfinite(t.error_m)) j["touchdown_error_m"] = t.error_m;
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace
+
 Verb import_verb() {
   return {"import", [](CLI::App& app) -> std::function<int()> {
-            app.add_subcommand("import", "(not built yet)");
-            return [] {
-              std::cerr << "ffibvs import: not implemented in this build\n";
-              return kExitFailure;
+            auto* cmd = app.add_subcommand("import", "Convert flight logs (PX4 ulog2csv, NMEA 0183, detections CSV) "
+                                                     "into a dataset directory (docs/import.md)");
+            cmd->require_subcommand(1);
+            auto which = std::make_shared<std::string>();
+
+            struct Px4 : Common {
+              std::string uav, ship;
+              int instance = 0;
+              double ship_clock_offset_s = std::nan(""), link_latency_s = 0.0;
+            };
+            auto px4 = std::make_shared<Px4>();
+            auto* p = cmd->add_subcommand("px4", "PX4 topics as written by pyulog's ulog2csv");
+            p->add_option("--uav", px4->uav, "UAV log prefix: files PREFIX_<topic>_<instance>.csv")->required();
+            p->add_option("--ship", px4->ship, "ship Pixhawk log prefix (the ship's GPS/INS)");
+            p->add_option("--instance", px4->instance, "topic instance")->capture_default_str();
+            p->add_option("--ship-clock-offset-s", px4->ship_clock_offset_s,
+                          "ship clock minus UAV clock [s] (default: from GPS time_utc_usec)");
+            p->add_option("--link-latency-s", px4->link_latency_s, "ship -> UAV link delay [s]")->capture_default_str();
+            add_common(p, *px4);
+            p->callback([which] { *which = "px4"; });
+
+            struct Nmea : Common {
+              std::string file;
+              double rx_latency_s = 0.0;
+            };
+            auto nmea = std::make_shared<Nmea>();
+            auto* n = cmd->add_subcommand("nmea", "NMEA 0183 from the ship's GNSS (GGA, RMC, VTG, HDT)");
+            n->add_option("file", nmea->file, "NMEA text file")->required()->check(CLI::ExistingFile);
+            n->add_option("--rx-latency-s", nmea->rx_latency_s, "t_rx_s = t_s + this [s]")->capture_default_str();
+            add_common(n, *nmea);
+            n->callback([which] { *which = "nmea"; });
+
+            struct Det : Common {
+              std::string file;
+              double rx_latency_s = 0.0;
+            };
+            auto det = std::make_shared<Det>();
+            auto* d = cmd->add_subcommand("detections", "the mission computer's detections CSV");
+            d->add_option("file", det->file, "detections CSV (docs/import.md)")->required();
+            d->add_option("--rx-latency-s", det->rx_latency_s, "t_rx_s = t + this when there is no rx_time_us [s]")
+                ->capture_default_str();
+            add_common(d, *det);
+            d->callback([which] { *which = "detections"; });
+
+            return [which, px4, nmea, det] {
+              if (*which == "px4") {
+                const fs::path dir = prepare(*px4, {io::logfmt::kUavNavFile});
+                if (!px4->ship.empty() && !px4->force && fs::exists(dir / io::logfmt::kShipNavFile))
+                  throw InputError((dir / io::logfmt::kShipNavFile).string() + ": exists (use --force)");
+                io::ImportFrame frame = io::read_import_frame(dir);
+                io::Px4Options opt;
+                opt.uav_prefix = px4->uav;
+                if (!px4->ship.empty()) opt.ship_prefix = px4->ship;
+                opt.instance = px4->instance;
+                if (!std::isnan(px4->ship_clock_offset_s)) opt.ship_clock_offset_s = px4->ship_clock_offset_s;
+                opt.link_latency_s = px4->link_latency_s;
+                const io::Px4Import r = io::import_px4(opt, frame);
+                io::write_file_atomic(dir / io::logfmt::kUavNavFile, io::uav_nav_csv(r.uav_nav));
+                if (opt.ship_prefix)
+                  io::write_file_atomic(dir / io::logfmt::kShipNavFile, io::ship_nav_csv(r.ship_nav, "px4"));
+                if (r.touchdown) io::write_file_atomic(dir / io::logfmt::kTouchdownFile, touchdown_json(*r.touchdown));
+                io::write_file_atomic(dir / "import.json", io::import_frame_json(frame));
+                print_stats("px4 uav", r.uav_stats);
+                if (opt.ship_prefix) print_stats("px4 ship", r.ship_stats);
+              } else if (*which == "nmea") {
+                const fs::path dir = prepare(*nmea, {io::logfmt::kShipNavFile});
+                io::ImportFrame frame = io::read_import_frame(dir);
+                std::ifstream in(nmea->file, std::ios::binary);
+                if (!in) throw InputError(nmea->file + ": cannot open");
+                io::ImportStats st;
+                const auto v = io::import_nmea(in, frame, io::NmeaOptions{nmea->rx_latency_s}, st);
+                if (v.empty()) throw InputError(nmea->file + ": no usable epoch (fix + velocity)");
+                io::write_file_atomic(dir / io::logfmt::kShipNavFile, io::ship_nav_csv(v, "nmea"));
+                io::write_file_atomic(dir / "import.json", io::import_frame_json(frame));
+                print_stats("nmea", st);
+              } else {
+                const fs::path dir = prepare(*det, {io::logfmt::kDetectionsFile});
+                io::ImportFrame frame = io::read_import_frame(dir);
+                io::ImportStats st;
+                const auto v = io::import_detections(det->file, frame, det->rx_latency_s, st);
+                io::write_file_atomic(dir / io::logfmt::kDetectionsFile, io::detections_csv(v));
+                io::write_file_atomic(dir / "import.json", io::import_frame_json(frame));
+                print_stats("detections", st);
+              }
+              return kExitOk;
             };
           }};
 }
