@@ -1,6 +1,6 @@
 // Replay throughput: CSV parsing (CsvReader on csv.h + from_chars vs a naive iostream parser) and
-// end-to-end replay (read_dataset + run_replay) of a simulated dataset. Counter "rows/s": input
-// CSV rows (one per navigation sample, one per detected tag / empty frame).
+// end-to-end replay (read_dataset + run_replay) of a simulated dataset. Counter "rows/s": data rows
+// of every CSV read (navigation samples, detection rows, truth, commands, events).
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -29,8 +29,10 @@ const fs::path& big_csv() {
     std::mt19937_64 rng(1);
     std::normal_distribution<double> n;
     std::string s;
-    for (std::size_t i = 0; i < io::logfmt::kUavNavColumns.size(); ++i)
-      s += (i ? "," : "") + std::string(io::logfmt::kUavNavColumns[i]);
+    for (std::size_t i = 0; i < io::logfmt::kUavNavColumns.size(); ++i) {
+      if (i) s.push_back(',');
+      s.append(io::logfmt::kUavNavColumns[i]);
+    }
     s += '\n';
     char buf[64];
     for (long r = 0; r < kRows; ++r) {
@@ -105,6 +107,7 @@ const SimData& sim_data() {
     x.d = io::read_dataset(x.dir);
     x.rows = static_cast<long>(x.d.ship_nav.size() + x.d.uav_nav.size());
     for (const auto& f : x.d.camera) x.rows += std::max(1, f.m.count);
+    x.rows += static_cast<long>(x.d.truth.size() + x.d.commands.size() + x.d.events.size());
     return x;
   }();
   return s;

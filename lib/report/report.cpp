@@ -238,9 +238,10 @@ std::string sim_summary_table(const json& s, bool paper, double ship_speed_mps) 
   const int runs = s.value("runs", 0);
   row("runs", std::to_string(runs), P(std::to_string(PaperNumbers::kRuns)));
   row("successful landings", std::to_string(s.value("successes", 0)) + " (" +
-                                 fmt(100.0 * s.value("success_rate", 0.0), 0) + " %)", P("all (10 of 10 reported)"));
+                                 fmt(100.0 * s.value("success_rate", 0.0), 0) + " %)", P("— (no criterion given)"));
   row("touchdowns (in Landing state)", std::to_string(s.value("touchdowns", 0)) + " (" +
-                                           std::to_string(s.value("touchdowns_in_landing_state", 0)) + ")", P("—"));
+                                           std::to_string(s.value("touchdowns_in_landing_state", 0)) + ")",
+      P("10 (a touchdown error for each run)"));
   row("sea / deck collisions / timeouts", std::to_string(s.value("sea", 0)) + " / " +
                                               std::to_string(s.value("deck_collisions", 0)) + " / " +
                                               std::to_string(s.value("timeouts", 0)), P("—"));

@@ -205,11 +205,10 @@ ClosedLoopResult tune_closed_loop(const stack::StackParams& base, const std::vec
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-4;
   so.initial_trust_region_radius = options.initial_trust_region_radius;
-  // With bounds, Ceres' trust region follows each step with a projected Armijo line search.
-  // With cubic interpolation it evaluates the gradient (a Jacobian: 2n + 1 closed-loop runs
-  // per block) at every trial point; bisection needs costs only (one run per block).
-  so.line_search_interpolation_type = ceres::BISECTION;
-  so.max_num_line_search_step_size_iterations = 3;
+  // With bounds, Ceres' trust region follows each step with a projected Armijo line search
+  // whose cubic interpolation evaluates a Jacobian at its trial point (2n + 1 runs per block).
+  // Bisection would need costs only, but on this piecewise-constant objective it shrinks the
+  // step to nothing and stops on the function tolerance (measured): Ceres' defaults are kept.
   so.num_threads = options.threads;
   so.update_state_every_iteration = true;  // the callback reads u
   so.logging_type = ceres::SILENT;

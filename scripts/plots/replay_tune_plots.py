@@ -2,7 +2,6 @@
 `ffibvs tune` output (trace.csv: iteration, cost, then Ceres and parameter columns). Columns are
 read by name; a missing one gives a panel that says so, not a crash."""
 
-import math
 
 import numpy as np
 
@@ -145,22 +144,30 @@ def tune_convergence(figs, trace, label):
     for p in params:
         v = trace.num(p)
         ok = np.isfinite(v)
-        if not ok.any() or v[ok][0] == 0:
+        if not ok.any():
             continue
-        a2.plot(it, v / v[ok][0], "o-", ms=2.5, lw=1.0, label="%s (%.3g -> %.3g)" % (p, v[ok][0], v[ok][-1]))
+        v0 = v[ok][0]
+        span = float(np.max(np.abs(v[ok] - v0)))
+        # Relative to the initial value; a parameter starting at (numerically) zero is scaled by
+        # its largest change instead, so the curve stays readable.
+        scale = abs(v0) if abs(v0) > 1e-9 * max(span, 1e-300) and abs(v0) > 1e-12 else max(span, 1e-300)
+        a2.plot(it, (v - v0) / scale, "o-", ms=2.5, lw=1.0,
+                label="%s (%.4g -> %.4g)%s" % (p, v0, v[ok][-1], "" if scale == abs(v0) else ", / max change"))
         drawn += 1
     if drawn:
-        a2.set_yscale("log")
-        a2.set_ylabel("value / initial value")
-        a2.grid(alpha=0.3, which="both")
+        a2.axhline(0, color="#999", lw=0.6)
+        a2.set_ylabel("(value - initial) / |initial|")
+        a2.grid(alpha=0.3)
         a2.legend(fontsize=7)
     else:
         no_data(a2, "no parameter columns in trace.csv")
     a2.set_xlabel("iteration")
+    from matplotlib.ticker import MaxNLocator
+    a2.xaxis.set_major_locator(MaxNLocator(integer=True))
     fig.tight_layout()
     figs.save(fig, "tune_convergence.png", SECTION_TUNE, "Tuning convergence",
-              "Cost of each Ceres iteration (crosses: rejected steps) and the tuned parameters relative "
-              "to their initial values.")
+              "Cost of each Ceres iteration (crosses: rejected steps) and the relative change of each tuned "
+              "parameter from its initial value.")
 
 
 def replay_figures(figs, rep, label):

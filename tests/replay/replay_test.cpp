@@ -101,6 +101,28 @@ TEST(RunReplay, CameraOnlyWithoutShipNav) {
   EXPECT_GT(r.scores.camera.updates, 0);
 }
 
+// Estimator-only replay (for tuning): the same estimates as the full replay, every update's NIS,
+// and a different estimator setting changes the NIS.
+TEST(RunEstimatorOnly, MatchesFullReplayAndSeesNoiseSettings) {
+  const SimRun& s = sim_run();
+  const Dataset d = io::dataset_from_world(s.rec, &s.out);
+  const ReplayResult full = run_replay(s.sp, d);
+  const EstimatorReplay e = run_estimator_only(s.sp, s.sp.estimator, d);
+  ASSERT_EQ(e.ticks.size(), full.steps.size());
+  for (std::size_t k = 0; k < e.ticks.size(); ++k) {
+    ASSERT_EQ(e.ticks[k].est.valid, full.steps[k].step.estimate.valid);
+    ASSERT_EQ(e.ticks[k].est.fused.v_NE_mps, full.steps[k].step.estimate.fused.v_NE_mps);
+  }
+  EXPECT_EQ(static_cast<int>(e.gps_nis.size()), full.scores.gps.updates);
+  EXPECT_EQ(static_cast<int>(e.camera_nis.size()), full.scores.camera.updates);
+  EXPECT_DOUBLE_EQ(e.gps.mean, full.scores.gps.mean);
+  EXPECT_DOUBLE_EQ(e.vel_rmse_NE_mps.x(), full.scores.vel_rmse_NE_mps.x());
+  estimation::EstimatorParams bigger = s.sp.estimator;
+  bigger.gps.r_vel_m2s2 *= 100.0;  // 10x the velocity noise std: the GPS NIS must fall
+  const EstimatorReplay b = run_estimator_only(s.sp, bigger, d);
+  EXPECT_LT(b.gps.mean, 0.5 * e.gps.mean);
+}
+
 TEST(RunReplay, GridTicksMatchWorldTicks) {
   const SimRun& s = sim_run();
   Dataset d = io::dataset_from_world(s.rec, &s.out);

@@ -43,10 +43,13 @@ std::string read_text(const fs::path& f) {
   return s.str();
 }
 
+// The search runs each candidate (a matplotlib import): do it once per process.
 std::optional<PythonFound> python_or_skip_reason(std::string& reason) {
-  const char* path = std::getenv("PATH");
-  const char* env = std::getenv("FFIBVS_PYTHON");
-  const PythonSearch s = find_python({"", env ? env : "", path ? path : ""});
+  static const PythonSearch s = [] {
+    const char* path = std::getenv("PATH");
+    const char* env = std::getenv("FFIBVS_PYTHON");
+    return find_python({"", env ? env : "", path ? path : ""});
+  }();
   if (!s.found) reason = s.error_message();
   return s.found;
 }

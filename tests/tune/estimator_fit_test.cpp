@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 namespace ffibvs::tune {
 namespace {
@@ -63,11 +64,12 @@ TEST(NegativeLogLikelihood, IsLowestNearTheTruth) {
   }
 }
 
-// Recovery of the spectral density within 20 %. Tolerance: over seeds 1..8 of this exact set-up
-// (4 GPS series x 3000 steps at 10 Hz) the ML estimate of q scatters by about 6 % (1 sigma,
-// measured when the test was written), so 20 % is >3 sigma for any seed while a fit that
-// mis-weights the innovations (a wrong S, a wrong Q(dt)) misses by far more; r_pos_m2 and
-// r_vel_m2s2 are pinned much more tightly by 24000 measurements (scatter ~1-2 %): 10 %.
+// Recovery of the spectral density within 20 %. Tolerance: the test below measures the scatter
+// of the ML estimate of q over 6 seeds of this exact set-up (4 GPS series x 3000 steps at
+// 10 Hz) and requires it under 8 % (1 sigma; measured 3.8 %, mean 0.99 of the truth), so 20 %
+// is > 2.5 sigma even at the limit and ~5 sigma as measured, while a fit
+// that mis-weights the innovations (a wrong S, a wrong Q(dt)) misses by far more; r_pos_m2 and
+// r_vel_m2s2 are pinned much more tightly by 24000 measurements: 10 %.
 TEST(FitSourceNoise, LikelihoodRecoversTheKnownNoise) {
   const auto d = data(NoiseSource::Gps, 4, 3000, 101);
   NoiseFitOptions o;
@@ -80,6 +82,22 @@ TEST(FitSourceNoise, LikelihoodRecoversTheKnownNoise) {
   EXPECT_NEAR(r.fitted.r_pos_m2 / truth().r_pos_m2, 1.0, 0.10);
   EXPECT_NEAR(r.fitted.r_vel_m2s2 / truth().r_vel_m2s2, 1.0, 0.10);
   EXPECT_FALSE(r.trace.empty());
+}
+
+// The estimator of q is (nearly) unbiased and its scatter over seeds is what the 20 % tolerance
+// above assumes.
+TEST(FitSourceNoise, LikelihoodScatterOverSeedsIsSmall) {
+  NoiseFitOptions o;
+  o.fit = {"q_psd", "r_pos_m2", "r_vel_m2s2"};
+  std::vector<double> q;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed)
+    q.push_back(fit_source_noise(data(NoiseSource::Gps, 4, 3000, 1000 * seed), wrong_start(), o).fitted.q_psd);
+  double m = 0.0, v = 0.0;
+  for (double x : q) m += x / q.size();
+  for (double x : q) v += (x - m) * (x - m) / (q.size() - 1);
+  std::cout << "q estimates / truth: mean " << m << ", std " << std::sqrt(v) << "\n";
+  EXPECT_NEAR(m, truth().q_psd, 0.08);
+  EXPECT_LT(std::sqrt(v), 0.08);
 }
 
 TEST(FitSourceNoise, LikelihoodRecoversCameraNoise) {

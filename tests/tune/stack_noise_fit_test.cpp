@@ -11,14 +11,14 @@
 namespace ffibvs::tune {
 namespace {
 
-struct Setup {
+struct SimData {
   stack::StackParams stack;
   std::vector<replay::Dataset> data;
 };
 
-Setup setup(int runs) {
+SimData sim_data(int runs) {
   const io::Config c = io::Config::load(std::string(FFIBVS_SOURCE_DIR) + "/configs/paper_ss4.toml");
-  Setup s{io::read_stack_params(c), {}};
+  SimData s{io::read_stack_params(c), {}};
   const sim::WorldParams w = io::read_world_params(c);
   for (int i = 0; i < runs; ++i) {
     sim::WorldRecord rec;
@@ -31,7 +31,7 @@ Setup setup(int runs) {
 // Starting with a GPS q 100x too small (the fused velocity then lags the ship's surge/sway),
 // the fit on the fused velocity error must lower that error and raise q.
 TEST(FitStackNoise, FusedVelocityErrorLowersTheError) {
-  Setup s = setup(2);
+  SimData s = sim_data(2);
   s.stack.estimator.gps.q_psd = 0.01;
   s.stack.estimator.camera.q_psd = 0.01;
   StackNoiseFitOptions o;
@@ -53,7 +53,7 @@ TEST(FitStackNoise, FusedVelocityErrorLowersTheError) {
 }
 
 TEST(FitStackNoise, NisResidualsAreStandardisedWindowMeans) {
-  Setup s = setup(1);
+  SimData s = sim_data(1);
   StackNoiseFitOptions o;
   o.objective = StackNoiseObjective::NisConsistency;
   o.nis_window = 20;
