@@ -225,11 +225,11 @@ Dataset dataset_from_world(const sim::WorldRecord& rec, const sim::WorldOutcome*
   d.name = std::move(name);
   d.has_ship_nav = true;
   d.ship_nav.reserve(rec.ship_nav.size());
-  for (const auto& x : rec.ship_nav) d.ship_nav.push_back({x.t_delivered_s, x.m});
+  for (const auto& x : rec.ship_nav) d.ship_nav.push_back({x.t_rx_s, x.m});
   d.uav_nav.reserve(rec.uav_nav.size());
-  for (const auto& x : rec.uav_nav) d.uav_nav.push_back({x.t_delivered_s, x.m});
+  for (const auto& x : rec.uav_nav) d.uav_nav.push_back({x.t_rx_s, x.m});
   d.camera.reserve(rec.camera.size());
-  for (const auto& x : rec.camera) d.camera.push_back({x.t_delivered_s, x.m});
+  for (const auto& x : rec.camera) d.camera.push_back({x.t_rx_s, x.m});
   d.truth.reserve(rec.ticks.size());
   d.commands.reserve(rec.ticks.size());
   for (const auto& t : rec.ticks) {

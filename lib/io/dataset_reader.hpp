@@ -75,8 +75,8 @@ struct Dataset {
 /// camera frames (the caller fills them, e.g. from images: vision::detect_images).
 Dataset read_dataset(const std::filesystem::path& dir, bool require_detections = true);
 
-/// The same dataset from an in-memory run: measurements with t_rx_s = the delivery tick (as the
-/// dataset writer records them), truth from the ticks, commands from the ticks' steps, events
+/// The same dataset from an in-memory run: measurements with t_rx_s = their reception time
+/// (sim::Delivered::t_rx_s, as the dataset writer records them), truth from the ticks, commands from the ticks' steps, events
 /// from the transitions, touchdown from `outcome` when given.
 Dataset dataset_from_world(const sim::WorldRecord& rec, const sim::WorldOutcome* outcome = nullptr,
                            std::string name = "sim");

@@ -50,7 +50,7 @@ std::string ship_nav_csv(const std::vector<sim::Delivered<stack::ShipNavSample>>
   std::string s = header(logfmt::kShipNavColumns);
   for (const auto& d : rows) {
     const auto& m = d.m;
-    s += num(m.t_s) + ',' + num(d.t_delivered_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
+    s += num(m.t_s) + ',' + num(d.t_rx_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
          ',' + num(m.p_W_m.z()) + ',' + num(m.v_W_mps.x()) + ',' + num(m.v_W_mps.y()) + ',' +
          num(m.v_W_mps.z()) + ',' + num(m.heading_rad) + ",sim\n";
   }
@@ -110,7 +110,7 @@ void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
     std::string s = header(logfmt::kUavNavColumns);
     for (const auto& d : rec.uav_nav) {
       const auto& m = d.m;
-      s += num(m.t_s) + ',' + num(d.t_delivered_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
+      s += num(m.t_s) + ',' + num(d.t_rx_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
            ',' + num(m.p_W_m.z()) + ',' + num(m.v_W_mps.x()) + ',' + num(m.v_W_mps.y()) + ',' +
            num(m.v_W_mps.z()) + ',' + num(m.attitude_rad.roll) + ',' + num(m.attitude_rad.pitch) +
            ',' + num(m.attitude_rad.yaw) + '\n';
@@ -121,7 +121,7 @@ void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
     std::string s = header(logfmt::kDetectionsColumns);
     for (const auto& d : rec.camera) {
       const auto& f = d.m;
-      const std::string t = num(f.t_s) + ',' + num(d.t_delivered_s) + ',';
+      const std::string t = num(f.t_s) + ',' + num(d.t_rx_s) + ',';
       if (f.count == 0) s += t + "-1,,,,,,,,\n";
       for (int k = 0; k < f.count; ++k) {
         const auto& det = f.detections[static_cast<std::size_t>(k)];

@@ -197,10 +197,16 @@ std::vector<double> replay_ticks(const Dataset& d, const ReplayOptions& o) {
       if (std::isnan(o.t_end_s) || c.t_s <= o.t_end_s + stack::kFeedTolerance_s) t.push_back(c.t_s);
     return t;
   }
-  const double t_end = std::isnan(o.t_end_s) ? d.last_rx_s() : o.t_end_s;
+  // Without an end time: up to the first tick at or after the last reception, so the last
+  // measurement is given to the stack (reception times fall between ticks).
+  const bool to_last_rx = std::isnan(o.t_end_s);
+  const double t_end = to_last_rx ? d.last_rx_s() : o.t_end_s;
   for (long k = 0;; ++k) {
     const double tk = static_cast<double>(k) / o.control_rate_hz;  // as run_world
-    if (tk > t_end + stack::kFeedTolerance_s) break;
+    if (tk > t_end + stack::kFeedTolerance_s) {
+      if (to_last_rx && (t.empty() || t.back() < t_end - stack::kFeedTolerance_s)) t.push_back(tk);
+      break;
+    }
     t.push_back(tk);
   }
   return t;

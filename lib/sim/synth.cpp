@@ -98,6 +98,7 @@ SynthRecord run_synth(const WorldParams& w, const SynthParams& sp, std::uint64_t
       if (!lost && !dropped && t_rx <= T) {
         Delivered<stack::ShipNavSample> m;
         m.t_delivered_s = t_rx;
+        m.t_rx_s = t + w.ship_nav.gps.latency_s + w.link.latency_s;  // as the world computes it
         m.m.t_s = t;
         m.m.p_W_m = d.p_W_pad_m + w_own * own + w_common * common_err;
         m.m.v_W_mps = d.v_W_pad_mps + w.ship_nav.gps.sigma_vel_mps * dv;

@@ -32,8 +32,9 @@ struct SynthTruth {
   DeckState deck;
 };
 
-/// The synthetic logs: ship GPS/INS samples as delivered (t_delivered_s on the control grid,
-/// after GPS + link latency; lost and dropped-out samples absent) and the truth.
+/// The synthetic logs: ship GPS/INS samples as delivered (t_rx_s = t_s + GPS + link latency,
+/// t_delivered_s the first control tick at or after it; lost and dropped-out samples absent) and
+/// the truth.
 struct SynthRecord {
   std::vector<Delivered<stack::ShipNavSample>> ship_nav;
   std::vector<SynthTruth> truth;

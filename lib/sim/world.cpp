@@ -603,17 +603,17 @@ void ClosedLoop::deliver(double t) {
       stack::Overloaded{
           [&](const InFlight<stack::ShipNavSample>& x) {
             stack_.add(x.m);
-            if (rec_) rec_->ship_nav.push_back({t, x.m});
+            if (rec_) rec_->ship_nav.push_back({t, x.t_arrival_s, x.m});
             ++out_.ship_samples_delivered;
           },
           [&](const InFlight<stack::UavNavSample>& x) {
             stack_.add(x.m);
-            if (rec_) rec_->uav_nav.push_back({t, x.m});
+            if (rec_) rec_->uav_nav.push_back({t, x.t_arrival_s, x.m});
             ++out_.uav_samples_delivered;
           },
           [&](const InFlight<stack::CameraFrame>& x) {
             stack_.add(x.m);
-            if (rec_) rec_->camera.push_back({t, x.m});
+            if (rec_) rec_->camera.push_back({t, x.t_arrival_s, x.m});
             ++out_.frames_delivered;
           }});
 }

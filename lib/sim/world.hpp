@@ -264,10 +264,17 @@ struct TickRecord {
   stack::StackStep step;
 };
 
-/// A measurement as delivered to the stack: delivery tick time and the sample (its own t_s).
+/// A measurement as delivered to the stack: its reception time, the control tick that consumed
+/// it, and the sample (with its own time of validity m.t_s).
 template <class M>
 struct Delivered {
+  /// Control tick at which the stack was given the sample [s]: the first tick with
+  /// t_rx_s <= tick + stack::kFeedTolerance_s.
   double t_delivered_s = 0.0;
+  /// Reception time [s]: sample time + sensor latency (+ link latency for the ship), computed as
+  /// the simulator's feed orders by it (stack/feed.hpp). This is the dataset's `t_rx_s` column, so
+  /// a replay from the files orders the measurements exactly as the simulator did.
+  double t_rx_s = 0.0;
   M m{};
 };
 

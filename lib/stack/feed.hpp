@@ -10,11 +10,8 @@
 /// Only the UAV/camera order matters to the stack: a camera frame is turned into a pad fix with
 /// the latest UAV attitude and position. A frame received at the same instant as a UAV sample
 /// was exposed earlier (camera latency exceeds navigation latency), so it goes first, with the
-/// older navigation sample. The same tie rule makes a log whose t_rx is the control tick that
-/// consumed the sample (all of a tick's measurements tie) replay as the simulator ran, as long as
-/// the UAV samples of a tick arrived after its ship samples and frames (the simulator's default:
-/// zero UAV latency, so they arrive on the tick). Exact replay for any latencies needs the true
-/// reception time in t_rx.
+/// older navigation sample. The simulator records in its datasets the t_rx it fed here (the
+/// true arrival time), so replay of a written dataset feeds the same order for any latencies.
 
 #include <algorithm>
 #include <cstddef>

@@ -154,17 +154,16 @@ ClosedLoopResult tune_closed_loop(const stack::StackParams& base, const std::vec
   if (scenarios.empty())
     throw InvalidParameter("tune.closed_loop.scenarios", "(none)", "at least one scenario");
   base.validate("");
-  const Coordinates coords(options.params, options.relative_step_size);
+  std::vector<double> start;
+  for (const ParamSpec& p : options.params) start.push_back(stack_value(base, p.key));
+  const Coordinates coords(options.params, options.relative_step_size, start);
   const std::size_t n = coords.size();
 
   ClosedLoopResult res;
-  std::vector<double> u(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v = stack_value(base, options.params[i].key);
-    u[i] = coords.to_u_feasible(i, v);
-    const bool inside = u[i] == coords.to_u(i, v);  // not clamped: report the exact start
-    res.initial_values.push_back(inside ? v : coords.to_value(i, u[i]));
-  }
+  // Every parameter starts at u = kStartU, where the map returns the start value exactly (the
+  // base value, or the margin point when the base value lies outside the box).
+  std::vector<double> u(n, Coordinates::kStartU);
+  for (std::size_t i = 0; i < n; ++i) res.initial_values.push_back(coords.start_value(i));
 
   std::atomic<long> runs{0};
   ceres::NumericDiffOptions nd;
@@ -191,13 +190,12 @@ ClosedLoopResult tune_closed_loop(const stack::StackParams& base, const std::vec
       functors.push_back(std::move(f));
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    problem.SetParameterLowerBound(u.data(), static_cast<int>(i), coords.u_lower());
-    problem.SetParameterUpperBound(u.data(), static_cast<int>(i), coords.u_upper());
-  }
+  // No Ceres bounds: the coordinate map keeps every u inside the value bounds (tunable.hpp), so
+  // Ceres runs plain Levenberg-Marquardt, which answers a cost-raising step by shrinking its
+  // trust region, not by the projected line search it runs when bounds are set.
 
   ceres::Solver::Options so;
-  so.minimizer_type = ceres::TRUST_REGION;  // bounds hold only with the trust-region solvers
+  so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = options.max_iterations;
@@ -205,10 +203,6 @@ ClosedLoopResult tune_closed_loop(const stack::StackParams& base, const std::vec
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-4;
   so.initial_trust_region_radius = options.initial_trust_region_radius;
-  // With bounds, Ceres' trust region follows each step with a projected Armijo line search
-  // whose cubic interpolation evaluates a Jacobian at its trial point (2n + 1 runs per block).
-  // Bisection would need costs only, but on this piecewise-constant objective it shrinks the
-  // step to nothing and stops on the function tolerance (measured): Ceres' defaults are kept.
   so.num_threads = options.threads;
   so.update_state_every_iteration = true;  // the callback reads u
   so.logging_type = ceres::SILENT;

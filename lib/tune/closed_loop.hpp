@@ -9,8 +9,9 @@
 /// (Huber or Cauchy) on their squared norm, so one wild run cannot dominate. Derivatives:
 /// ceres::DynamicNumericDiffCostFunction, CENTRAL, with NumericDiffOptions::relative_step_size
 /// raised to ClosedLoopOptions::relative_step_size (5-10 % of the bound box; tunable.hpp), since
-/// the objective is piecewise constant at the 1e-6 scale. Bounds: Ceres' trust region (LM) with
-/// SetParameterLower/UpperBound, pulled one step inside the value bounds (tunable.hpp).
+/// the objective is piecewise constant at the 1e-6 scale. Bounds: a smooth bounded coordinate map
+/// (sigmoid of an unbounded u, tunable.hpp), so Ceres runs unbounded Levenberg-Marquardt with its
+/// usual trust-region shrinking and no projected line search.
 /// Parallelism: Ceres evaluates residual blocks (= runs) on Solver::Options::num_threads threads.
 ///
 /// Pure: no clock, no I/O; progress goes to a caller callback.
@@ -108,7 +109,8 @@ struct ClosedLoopResult {
 using IterationProgress = std::function<void(const IterationRecord&)>;
 
 /// Fits options.params of `base` on scenarios x training seeds (file comment). The start is
-/// the base's values (clamped one step inside the bounds). Throws InvalidParameter for bad
+/// the base's values (moved Coordinates::kStartMargin inside the box if they are not); a
+/// parameter Ceres does not move keeps its start value bit for bit. Throws InvalidParameter for bad
 /// options (keys "tune.closed_loop.*").
 ClosedLoopResult tune_closed_loop(const stack::StackParams& base, const std::vector<Scenario>& scenarios,
                                   const ClosedLoopOptions& options, const IterationProgress& progress = {});

@@ -108,11 +108,26 @@ void ParamSpec::validate(std::string_view prefix) const {
                            "(" + check::fmt(lower) + ", inf) (above lower)");
 }
 
-Coordinates::Coordinates(std::vector<ParamSpec> specs, double relative_step_size)
+Coordinates::Coordinates(std::vector<ParamSpec> specs, double relative_step_size,
+                         const std::vector<double>& start_values)
     : specs_(std::move(specs)), rel_(relative_step_size) {
   check::open("tune", "relative_step_size", rel_, 0.0, 0.3 + 1e-12);
   for (std::size_t i = 0; i < specs_.size(); ++i)
     specs_[i].validate("tune.params[" + std::to_string(i) + "]");
+  if (start_values.size() != specs_.size())
+    throw InvalidParameter("tune.params", std::to_string(start_values.size()) + " start values",
+                           std::to_string(specs_.size()) + " (one per parameter)");
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
+    const double v = start_values[i];
+    const double lo = g(i, specs_[i].lower), hi = g(i, specs_[i].upper);
+    const bool defined = std::isfinite(v) && !(specs_[i].log_space && !(v > 0.0));
+    const double y = defined ? (g(i, v) - lo) / (hi - lo) : kStartMargin;
+    const bool kept = defined && y >= kStartMargin && y <= 1.0 - kStartMargin;
+    const double y0 = std::clamp(y, kStartMargin, 1.0 - kStartMargin);
+    start_kept_.push_back(kept);
+    start_v_.push_back(kept ? v : std::clamp(g_inv(i, lo + (hi - lo) * y0), specs_[i].lower, specs_[i].upper));
+    logit_y0_.push_back(std::log(y0) - std::log1p(-y0));
+  }
 }
 
 double Coordinates::g(std::size_t i, double v) const { return specs_[i].log_space ? std::log(v) : v; }
@@ -120,19 +135,40 @@ double Coordinates::g_inv(std::size_t i, double y) const {
   return specs_[i].log_space ? std::exp(y) : y;
 }
 
+double Coordinates::box_fraction(std::size_t i, double v) const {
+  const ParamSpec& s = specs_[i];
+  const double lo = g(i, s.lower), hi = g(i, s.upper);
+  return std::clamp((g(i, std::clamp(v, s.lower, s.upper)) - lo) / (hi - lo), 0.0, 1.0);
+}
+
 double Coordinates::to_u(std::size_t i, double v) const {
-  const double lo = g(i, specs_[i].lower), hi = g(i, specs_[i].upper);
-  return 1.0 + (g(i, v) - lo) / (hi - lo);
+  if (v == start_v_[i]) return kStartU;  // exact at the start
+  const double y = box_fraction(i, v);
+  if (y <= 0.0) return -kInf;
+  if (y >= 1.0) return kInf;
+  return kStartU + kWidth * (std::log(y) - std::log1p(-y) - logit_y0_[i]);
+}
+
+double Coordinates::y_of_u(std::size_t i, double u) const {
+  const double t = (u - kStartU) / kWidth + logit_y0_[i];
+  if (t >= 0.0) return 1.0 / (1.0 + std::exp(-t));  // stable logistic on both sides
+  const double e = std::exp(t);
+  return e / (1.0 + e);
 }
 
 double Coordinates::to_value(std::size_t i, double u) const {
-  const double lo = g(i, specs_[i].lower), hi = g(i, specs_[i].upper);
-  return g_inv(i, lo + (u - 1.0) * (hi - lo));
+  if (u == kStartU) return start_v_[i];  // exact at the start
+  const ParamSpec& s = specs_[i];
+  const double y = y_of_u(i, u);
+  if (y <= 0.0) return s.lower;  // the ends exactly (exp(ln x) need not be x)
+  if (y >= 1.0) return s.upper;
+  const double lo = g(i, s.lower), hi = g(i, s.upper);
+  return std::clamp(g_inv(i, lo + (hi - lo) * y), s.lower, s.upper);
 }
 
-double Coordinates::to_u_feasible(std::size_t i, double v) const {
-  const double u = specs_[i].log_space && !(v > 0.0) ? u_lower() : to_u(i, v);
-  return std::clamp(u, u_lower(), u_upper());
+double Coordinates::step_box_fraction(std::size_t i, double u) const {
+  const double h = std::max(std::sqrt(std::numeric_limits<double>::epsilon()), std::abs(u) * rel_);
+  return 0.5 * (y_of_u(i, u + h) - y_of_u(i, u - h));
 }
 
 stack::StackParams Coordinates::apply(const stack::StackParams& base, const double* u) const {

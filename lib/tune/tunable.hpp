@@ -3,14 +3,25 @@
 /// The landing-stack settings the tuner may fit, by config key, and how a fitted parameter is
 /// mapped to the coordinate Ceres sees.
 ///
-/// Coordinates. Ceres' central difference steps by max(sqrt(eps), |u| relative_step_size), so a
-/// coordinate near 0 gets a useless step (and c0_px = 0 gets sqrt(eps) px). Every parameter is
-/// therefore given to Ceres as
-///   u = 1 + (g(value) - g(lower)) / (g(upper) - g(lower)),   g = ln (log space) or identity,
-/// so u runs over [1, 2] across the bounds and Ceres' step is relative_step_size x u of the
-/// bound width in g units: with relative_step_size 0.05, a step of 5 % (at the lower bound) to
-/// 10 % (at the upper bound) of the box. A closed-loop objective is piecewise constant at small
-/// scales (discrete events: a tick earlier or later), so the step must be this coarse.
+/// Coordinates: a smooth bounded map, no Ceres bounds. Ceres' trust region with
+/// SetParameterLower/UpperBound follows every step with a projected line search, which on a
+/// piecewise-constant closed-loop objective shrinks a cost-raising first step to nothing (the
+/// parameters never move). So Ceres gets an unbounded coordinate u per parameter and runs plain
+/// Levenberg-Marquardt; the value is
+///   y     = sigmoid((u - kStartU) / kWidth + logit(y0))     (box fraction, in (0, 1))
+///   value = g_inv(g(lower) + (g(upper) - g(lower)) y),       g = ln (log space) or identity,
+/// clamped into [lower, upper] against round-off. Every finite u is a value inside the bounds, so
+/// neither a trust-region step nor a numeric-difference step can leave them. y0 is the box
+/// fraction of the start value (kept kStartMargin inside the box); the start is u = kStartU,
+/// where to_value returns the start value bit for bit (a parameter Ceres did not move is written
+/// back unchanged).
+///
+/// Step size. Ceres' central difference steps by max(sqrt(eps), |u| relative_step_size): at the
+/// start, kStartU r = 0.075 for r = 0.05, i.e. dy = 0.075 y0 (1 - y0) / kWidth, 7.5 % of the
+/// box at y0 = 0.5 and 5 % at y0 = 0.2. Near the start the map is y ~ y0 + (u - kStartU)
+/// 4 y0 (1 - y0), close to the affine box map u = 1 + y. A closed-loop objective is piecewise
+/// constant at small scales (discrete events: a tick earlier or later), so the step must be this
+/// coarse. Towards the bounds the sigmoid flattens (dy/du -> 0): steps in value shrink there.
 
 #include <string>
 #include <string_view>
@@ -57,30 +68,45 @@ struct ParamSpec {
 /// Maps parameter values to Ceres coordinates and back (file comment).
 class Coordinates {
  public:
+  static constexpr double kStartU = 1.5;        ///< Ceres coordinate of the start
+  static constexpr double kWidth = 0.25;        ///< u per unit of logit(y): dy/du = 1 at y = 1/2
+  static constexpr double kStartMargin = 0.05;  ///< the start's box fraction is kept in [m, 1 - m]
+
   /// specs (validated, prefix "tune.params"); relative_step_size in (0, 0.3] is the
-  /// NumericDiffOptions value the solver uses.
-  Coordinates(std::vector<ParamSpec> specs, double relative_step_size);
+  /// NumericDiffOptions value the solver uses; start_values[i] the start of parameter i [key
+  /// units] (moved kStartMargin inside the box if it is not; NaN or <= 0 in log space: the
+  /// lower margin).
+  Coordinates(std::vector<ParamSpec> specs, double relative_step_size, const std::vector<double>& start_values);
 
   std::size_t size() const { return specs_.size(); }
   const std::vector<ParamSpec>& specs() const { return specs_; }
-  /// Ceres coordinate of value v of parameter i.
+  /// The start of parameter i [key units]: the given start value when it lies inside the
+  /// margin, else the margin point.
+  double start_value(std::size_t i) const { return start_v_[i]; }
+  /// True when the given start value of parameter i was kept (not moved into the margin).
+  bool start_kept(std::size_t i) const { return start_kept_[i]; }
+  /// Box fraction y in [0, 1] of value v (g space; v is clamped into [lower, upper]).
+  double box_fraction(std::size_t i, double v) const;
+  /// Ceres coordinate of value v of parameter i: kStartU for the start value exactly; +-inf at
+  /// or beyond the bounds.
   double to_u(std::size_t i, double v) const;
-  /// Value of parameter i at coordinate u.
+  /// Value of parameter i at coordinate u, inside [lower, upper] for every u; the start value
+  /// exactly at u = kStartU.
   double to_value(std::size_t i, double u) const;
-  /// Ceres bounds (the same for every parameter): [1, 2] pulled inside by one numeric
-  /// difference step, 1/(1 - r) and 2/(1 + r), so that u +- r|u| stays inside the value bounds.
-  double u_lower() const { return 1.0 / (1.0 - rel_); }
-  double u_upper() const { return 2.0 / (1.0 + rel_); }
-  /// Coordinate of value v clamped into [u_lower(), u_upper()] (a feasible start for Ceres).
-  double to_u_feasible(std::size_t i, double v) const;
+  /// Half the box fraction spanned by Ceres' central difference at u, (y(u + h) - y(u - h)) / 2
+  /// with h = max(sqrt(eps), |u| relative_step_size).
+  double step_box_fraction(std::size_t i, double u) const;
   /// The stack parameters `base` with parameter values taken from coordinates u.
   stack::StackParams apply(const stack::StackParams& base, const double* u) const;
 
  private:
   double g(std::size_t i, double v) const;
   double g_inv(std::size_t i, double y) const;
+  double y_of_u(std::size_t i, double u) const;
   std::vector<ParamSpec> specs_;
   double rel_;
+  std::vector<double> start_v_, logit_y0_;
+  std::vector<bool> start_kept_;
 };
 
 }  // namespace ffibvs::tune

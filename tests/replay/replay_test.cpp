@@ -78,6 +78,41 @@ TEST(RunReplay, ReproducesLoggedCommandsFromWrittenDataset) {
   fs::remove_all(dir);
 }
 
+// Non-default latencies, not multiples of the 0.1 s tick: frames (0.07 s) and UAV samples
+// (0.03 s) arrive between ticks and in an order the tie rule alone cannot recover from the tick
+// (a tick's frame, exposed 0.1 s before, arrives after the UAV sample taken 0.1 s before it), so
+// the files must hold the true arrival times for the replay to give the simulator's feed order.
+TEST(RunReplay, ReproducesLoggedCommandsWithNonDefaultLatencies) {
+  SimRun s;
+  s.wp.timeout_s = 60.0;
+  s.wp.camera.camera.latency_s = 0.07;
+  s.wp.uav_nav.gps.latency_s = 0.03;
+  s.wp.link.latency_s = 0.13;
+  s.out = sim::run_world(s.sp, s.wp, 7, &s.rec);
+  ASSERT_GT(s.rec.ticks.size(), 100u);
+  int ibvs_ticks = 0;
+  for (const auto& tk : s.rec.ticks) ibvs_ticks += tk.step.ibvs_active;
+  EXPECT_GT(ibvs_ticks, 0) << "the run should reach IBVS for the test to cover the camera path";
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_replay_test_latency_ds";
+  fs::remove_all(dir);
+  io::write_world_dataset(dir, s.rec, s.out, io::DatasetMeta{});
+  const Dataset d = io::read_dataset(dir);
+  fs::remove_all(dir);
+  ASSERT_EQ(d.camera.size(), s.rec.camera.size());
+  ASSERT_EQ(d.uav_nav.size(), s.rec.uav_nav.size());
+  int rx_wrong = 0;  // frames whose t_rx_s is not the true arrival time, printed exactly
+  for (const auto& f : d.camera) rx_wrong += f.t_rx_s != f.m.t_s + 0.07;
+  EXPECT_EQ(rx_wrong, 0);
+  const ReplayResult r = run_replay(s.sp, d);
+  ASSERT_EQ(r.scores.commands_compared, static_cast<int>(s.rec.ticks.size()));
+  EXPECT_EQ(r.scores.state_mismatches, 0);
+  EXPECT_EQ(r.scores.command_max_abs_diff.maxCoeff(), 0.0);
+  // In memory (dataset_from_world) too.
+  const ReplayResult m = run_replay(s.sp, io::dataset_from_world(s.rec, &s.out));
+  EXPECT_EQ(m.scores.state_mismatches, 0);
+  EXPECT_EQ(m.scores.command_max_abs_diff.maxCoeff(), 0.0);
+}
+
 // A changed controller setting shows up as a command difference (the score can fail).
 TEST(RunReplay, ChangedSettingGivesCommandDifference) {
   const SimRun& s = sim_run();
@@ -135,6 +170,23 @@ TEST(RunReplay, GridTicksMatchWorldTicks) {
   d.commands.clear();
   o.ticks = TickSource::Logged;
   EXPECT_THROW(replay_ticks(d, o), std::invalid_argument);
+}
+
+// Without an end time, grid ticks run to the first tick at or after the last reception (which may
+// fall between ticks), so the last measurement reaches the stack.
+TEST(RunReplay, GridTicksWithoutEndCoverTheLastReception) {
+  const SimRun& s = sim_run();
+  Dataset d = io::dataset_from_world(s.rec, &s.out);
+  ReplayOptions o;
+  o.ticks = TickSource::Grid;
+  const double last = d.last_rx_s();
+  const std::vector<double> t = replay_ticks(d, o);
+  ASSERT_FALSE(t.empty());
+  EXPECT_GE(t.back(), last - stack::kFeedTolerance_s);
+  EXPECT_LT(t.back(), last + 1.0 / o.control_rate_hz);
+  if (t.size() >= 2) {
+    EXPECT_LT(t[t.size() - 2], last - stack::kFeedTolerance_s);
+  }
 }
 
 TEST(ReplayOptions, ValidateNamesKey) {

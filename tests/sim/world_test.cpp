@@ -277,13 +277,26 @@ TEST(World, LatencyDelaysDeliveryToTheFirstTickAfterIt) {
   const double dt = 1.0 / w.control_rate_hz;
   const auto first_tick_after = [&](double t) { return std::ceil((t - 1e-9) / dt) * dt; };
   ASSERT_GT(rec.camera.size(), 100u);
+  // t_rx_s: the true arrival time (sample time + latency, exactly as the feed computes it);
+  // t_delivered_s: the first control tick at or after it.
   for (const auto& d : rec.camera) {
+    EXPECT_EQ(d.t_rx_s, d.m.t_s + 0.25);
     EXPECT_NEAR(d.t_delivered_s, first_tick_after(d.m.t_s + 0.25), 1e-9);
     EXPECT_GE(d.t_delivered_s - d.m.t_s, 0.25 - 1e-9);
+    EXPECT_LT(d.t_delivered_s - d.t_rx_s, dt - 1e-9);
   }
   ASSERT_GT(rec.uav_nav.size(), 100u);
-  for (const auto& d : rec.uav_nav) EXPECT_NEAR(d.t_delivered_s, first_tick_after(d.m.t_s + 0.15), 1e-9);
-  for (const auto& d : rec.ship_nav) EXPECT_NEAR(d.t_delivered_s, d.m.t_s, 1e-9);  // zero latency: same tick
+  int uav_between_ticks = 0;
+  for (const auto& d : rec.uav_nav) {
+    EXPECT_EQ(d.t_rx_s, d.m.t_s + 0.15);
+    EXPECT_NEAR(d.t_delivered_s, first_tick_after(d.m.t_s + 0.15), 1e-9);
+    uav_between_ticks += d.t_delivered_s - d.t_rx_s > 1e-6;  // 7 Hz + 0.15 s: mostly off the grid
+  }
+  EXPECT_GT(uav_between_ticks, static_cast<int>(rec.uav_nav.size()) / 2);
+  for (const auto& d : rec.ship_nav) {  // zero latency: received at the sample time, same tick
+    EXPECT_EQ(d.t_rx_s, d.m.t_s);
+    EXPECT_NEAR(d.t_delivered_s, d.m.t_s, 1e-9);
+  }
   // Samples carry their own time stamps, on their own grids.
   EXPECT_NEAR(rec.uav_nav[3].m.t_s, 3.0 / 7.0, 1e-12);
 }

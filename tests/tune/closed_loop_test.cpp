@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
+#include <mutex>
 #include <random>
 
 namespace ffibvs::tune {
@@ -101,21 +104,66 @@ TEST(TuneClosedLoop, FindsTheKnownOptimumAndLowersTheCost) {
 }
 
 TEST(TuneClosedLoop, StaysInsideItsBoundsWhenTheOptimumIsOutside) {
+  // Every evaluation Ceres asks for (trust-region candidates and numeric-difference probes) is
+  // recorded: the coordinate map must keep all of them inside the box.
+  struct Seen {
+    std::mutex m;
+    double k_min = INFINITY, k_max = -INFINITY, c_min = INFINITY, c_max = -INFINITY;
+    long n = 0;
+  };
+  auto seen = std::make_shared<Seen>();
   ClosedLoopOptions o = toy_options();
   o.params[0] = {"ibvs.k_per_px", 0.001, 0.01, true};  // k* = 0.02 is above the box
   o.params[1] = {"ibvs.c0_px", -100.0, 0.0, false};     // c0* = 40 is above the box
+  o.run = [seen](const stack::StackParams& p, const sim::WorldParams& w, std::uint64_t seed) {
+    {
+      std::lock_guard<std::mutex> lock(seen->m);
+      seen->k_min = std::min(seen->k_min, p.ibvs.k_per_px);
+      seen->k_max = std::max(seen->k_max, p.ibvs.k_per_px);
+      seen->c_min = std::min(seen->c_min, p.ibvs.c0_px);
+      seen->c_max = std::max(seen->c_max, p.ibvs.c0_px);
+      ++seen->n;
+    }
+    return toy_run(p, w, seed);
+  };
   const ClosedLoopResult r = tune_closed_loop(start(), one_scenario(), o);
   ASSERT_TRUE(r.usable);
+  EXPECT_LT(r.final_cost, r.initial_cost);
   EXPECT_LE(r.final_values[0], 0.01);
-  EXPECT_GT(r.final_values[0], 0.008);  // pushed against the (stepped-in) upper bound
+  EXPECT_GT(r.final_values[0], 0.009);  // pushed against the upper bound (sigmoid saturating)
   EXPECT_LE(r.final_values[1], 0.0);
-  EXPECT_GT(r.final_values[1], -15.0);
+  EXPECT_GT(r.final_values[1], -10.0);
   for (const IterationRecord& it : r.trace) {
     EXPECT_LE(it.values[0], 0.01);
     EXPECT_GE(it.values[0], 0.001);
     EXPECT_LE(it.values[1], 0.0);
     EXPECT_GE(it.values[1], -100.0);
   }
+  EXPECT_EQ(seen->n, r.runs_simulated);
+  EXPECT_GE(seen->k_min, 0.001);
+  EXPECT_LE(seen->k_max, 0.01);
+  EXPECT_GE(seen->c_min, -100.0);
+  EXPECT_LE(seen->c_max, 0.0);
+}
+
+TEST(TuneClosedLoop, ParameterTheCostIgnoresKeepsItsExactStartValue) {
+  // The toy does not depend on lambda_3: its Jacobian column is zero, Ceres never moves it, and
+  // the result must carry the base value bit for bit (no round-off of the coordinate map).
+  ClosedLoopOptions o = toy_options();
+  o.params.push_back({"ibvs.level3.lambda", 0.1, 3.0, true});
+  o.params.push_back({"ibvs.level2.lambda", 0.1, 3.0, true});
+  stack::StackParams p = start();
+  p.levels[2].lambda = 0.7;
+  p.levels[1].lambda = 0.1 + 2.9 / 3.0;  // not a round number
+  const ClosedLoopResult r = tune_closed_loop(p, one_scenario(), o);
+  ASSERT_TRUE(r.usable) << r.full_report;
+  EXPECT_LT(r.final_cost, 0.1 * r.initial_cost);
+  EXPECT_EQ(r.initial_values[2], 0.7);
+  EXPECT_EQ(r.final_values[2], 0.7);
+  EXPECT_EQ(r.tuned.levels[2].lambda, 0.7);
+  EXPECT_EQ(r.final_values[3], p.levels[1].lambda);
+  EXPECT_EQ(r.tuned.levels[1].lambda, p.levels[1].lambda);
+  for (const IterationRecord& it : r.trace) EXPECT_EQ(it.values[2], 0.7);
 }
 
 TEST(TuneClosedLoop, RerunGivesTheSameResult) {
