@@ -2,28 +2,23 @@
 
 #include <string>
 
+#include "io/internal/config_read.hpp"
+
 namespace ffibvs::io {
 
 namespace {
 
-std::string k(std::string_view a, std::string_view b) { return check::join_key(a, b); }
+using internal::k;
+using internal::read;
 
-void read(const Config& c, std::string_view key, double& v) { v = c.number(key, v); }
-void read(const Config& c, std::string_view key, bool& v) { v = c.boolean(key, v); }
-void read(const Config& c, std::string_view key, int& v) { v = c.integer(key, v); }
-
-Vec3 read_vec3(const Config& c, std::string_view key, const Vec3& fallback) {
-  if (!c.has(key)) return fallback;
-  const auto v = c.numbers(key, {});
-  if (v.size() != 3) c.fail(key, std::to_string(v.size()) + " numbers: expected 3");
-  return Vec3(v[0], v[1], v[2]);
+Vec3 read_vec3(const Config& c, std::string_view key, Vec3 v) {
+  internal::read_vec<3>(c, key, v);
+  return v;
 }
 
-Vec2 read_vec2(const Config& c, std::string_view key, const Vec2& fallback) {
-  if (!c.has(key)) return fallback;
-  const auto v = c.numbers(key, {});
-  if (v.size() != 2) c.fail(key, std::to_string(v.size()) + " numbers: expected 2");
-  return Vec2(v[0], v[1]);
+Vec2 read_vec2(const Config& c, std::string_view key, Vec2 v) {
+  internal::read_vec<2>(c, key, v);
+  return v;
 }
 
 camera::PinholeParams read_camera(const Config& c, const camera::PinholeParams& def) {

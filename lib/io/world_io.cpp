@@ -6,25 +6,16 @@
 #include <string>
 
 #include "io/csv_reader.hpp"
+#include "io/internal/config_read.hpp"
 #include "io/log_format.hpp"
 
 namespace ffibvs::io {
 
 namespace {
 
-std::string k(std::string_view a, std::string_view b) { return check::join_key(a, b); }
-void read(const Config& c, std::string_view key, double& v) { v = c.number(key, v); }
-void read(const Config& c, std::string_view key, int& v) { v = c.integer(key, v); }
-void read(const Config& c, std::string_view key, bool& v) { v = c.boolean(key, v); }
-
-template <int N>
-void read_vec(const Config& c, std::string_view key, Eigen::Matrix<double, N, 1>& v) {
-  if (!c.has(key)) return;
-  const auto a = c.numbers(key, {});
-  if (a.size() != static_cast<std::size_t>(N))
-    c.fail(key, std::to_string(a.size()) + " numbers: expected " + std::to_string(N));
-  for (int i = 0; i < N; ++i) v[i] = a[static_cast<std::size_t>(i)];
-}
+using internal::k;
+using internal::read;
+using internal::read_vec;
 
 void read_gps(const Config& c, const std::string& pre, sim::GpsErrorParams& g) {
   read(c, k(pre, "k_per_s"), g.k_per_s);
