@@ -15,6 +15,15 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(FFIBVS_BUILD_TESTS "Build the test suite" ON)
 option(FFIBVS_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(FFIBVS_WERROR "Treat warnings as errors" OFF)
+option(FFIBVS_BUILD_FUZZ "Build the fuzz harnesses of fuzz/ (libFuzzer with clang; docs/hardening.md)" OFF)
+
+# libFuzzer build (scripts/fuzz.sh): every target is instrumented for coverage and checked by
+# AddressSanitizer and UndefinedBehaviorSanitizer (a UB report aborts, so the fuzzer records it).
+if(FFIBVS_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_library(ffibvs_warnings INTERFACE)
 target_compile_options(ffibvs_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -34,6 +43,10 @@ if(FFIBVS_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+
+if(FFIBVS_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(FFIBVS_BUILD_BENCH)

@@ -1,5 +1,7 @@
 #include "io/config.hpp"
 
+#include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -9,6 +11,7 @@ namespace ffibvs::io {
 struct Config::Impl {
   toml::table root;
   std::string source;
+  std::string text;
   mutable std::set<std::string, std::less<>> used;
 };
 
@@ -31,18 +34,89 @@ std::string type_name(const toml::node& n) {
   }
 }
 
-void collect_leaves(const toml::node& n, const std::string& path,
-                    std::vector<std::pair<std::string, int>>& out) {
+/// "file:line" of a node: the file it was parsed from (a base file for an inherited key).
+std::string location(const toml::node& n, const std::string& fallback_file) {
+  const auto& src = n.source();
+  const std::string file = src.path && !src.path->empty() ? *src.path : fallback_file;
+  return file + ":" + std::to_string(src.begin.line);
+}
+
+void collect_leaves(const toml::node& n, const std::string& path, const std::string& file,
+                    std::vector<std::pair<std::string, std::string>>& out) {
   if (const auto* t = n.as_table()) {
-    if (t->empty() && !path.empty()) out.emplace_back(path, static_cast<int>(n.source().begin.line));
+    if (t->empty() && !path.empty()) out.emplace_back(path, location(n, file));
     for (const auto& [k, v] : *t)
-      collect_leaves(v, path.empty() ? std::string(k.str()) : path + "." + std::string(k.str()), out);
+      collect_leaves(v, path.empty() ? std::string(k.str()) : path + "." + std::string(k.str()), file, out);
   } else if (const auto* a = n.as_array(); a && !a->empty() && a->front().is_table()) {
     for (std::size_t i = 0; i < a->size(); ++i)
-      collect_leaves(*a->get(i), path + "[" + std::to_string(i) + "]", out);
+      collect_leaves(*a->get(i), path + "[" + std::to_string(i) + "]", file, out);
   } else {
-    out.emplace_back(path, static_cast<int>(n.source().begin.line));
+    out.emplace_back(path, location(n, file));
   }
+}
+
+std::string slurp(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (!in && !in.eof()) throw ConfigError(file.string() + ": cannot read the config file");
+  return s.str();
+}
+
+toml::table parse_toml(const std::string& text, const std::string& source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(source + ":" + std::to_string(e.source().begin.line) +
+                      ": TOML syntax error: " + std::string(e.description()));
+  }
+}
+
+/// Lays `over` onto `base`: tables merge key by key, anything else replaces. Nodes are moved,
+/// not copied: a toml++ copy drops the node's source (file and line), which messages need.
+void overlay(toml::table& base, toml::table&& over) {
+  for (auto&& [k, v] : over) {
+    toml::table* bt = base[k].as_table();
+    if (toml::table* ot = v.as_table(); ot && bt) {
+      overlay(*bt, std::move(*ot));
+    } else {
+      base.insert_or_assign(k, std::move(v));
+    }
+  }
+}
+
+constexpr int kMaxBaseDepth = 8;
+
+/// Parses `file` and, recursively, its `base` chain (chain: the files being loaded, outermost
+/// first, for cycle detection). Returns the merged table without any `base` key.
+toml::table load_merged(const std::filesystem::path& file, std::vector<std::filesystem::path>& chain,
+                        std::string* own_text = nullptr, bool* had_base = nullptr) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    if (chain.empty()) throw ConfigError(file.string() + ": no such config file");
+    throw ConfigError(chain.back().string() + ": base = \"" + file.string() + "\": no such config file");
+  }
+  const std::filesystem::path canonical = std::filesystem::weakly_canonical(file, ec);
+  for (const auto& c : chain)
+    if (std::filesystem::weakly_canonical(c, ec) == canonical)
+      throw ConfigError(chain.back().string() + ": base = \"" + file.string() + "\": a cycle of base files");
+  if (static_cast<int>(chain.size()) >= kMaxBaseDepth)
+    throw ConfigError(chain.back().string() + ": base files nested deeper than " + std::to_string(kMaxBaseDepth));
+  std::string text = slurp(file);
+  toml::table t = parse_toml(text, file.string());
+  if (own_text) *own_text = std::move(text);
+  const toml::node* b = t.get("base");
+  if (had_base) *had_base = b != nullptr;
+  if (!b) return t;
+  const auto* name = b->as_string();
+  if (!name || name->get().empty())
+    throw ConfigError(location(*b, file.string()) + ": base = must be the path of a config file (a string)");
+  chain.push_back(file);
+  toml::table merged = load_merged(file.parent_path() / name->get(), chain);
+  chain.pop_back();
+  t.erase("base");
+  overlay(merged, std::move(t));
+  return merged;
 }
 
 }  // namespace
@@ -51,16 +125,19 @@ Config::Config(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Config::~Config() = default;
 
 Config Config::load(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw ConfigError(file.string() + ": no such config file");
   auto impl = std::make_shared<Impl>();
   impl->source = file.string();
-  try {
-    impl->root = toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(impl->source + ":" + std::to_string(e.source().begin.line) +
-                      ": TOML syntax error: " + std::string(e.description()));
+  std::vector<std::filesystem::path> chain;
+  std::string own;
+  bool had_base = false;
+  impl->root = load_merged(file, chain, &own, &had_base);
+  if (had_base) {
+    std::ostringstream s;
+    s << "# " << impl->source << " merged with its base files (ffibvs Config::load)\n"
+      << toml::toml_formatter{impl->root} << "\n";
+    impl->text = s.str();
+  } else {
+    impl->text = own;
   }
   return Config(std::move(impl));
 }
@@ -68,21 +145,18 @@ Config Config::load(const std::filesystem::path& file) {
 Config Config::parse(std::string_view text, std::string source_name) {
   auto impl = std::make_shared<Impl>();
   impl->source = std::move(source_name);
-  try {
-    impl->root = toml::parse(text, impl->source);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(impl->source + ":" + std::to_string(e.source().begin.line) +
-                      ": TOML syntax error: " + std::string(e.description()));
-  }
+  impl->text = std::string(text);
+  impl->root = parse_toml(impl->text, impl->source);
   return Config(std::move(impl));
 }
 
 const std::string& Config::source_name() const { return impl_->source; }
+const std::string& Config::text() const { return impl_->text; }
 
 std::string Config::where(std::string_view key) const {
   const auto n = lookup(impl_->root, key);
   if (!n) return impl_->source;
-  return impl_->source + ":" + std::to_string(n.node()->source().begin.line);
+  return location(*n.node(), impl_->source);
 }
 
 void Config::fail(std::string_view key, const std::string& what) const {
@@ -160,8 +234,8 @@ std::size_t Config::array_size(std::string_view key) const {
 }
 
 void Config::reject_unknown() const {
-  std::vector<std::pair<std::string, int>> leaves;
-  collect_leaves(impl_->root, "", leaves);
+  std::vector<std::pair<std::string, std::string>> leaves;
+  collect_leaves(impl_->root, "", impl_->source, leaves);
   const auto known = [&](std::string p) {
     if (impl_->used.count(p)) return true;
     // A table marked whole by touch() covers everything under it.
@@ -175,7 +249,7 @@ void Config::reject_unknown() const {
   int unknown = 0;
   for (const auto& [path, line] : leaves)
     if (!known(path))
-      msg << (unknown++ ? "\n" : "") << impl_->source << ":" << line << ": unknown key " << path;
+      msg << (unknown++ ? "\n" : "") << line << ": unknown key " << path;
   if (unknown) throw ConfigError(msg.str());
 }
 

@@ -30,6 +30,10 @@ class ConfigError : public InputError {
 class Config {
  public:
   /// Parses a file. Throws ConfigError for a missing file or a TOML syntax error (with line).
+  /// A top-level `base = "other.toml"` (a path relative to this file) loads that file first and
+  /// lays this one over it: tables merge key by key, any other value (arrays included) replaces
+  /// the base's. Bases may chain (at most 8 deep; a cycle is an error). Messages name the file
+  /// a key came from (docs/config.md, "Inheriting a config").
   static Config load(const std::filesystem::path& file);
   /// Parses text; `source_name` stands for the file name in messages.
   static Config parse(std::string_view text, std::string source_name);
@@ -70,6 +74,9 @@ class Config {
   /// "file:line" of key (or just "file" when the key is absent).
   std::string where(std::string_view key) const;
   const std::string& source_name() const;
+  /// The document as TOML text: the file's own text, or, when it has a `base`, the merged
+  /// document (what was read, self-contained, e.g. for a dataset's meta.json).
+  const std::string& text() const;
 
   /// Throws ConfigError "<where(key)>: <key> = <what>".
   [[noreturn]] void fail(std::string_view key, const std::string& what) const;

@@ -6,7 +6,13 @@
 #define CSV_IO_NO_THREAD
 #include <libfccp/csv.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <stdexcept>
+#include <unordered_set>
 #include <vector>
 
 namespace ffibvs::io {
@@ -61,9 +67,81 @@ void throw_cell(const std::string& file, long line, std::string_view column, std
   throw CsvError(file, line, std::string(column), m);
 }
 
+/// Lines of a file, read in 64 KiB blocks into one buffer that grows only for a longer line.
+/// csv.h's own LineReader allocates 48 MiB per file (3 blocks of 16 MiB): glibc maps it fresh
+/// for every file, so each page read pays a page fault, which made reading a dataset 2.4 times
+/// slower than its parsing (docs/replay.md, "Speed"). Lines are found with memchr; "\r\n" ends
+/// a line as "\n" does, as in csv.h.
+class LineSource {
+ public:
+  explicit LineSource(const std::string& file) : f_(std::fopen(file.c_str(), "rb")), buf_(kBlock) {}
+  ~LineSource() {
+    if (f_) std::fclose(f_);
+  }
+  LineSource(const LineSource&) = delete;
+  LineSource& operator=(const LineSource&) = delete;
+  bool is_open() const { return f_ != nullptr; }
+
+  /// The next line, NUL-terminated in place, without its end of line; nullptr at the end.
+  char* next_line() {
+    for (;;) {
+      char* nl = static_cast<char*>(std::memchr(buf_.data() + scan_, '\n', end_ - scan_));
+      if (nl) return take(nl);
+      scan_ = end_;
+      if (eof_) {
+        if (begin_ == end_) return nullptr;
+        return take(buf_.data() + end_);  // a last line without '\n' (refused by CsvCore)
+      }
+      refill();
+    }
+  }
+
+ private:
+  static constexpr std::size_t kBlock = std::size_t{1} << 16;  // small files stay cheap
+  static constexpr std::size_t kMaxLine = std::size_t{1} << 26;
+
+  char* take(char* line_end) {
+    char* line = buf_.data() + begin_;
+    const std::size_t n = static_cast<std::size_t>(line_end - line);
+    if (line_end == buf_.data() + end_) {  // no newline: make room for the terminator
+      buf_.push_back('\0');
+      line = buf_.data() + begin_;
+      line_end = line + n;
+    }
+    *line_end = '\0';
+    if (n > 0 && line[n - 1] == '\r') line[n - 1] = '\0';
+    begin_ = scan_ = std::min(begin_ + n + 1, end_);
+    return line;
+  }
+
+  void refill() {
+    if (begin_ > 0) {  // keep the partial line, at the front
+      std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
+      end_ -= begin_;
+      scan_ -= begin_;
+      begin_ = 0;
+    }
+    if (end_ == buf_.size()) {
+      if (buf_.size() >= kMaxLine) throw std::runtime_error("line longer than 64 MiB");
+      buf_.resize(buf_.size() * 2);
+    }
+    const std::size_t got = std::fread(buf_.data() + end_, 1, buf_.size() - end_, f_);
+    if (got == 0) {
+      if (std::ferror(f_)) throw std::runtime_error("read error");
+      eof_ = true;
+    }
+    end_ += got;
+  }
+
+  std::FILE* f_;
+  std::vector<char> buf_;
+  std::size_t begin_ = 0, scan_ = 0, end_ = 0;  // current line start, search start, data end
+  bool eof_ = false;
+};
+
 struct CsvCore::Impl {
   std::string file;
-  std::unique_ptr<::io::LineReader> in;
+  std::unique_ptr<LineSource> in;
   std::vector<int> col_order;   // per file column: requested index or -1
   std::vector<char*> row;       // per requested column: cell text (nullptr: absent column)
   std::vector<bool> present;
@@ -92,12 +170,14 @@ CsvCore::CsvCore(const std::filesystem::path& file, const std::string_view* colu
       throw CsvError(m.file, lines, "", "truncated last line (no newline at the end of the file)");
     }
   }
+  m.in = std::make_unique<LineSource>(m.file);
+  if (!m.in->is_open()) throw CsvError(m.file, 0, "", std::string("cannot open file: ") + std::strerror(errno));
+  char* header = nullptr;
   try {
-    m.in = std::make_unique<::io::LineReader>(m.file);
+    header = m.in->next_line();  // throws for a line longer than 64 MiB, or a read error
   } catch (const std::exception& e) {
-    throw CsvError(m.file, 0, "", std::string("cannot open file: ") + e.what());
+    throw CsvError(m.file, 1, "", e.what());
   }
-  char* header = m.in->next_line();
   m.line = 1;
   if (!header) throw CsvError(m.file, 1, "", "header missing");
   std::vector<std::string> file_cols;
@@ -114,9 +194,10 @@ CsvCore::CsvCore(const std::filesystem::path& file, const std::string_view* colu
   m.present.assign(n, false);
   m.row.assign(n, nullptr);
   m.col_order.assign(file_cols.size(), -1);
+  std::unordered_set<std::string_view> seen;  // linear in the header's width (was quadratic)
+  seen.reserve(file_cols.size());
   for (std::size_t j = 0; j < file_cols.size(); ++j) {
-    for (std::size_t k = 0; k < j; ++k)
-      if (file_cols[k] == file_cols[j]) throw CsvError(m.file, 1, file_cols[j], "duplicated column in header");
+    if (!seen.insert(file_cols[j]).second) throw CsvError(m.file, 1, file_cols[j], "duplicated column in header");
     for (std::size_t i = 0; i < n; ++i)
       if (file_cols[j] == columns[i]) {
         m.col_order[j] = static_cast<int>(i);

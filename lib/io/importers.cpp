@@ -41,6 +41,35 @@ LocalTangentPlane::LocalTangentPlane(const Geodetic& origin) : origin_(origin), 
 Vec3 LocalTangentPlane::ned_m(const Geodetic& g) const { return R_ned_ecef_ * (ecef_from_geodetic(g) - ecef0_); }
 
 // ---------------------------------------------------------------------------------------------
+// Microsecond clock arithmetic on values read from files: a result outside long long is bad input
+// (InputError naming the file and line), never a wrap-around (signed overflow is undefined behaviour).
+
+namespace {
+std::string at(const std::string& file, long line) { return line > 0 ? file + ":" + std::to_string(line) : file; }
+long long sub_us(long long a, long long b, const std::string& file, long line = 0) {
+  long long d = 0;
+  if (__builtin_sub_overflow(a, b, &d))
+    throw InputError(at(file, line) + ": timestamps out of range (" + std::to_string(a) + " - " + std::to_string(b) +
+                     " us overflows)");
+  return d;
+}
+long long add_us(long long a, long long b, const std::string& file) {
+  long long d = 0;
+  if (__builtin_add_overflow(a, b, &d))
+    throw InputError(file + ": timestamps out of range (" + std::to_string(a) + " + " + std::to_string(b) +
+                     " us overflows)");
+  return d;
+}
+/// A JSON integer that fits long long (get<long long>() of a float or of a larger unsigned
+/// would be undefined behaviour or a silent wrap).
+long long json_integer(const nlohmann::json& v, const char* key) {
+  if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<unsigned long long>() > 9223372036854775807ULL))
+    throw std::invalid_argument(std::string("'") + key + "' is not an integer within 64 bits");
+  return v.get<long long>();
+}
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
 // import.json
 
 ImportFrame read_import_frame(const fs::path& dir) {
@@ -55,8 +84,8 @@ ImportFrame read_import_frame(const fs::path& dir) {
       const auto& o = j["origin"];
       f.origin = Geodetic{o.at("lat_deg").get<double>(), o.at("lon_deg").get<double>(), o.at("alt_m").get<double>()};
     }
-    if (j.contains("t0_us")) f.t0_us = j["t0_us"].get<long long>();
-    if (j.contains("utc_minus_clock_us")) f.utc_minus_clock_us = j["utc_minus_clock_us"].get<long long>();
+    if (j.contains("t0_us")) f.t0_us = json_integer(j["t0_us"], "t0_us");
+    if (j.contains("utc_minus_clock_us")) f.utc_minus_clock_us = json_integer(j["utc_minus_clock_us"], "utc_minus_clock_us");
   } catch (const std::exception& e) {
     throw InputError(p.string() + ": invalid: " + e.what());
   }
@@ -439,9 +468,9 @@ std::optional<fs::path> gps_topic(const std::string& prefix, int instance) {
   return topic_file(prefix, "vehicle_gps_position", instance);
 }
 
-std::optional<long long> utc_offset(const std::vector<GpsRow>& g) {
+std::optional<long long> utc_offset(const std::vector<GpsRow>& g, const fs::path& file) {
   for (const GpsRow& r : g)
-    if (r.utc_us > 0) return r.utc_us - r.t_us;
+    if (r.utc_us > 0) return sub_us(r.utc_us, r.t_us, file.string());
   return std::nullopt;
 }
 
@@ -477,8 +506,8 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
       }
       last_sample = t_us;
       stack::Received<stack::UavNavSample> x;
-      x.m.t_s = static_cast<double>(t_us - *frame.t0_us) * 1e-6;
-      x.t_rx_s = std::max(x.m.t_s, static_cast<double>(t_rx_us - *frame.t0_us) * 1e-6);
+      x.m.t_s = static_cast<double>(sub_us(t_us, *frame.t0_us, r.file(), r.line())) * 1e-6;
+      x.t_rx_s = std::max(x.m.t_s, static_cast<double>(sub_us(t_rx_us, *frame.t0_us, r.file(), r.line())) * 1e-6);
       x.m.p_W_m = Vec3(r.number(2), r.number(3), r.number(4));
       x.m.v_W_mps = Vec3(r.number(5), r.number(6), r.number(7));
       x.m.attitude_rad = attitude_at(att, t_us, ia);
@@ -490,7 +519,7 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
   }
   std::optional<long long> uav_utc;
   if (const auto g = gps_topic(o.uav_prefix, o.instance)) {
-    uav_utc = utc_offset(read_gps(*g, nullptr));
+    uav_utc = utc_offset(read_gps(*g, nullptr), *g);
     if (uav_utc && !frame.utc_minus_clock_us) frame.utc_minus_clock_us = *uav_utc;
   }
 
@@ -503,19 +532,21 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
     const std::vector<GpsRow> g = read_gps(*gfile, &res.ship_stats);
     ship_att = read_attitude(require_topic(*o.ship_prefix, "vehicle_attitude", o.instance));
     if (o.ship_clock_offset_s) {
+      if (!(std::abs(*o.ship_clock_offset_s) < 1e12)) throw InputError("import px4: ship clock offset out of range");
       ship_to_uav_us = -static_cast<long long>(std::llround(*o.ship_clock_offset_s * 1e6));
     } else {
-      const auto ship_utc = utc_offset(g);
+      const auto ship_utc = utc_offset(g, *gfile);
       if (!ship_utc || !uav_utc)
         throw InputError("import px4: cannot align the ship and UAV clocks: time_utc_usec missing in the " +
                          std::string(!ship_utc ? "ship" : "UAV") + " GPS topic (give --ship-clock-offset-s)");
-      ship_to_uav_us = *ship_utc - *uav_utc;  // t_uav = t_ship + (utc-ship) - (utc-uav)
+      ship_to_uav_us = sub_us(*ship_utc, *uav_utc, gfile->string());  // t_uav = t_ship + (utc-ship) - (utc-uav)
     }
     const LocalTangentPlane ltp(*frame.origin);
     std::size_t ia = 0;
     for (const GpsRow& r : g) {
       stack::Received<stack::ShipNavSample> x;
-      x.m.t_s = static_cast<double>(r.t_us + ship_to_uav_us - *frame.t0_us) * 1e-6;
+      x.m.t_s = static_cast<double>(sub_us(add_us(r.t_us, ship_to_uav_us, gfile->string()), *frame.t0_us,
+                                           gfile->string())) * 1e-6;
       x.t_rx_s = x.m.t_s + o.link_latency_s;
       x.m.p_W_m = ltp.ned_m(r.g);
       x.m.v_W_mps = r.v_ned;
@@ -551,13 +582,13 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
       }
       TouchdownLog td;
       td.touchdown = true;
-      td.t_s = static_cast<double>(*t_land - *frame.t0_us) * 1e-6;
+      td.t_s = static_cast<double>(sub_us(*t_land, *frame.t0_us, ld->string())) * 1e-6;
       if (rel) {
         const Vec2 uav_from_pad_NE = -*rel;  // x_rel, y_rel: target relative to the vehicle (NED)
         td.error_m = uav_from_pad_NE.norm();
         if (!ship_att.empty()) {
           std::size_t ia = 0;
-          const double psi = attitude_at(ship_att, *t_land - ship_to_uav_us, ia).yaw;
+          const double psi = attitude_at(ship_att, sub_us(*t_land, ship_to_uav_us, ld->string()), ia).yaw;
           td.p_D_m = Eigen::Rotation2Dd(-psi) * uav_from_pad_NE;
         }
       }
@@ -585,8 +616,9 @@ std::vector<stack::Received<stack::CameraFrame>> import_detections(const fs::pat
     const long long t_us = r.integer(0);
     if (!frame.t0_us) frame.t0_us = t_us;
     const long long id = r.integer(1);
-    const double t = static_cast<double>(t_us - *frame.t0_us) * 1e-6;
-    const double rx = has_rx ? static_cast<double>(r.integer(10) - *frame.t0_us) * 1e-6 : t + rx_latency_s;
+    const double t = static_cast<double>(sub_us(t_us, *frame.t0_us, r.file(), r.line())) * 1e-6;
+    const double rx =
+        has_rx ? static_cast<double>(sub_us(r.integer(10), *frame.t0_us, r.file(), r.line())) * 1e-6 : t + rx_latency_s;
     if (out.empty() || t_us != t_prev) {
       if (!out.empty() && t_us < t_prev) r.fail(0, "time goes backwards");
       if (rx < t) r.fail(10, "reception before exposure");

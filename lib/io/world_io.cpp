@@ -27,6 +27,16 @@ void read_gps(const Config& c, const std::string& pre, sim::GpsErrorParams& g) {
   read(c, k(pre, "latency_s"), g.latency_s);
 }
 
+/// The optional trigger state of a fault window (key `after`): t0_s/t1_s then count from the
+/// landing stack's first entry into it.
+std::optional<mission::State> read_after(const Config& c, const std::string& e) {
+  if (!c.has(k(e, "after"))) return std::nullopt;
+  const std::string s = c.string(k(e, "after"), "");
+  const auto st = mission::parse_state(s);
+  if (!st) c.fail(k(e, "after"), "\"" + s + "\": allowed Rendezvous, Ibvs1, Ibvs2, Ibvs3, Hold, Rising, Landing");
+  return st;
+}
+
 std::vector<sim::TimeWindow> read_windows(const Config& c, const std::string& key) {
   std::vector<sim::TimeWindow> out;
   const std::size_t n = c.array_size(key);
@@ -36,6 +46,7 @@ std::vector<sim::TimeWindow> read_windows(const Config& c, const std::string& ke
     w.t0_s = c.number(k(e, "t0_s"), 0.0);
     w.t1_s = c.number(k(e, "t1_s"), 0.0);
     if (!(w.t1_s >= w.t0_s)) c.fail(k(e, "t1_s"), check::fmt(w.t1_s) + ": allowed >= t0_s");
+    w.after = read_after(c, e);
     out.push_back(w);
   }
   return out;
@@ -153,6 +164,7 @@ sim::WorldParams read_world_params(const Config& c) {
   read_gps(c, "world.ship_nav", w.ship_nav.gps);
   read(c, "world.ship_nav.heading_noise_rad", w.ship_nav.heading_noise_rad);
   w.ship_nav.dropouts = read_windows(c, "world.ship_nav.dropouts");
+  w.ship_nav.nan_windows = read_windows(c, "world.ship_nav.nan_windows");
   read(c, "world.link.latency_s", w.link.latency_s);
   read(c, "world.link.loss_probability", w.link.loss_probability);
   read_gps(c, "world.uav_nav", w.uav_nav.gps);
@@ -171,8 +183,11 @@ sim::WorldParams read_world_params(const Config& c) {
     o.tag_id = c.integer(k(e, "tag_id"), -1);
     o.t0_s = c.number(k(e, "t0_s"), 0.0);
     o.t1_s = c.number(k(e, "t1_s"), 0.0);
+    o.after = read_after(c, e);
     w.camera.occlusions.push_back(o);
   }
+  w.camera.dropouts = read_windows(c, "world.camera.dropouts");
+  w.camera.nan_corner_windows = read_windows(c, "world.camera.nan_corner_windows");
   // Loop and integration.
   read(c, "world.control_rate_hz", w.control_rate_hz);
   read(c, "world.command_latency_s", w.command_latency_s);
@@ -182,6 +197,7 @@ sim::WorldParams read_world_params(const Config& c) {
   read(c, "world.cvode.rtol", w.cvode.rtol);
   read(c, "world.cvode.atol", w.cvode.atol);
   read(c, "world.cvode.max_step_s", w.cvode.max_step_s);
+  read(c, "world.cvode.root_gating", w.root_gating);
   read(c, "world.success.max_error_m", w.success.max_error_m);
   read(c, "world.success.max_vz_rel_mps", w.success.max_vz_rel_mps);
   read(c, "world.success.require_landing_state", w.success.require_landing_state);

@@ -8,7 +8,6 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <exception>
 #include <vector>
 
@@ -170,6 +169,7 @@ CvodeCore& CvodeCore::operator=(CvodeCore&&) noexcept = default;
 
 namespace {
 constexpr double kFarStopTime_s = 1e300;  // "no stop time" (see reinit)
+constexpr double kReinitStepFraction = 0.1;
 }  // namespace
 
 AdvanceResult CvodeCore::advance_to(double t_stop, StopMode mode) {
@@ -225,6 +225,15 @@ void CvodeCore::reinit(double t_s, const double* y) {
   double* yd = N_VGetArrayPointer(im.y);
   for (int i = 0; i < im.n; ++i) yd[i] = y[i];
   im.t = t_s;
+  // Start the new segment with a fraction of the last step instead of CVODE's own estimate
+  // (which costs several right-hand-side evaluations): after a jump in the right-hand side the
+  // solution is as smooth as before, only the history is gone, so order 1 with 0.1 h_last passes
+  // the error test almost always (and CVODE's error test still guards it). Measured on a landing:
+  // 5 % fewer instructions; model B's heave error over 300 s 0.32 mm against 0.27 mm with CVODE's
+  // estimate (0.3 h_last: 1.05 mm, so not more).
+  sunrealtype h_last = 0.0;
+  im.check(CVodeGetLastStep(im.mem, &h_last), "CVodeGetLastStep");
+  im.check(CVodeSetInitStep(im.mem, h_last > 0.0 ? kReinitStepFraction * h_last : 0.0), "CVodeSetInitStep");
   im.check(CVodeReInit(im.mem, t_s, im.y), "CVodeReInit");
   // CVodeReInit keeps a stop time set before it (SUNDIALS 6.4 has no CVodeClearStopTime); one at
   // or behind t_s would make the next Interpolate call fail with CV_ILL_INPUT. A stop time far

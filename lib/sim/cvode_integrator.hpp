@@ -154,7 +154,8 @@ class Cvode {
   }
 
   /// Restarts the integration at (t_s, y): needed after any jump of the state or of the
-  /// right-hand side (CVodeReInit; root functions are kept).
+  /// right-hand side (CVodeReInit; root functions are kept). The first step tried is 0.1 times
+  /// the last step taken (CVODE's own estimate before any step).
   void reinit(double t_s, std::span<const double> y) {
     if (static_cast<int>(y.size()) != core_.size())
       throw std::invalid_argument("Cvode::reinit: state size " + std::to_string(y.size()) +

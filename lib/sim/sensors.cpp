@@ -1,6 +1,7 @@
 #include "sim/sensors.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace ffibvs::sim {
 
@@ -107,6 +108,19 @@ Vec3 CommonGpsError::next(const Vec3& v) {
   Vec3 r;
   for (int i = 0; i < 3; ++i) r[i] = phi_ * v[i] + s * sigma_[i] * n_(rng_);
   return r;
+}
+
+void poison(stack::ShipNavSample& s) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.p_W_m.setConstant(nan);
+  s.v_W_mps.setConstant(nan);
+  s.heading_rad = nan;
+}
+
+void poison_first_corner(pad::CameraFrame& f) {
+  if (f.count <= 0) return;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  f.detections[0].corners_px[0] = Vec2(nan, nan);
 }
 
 }  // namespace ffibvs::sim

@@ -100,4 +100,11 @@ class FeatureCamera {
   FeatureCameraParams p_;
 };
 
+/// Fault injection (docs/faults.md): a receiver emitting NaN. Every field of the sample but its
+/// time becomes NaN.
+void poison(stack::ShipNavSample& s);
+/// Fault injection: corner 0 of the first detection of the frame becomes (NaN, NaN); a frame
+/// without detections is left as it is.
+void poison_first_corner(pad::CameraFrame& f);
+
 }  // namespace ffibvs::sim

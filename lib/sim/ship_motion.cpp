@@ -70,13 +70,15 @@ TableShipMotion::TableShipMotion(const TableMotionParams& p) : p_(p) { p_.valida
 
 void TableShipMotion::dof(double t, std::array<double, kDofs>& x, std::array<double, kDofs>& xd) const {
   for (std::size_t d = 0; d < kDofs; ++d) {
-    x[d] = 0.0;
-    xd[d] = 0.0;
-    for (const Sinusoid& s : p_.dof[d]) {
+    double xs = 0.0, xds = 0.0;  // locals: x and xd could alias p_, which would keep GCC from
+    for (const Sinusoid& s : p_.dof[d]) {  // merging sin and cos of one angle into one sincos
       const double w = 2.0 * kPi / s.period_s;
-      x[d] += s.amplitude * std::sin(w * t + s.phase_rad);
-      xd[d] += s.amplitude * w * std::cos(w * t + s.phase_rad);
+      const double angle = w * t + s.phase_rad;
+      xs += s.amplitude * std::sin(angle);
+      xds += s.amplitude * w * std::cos(angle);
     }
+    x[d] = xs;
+    xd[d] = xds;
   }
 }
 

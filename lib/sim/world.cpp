@@ -29,9 +29,9 @@ void validate_windows(std::string_view prefix, const char* name, const std::vect
                     w[i].t0_s, w[i].t1_s);
 }
 
-bool in_any(const std::vector<TimeWindow>& w, double t) {
+bool in_any(const std::vector<TimeWindow>& w, double t, const StateEntryTimes& entry) {
   for (const TimeWindow& x : w)
-    if (x.contains(t)) return true;
+    if (x.contains(t, entry)) return true;
   return false;
 }
 
@@ -41,6 +41,7 @@ void ShipNavParams::validate(std::string_view prefix) const {
   gps.validate(check::join_key(prefix, "gps"));
   check::non_negative(prefix, "heading_noise_rad", heading_noise_rad);
   validate_windows(prefix, "dropouts", dropouts);
+  validate_windows(prefix, "nan_windows", nan_windows);
 }
 
 void LinkParams::validate(std::string_view prefix) const {
@@ -59,6 +60,8 @@ void CameraSensorParams::validate(std::string_view prefix) const {
   for (std::size_t i = 0; i < occlusions.size(); ++i)
     validate_window(check::join_key(prefix, "occlusions[" + std::to_string(i) + "]"),
                     occlusions[i].t0_s, occlusions[i].t1_s);
+  validate_windows(prefix, "dropouts", dropouts);
+  validate_windows(prefix, "nan_corner_windows", nan_corner_windows);
 }
 
 void SuccessCriteria::validate(std::string_view prefix) const {
@@ -176,6 +179,10 @@ struct WorldSystem {
   Vec3 p_S_pad = Vec3::Zero();
   double z_sea = 0.0;
   std::array<std::array<double, 3>, kDofs> omega_a{};  ///< Model A: 2 pi / period [rad/s].
+  /// Before this time the contact and sea root functions are known to stay positive (a bound on
+  /// the closing speed, WorldPlant::Impl::gate_roots), so roots() returns +1 without evaluating
+  /// the deck: no sign change is hidden, and the integration path is the same bit for bit.
+  double roots_exact_from_s = -std::numeric_limits<double>::infinity();
 
   int size() const { return model_b ? kMaxStates : kUav; }
   int n_roots() const { return kRoots; }
@@ -242,17 +249,31 @@ struct WorldSystem {
   }
 
   void roots(double t, const double* z, double* g) const {
+    if (t < roots_exact_from_s) {
+      for (int i = 0; i < kRoots; ++i) g[i] = 1.0;
+      return;
+    }
+    exact_roots(t, z, g);
+  }
+
+  void exact_roots(double t, const double* z, double* g) const {
     double y[kMaxStates];
     to_si(z, y);
     Vec3 p_pad;
     Mat3 R_W_D;
     deck_pose(t, y, p_pad, R_W_D);
+    contact_distances(p_pad, R_W_D, y, g);
+  }
+
+  /// The root functions for a deck pose and SI state y: each leg's height above the deck plane
+  /// along its normal, then the centre's height above the sea [m].
+  void contact_distances(const Vec3& p_W_pad, const Mat3& R_W_D, const double* y, double* g) const {
     const Vec3 n_W = R_W_D.col(2);  // deck normal, down into the deck
     const Mat3 R_W_B = rotation_from_euler(Euler{y[QuadrotorState::kRoll], y[QuadrotorState::kPitch],
                                                  y[QuadrotorState::kYaw]});
     const Vec3 p(y[0], y[1], y[2]);
     const auto& legs = uav.params().legs_B_m;
-    for (std::size_t i = 0; i < legs.size(); ++i) g[i] = n_W.dot(p_pad - (p + R_W_B * legs[i]));
+    for (std::size_t i = 0; i < legs.size(); ++i) g[i] = n_W.dot(p_W_pad - (p + R_W_B * legs[i]));
     g[4] = z_sea - p.z();
   }
 };
@@ -285,6 +306,10 @@ struct WorldPlant::Impl {
   TouchdownInfo td{};
   long steps_before = 0, rhs_before = 0;  // CVODE's counters restart at every reinit
   mutable std::array<double, kMaxStates> y_si{};  // SI copy of CVODE's scaled state
+  mutable ShipState ship_cache{};  // ship() at t_s(); valid while ship_cached
+  mutable bool ship_cached = false;
+  mutable DeckState deck_cache{};  // deck() at t_s(); valid while deck_cached
+  mutable bool deck_cached = false;
   // CVodeReInit keeps the last stop time, which then equals the current time and makes an
   // Interpolate call (which sets no new stop time) fail: the first call after a reinit is Exact.
   bool reinitialised = false;
@@ -294,7 +319,43 @@ struct WorldPlant::Impl {
         ship_a(run_table_params(p, seed)),
         ship_b(run_wave_params(p, seed)),
         gust_rng(stream_seed(seed, RandomStream::Gust)),
-        ode(make_ode()) {}
+        ode(make_ode()) {
+    gate_roots();
+  }
+
+  /// Sets roots_exact_from_s: how long, from now, no contact or sea root can change sign.
+  /// Each g_i is a distance along the deck normal (or to the sea); it cannot close faster than
+  ///   |v_uav| + a_uav tau + |v_pad| + a_deck tau + (|omega| + alpha tau) * r
+  /// over a window tau <= kWindow_s (two control ticks at 10 Hz), with r the distance from the
+  /// pad (the normal's tilt moves the plane by r per radian). The bounds are loose on purpose:
+  /// a_deck 20 m/s^2 and alpha 0.5 rad/s^2 are ten times a sea state 6 deck's, and a_uav is the
+  /// thrust limit plus gravity plus 10 m/s^2 of drag. Within ~1 m of the deck every root is
+  /// evaluated exactly.
+  void gate_roots() {
+    WorldSystem& s = ode.system();
+    s.roots_exact_from_s = -std::numeric_limits<double>::infinity();
+    if (!p.root_gating) return;
+    constexpr double kWindow_s = 0.2, kMargin_m = 0.05;
+    constexpr double kDeckAccel = 20.0, kDeckAngAccel = 0.5, kDragAccel = 10.0;
+    const double t0 = ode.t_s();
+    const ShipState sh = ship();
+    const DeckState d = deck();
+    double g[kRoots];
+    s.contact_distances(d.p_W_pad_m, d.R_W_D, y(), g);
+    const QuadrotorState u = QuadrotorState::unpack(y());
+    const double omega = body_rates_from_euler_rates(sh.attitude_rad, sh.euler_rates_radps).norm();
+    double legs_r = 0.0;
+    for (const Vec3& l : s.uav.params().legs_B_m) legs_r = std::max(legs_r, l.norm());
+    const double a_uav = s.uav.params().max_specific_thrust() + kGravity + kDragAccel;
+    const double v_uav = u.v_W_mps.norm() + a_uav * kWindow_s;
+    const double v_pad = d.v_W_pad_mps.norm() + kDeckAccel * kWindow_s;
+    const double r = (u.p_W_m - d.p_W_pad_m).norm() + legs_r + (v_uav + v_pad) * kWindow_s;
+    const double rate_legs = v_uav + v_pad + (omega + kDeckAngAccel * kWindow_s) * r;
+    double tau = kWindow_s;
+    for (int i = 0; i < 4; ++i) tau = std::min(tau, (g[i] - kMargin_m) / rate_legs);
+    tau = std::min(tau, (g[4] - kMargin_m) / v_uav);
+    if (tau > 0.0) s.roots_exact_from_s = t0 + tau;
+  }
 
   Cvode<WorldSystem> make_ode() {
     WorldSystem sys{Quadrotor(p.uav, p.wind), QuadrotorInput{}, p.ship_model == ShipModel::WavesB,
@@ -331,8 +392,22 @@ struct WorldPlant::Impl {
     sys().to_si(ode.y().data(), y_si.data());
     return y_si.data();
   }
-  ShipState ship() const { return sys().ship_state(ode.t_s(), y()); }
-  DeckState deck() const { return deck_from_ship(ship(), p.p_S_pad_m); }
+  /// Ship state at t_s(), computed once per plant time (sensors, the root gate and the loop all
+  /// ask for it at the same instant; model A's 18 sinusoids dominate the cost).
+  ShipState ship() const {
+    if (!ship_cached) {
+      ship_cache = sys().ship_state(ode.t_s(), y());
+      ship_cached = true;
+    }
+    return ship_cache;
+  }
+  DeckState deck() const {
+    if (!deck_cached) {
+      deck_cache = deck_from_ship(ship(), p.p_S_pad_m);
+      deck_cached = true;
+    }
+    return deck_cache;
+  }
 
   bool over_deck(const Vec3& p_D) const {
     return std::abs(p_D.x()) <= p.deck_half_size_m.x() && std::abs(p_D.y()) <= p.deck_half_size_m.y();
@@ -344,7 +419,7 @@ struct WorldPlant::Impl {
 
   void fill_touchdown(int leg) {
     const ShipState s = ship();
-    const DeckState d = deck_from_ship(s, p.p_S_pad_m);
+    const DeckState d = deck();
     const QuadrotorState u = QuadrotorState::unpack(y());
     td = TouchdownInfo{};
     td.t_s = ode.t_s();
@@ -368,6 +443,7 @@ struct WorldPlant::Impl {
       reinitialised = false;
     }
     for (;;) {
+      ship_cached = deck_cached = false;
       const AdvanceResult r = ode.advance_to(t, mode);
       if (!r.root_found) return PlantEvent::None;
       const auto found = ode.roots_found();
@@ -396,6 +472,7 @@ void WorldPlant::set_input(const QuadrotorInput& u) {
   impl_->rhs_before += impl_->ode.num_rhs_evals();
   impl_->ode.reinit(impl_->ode.t_s(), impl_->ode.y());
   impl_->reinitialised = true;
+  impl_->gate_roots();
 }
 const QuadrotorInput& WorldPlant::input() const { return impl_->sys().input; }
 double WorldPlant::t_s() const { return impl_->ode.t_s(); }
@@ -488,6 +565,9 @@ class ClosedLoop {
         q_cmd_(queue_capacity(p_.command_latency_s, p_.control_rate_hz, p_.control_rate_hz)) {
     if (p_.start_state != mission::State::Rendezvous) stack_.start_in(0.0, p_.start_state);
     state_ = p_.start_state;
+    entry_.fill(kInf);
+    entry_[static_cast<std::size_t>(state_)] = 0.0;
+    out_.visited_states = 1u << static_cast<unsigned>(state_);
     if (rec_) {
       const double T = p_.timeout_s;
       const auto n = [T](double rate) { return static_cast<std::size_t>(std::ceil(T * rate)) + 2; };
@@ -534,6 +614,7 @@ class ClosedLoop {
   Fifo<InFlight<Vec4>> q_cmd_;
   pad::CameraFrame frame_{};
   mission::State state_ = mission::State::Rendezvous;
+  StateEntryTimes entry_{};  // first entry into each state (fault windows with a trigger)
   WorldOutcome out_{};
 };
 
@@ -543,7 +624,7 @@ void ClosedLoop::sample_ship(double t) {
   const Vec3 dv(n01_(rng_ship_), n01_(rng_ship_), n01_(rng_ship_));
   const double dpsi = n01_(rng_ship_);
   const bool lost = u01_(rng_link_) < p_.link.loss_probability;
-  if (lost || in_any(p_.ship_nav.dropouts, t)) return;
+  if (lost || in_any(p_.ship_nav.dropouts, t, entry_)) return;
   const DeckState d = plant_.deck();
   auto& slot = q_ship_.push_slot();
   slot.t_arrival_s = t + p_.ship_nav.gps.latency_s + p_.link.latency_s;
@@ -551,13 +632,14 @@ void ClosedLoop::sample_ship(double t) {
   slot.m.p_W_m = d.p_W_pad_m + w_own_ * own + w_common_ * common_.at(t);
   slot.m.v_W_mps = d.v_W_pad_mps + p_.ship_nav.gps.sigma_vel_mps * dv;
   slot.m.heading_rad = wrap_pi(d.attitude_rad.yaw + p_.ship_nav.heading_noise_rad * dpsi);
+  if (in_any(p_.ship_nav.nan_windows, t, entry_)) poison(slot.m);
 }
 
 void ClosedLoop::sample_uav(double t) {
   const Vec3 own = uav_err_.next(rng_uav_);
   const Vec3 dv(n01_(rng_uav_), n01_(rng_uav_), n01_(rng_uav_));
   const Vec3 da(n01_(rng_uav_), n01_(rng_uav_), n01_(rng_uav_));
-  if (in_any(p_.uav_nav.dropouts, t)) return;
+  if (in_any(p_.uav_nav.dropouts, t, entry_)) return;
   const QuadrotorState u = plant_.uav();
   const double s = p_.uav_nav.attitude_noise_rad;
   auto& slot = q_uav_.push_slot();
@@ -586,11 +668,13 @@ void ClosedLoop::sample_camera(double t) {
       const auto& det = frame_.detections[static_cast<std::size_t>(i)];
       bool hidden = false;
       for (const TagOcclusion& o : p_.camera.occlusions)
-        if ((o.tag_id < 0 || o.tag_id == det.id) && t >= o.t0_s && t <= o.t1_s) hidden = true;
+        if ((o.tag_id < 0 || o.tag_id == det.id) && o.window().contains(t, entry_)) hidden = true;
       if (!hidden) frame_.detections[static_cast<std::size_t>(w++)] = det;
     }
     frame_.count = w;
   }
+  if (in_any(p_.camera.dropouts, t, entry_)) return;  // camera lost (drawn all the same, above)
+  if (in_any(p_.camera.nan_corner_windows, t, entry_)) poison_first_corner(frame_);
   auto& slot = q_cam_.push_slot();
   slot.t_arrival_s = t + p_.camera.camera.latency_s;
   slot.m = frame_;
@@ -622,8 +706,12 @@ void ClosedLoop::tick(double t) {
   deliver(t);
   const stack::StackStep st = stack_.step(t);
   ++out_.ticks;
+  if (!st.command_W.allFinite()) ++out_.nonfinite_commands;
   if (st.mission.state != state_) {
     state_ = st.mission.state;
+    out_.visited_states |= 1u << static_cast<unsigned>(state_);
+    double& t_entry = entry_[static_cast<std::size_t>(state_)];
+    if (t_entry == kInf) t_entry = t;
     ++out_.transitions;
     if (state_ == mission::State::Hold) ++out_.holds;
     if (state_ == mission::State::Rising) ++out_.risings;
@@ -635,7 +723,7 @@ void ClosedLoop::tick(double t) {
     TickRecord r;
     r.t_s = t;
     r.ship = plant_.ship();
-    r.deck = deck_from_ship(r.ship, p_.p_S_pad_m);
+    r.deck = plant_.deck();
     r.uav = plant_.uav();
     r.wind_W_mps = plant_.quadrotor().wind_W_mps(plant_.y());
     r.step = st;
@@ -663,6 +751,7 @@ void ClosedLoop::finish(WorldOutcome& o, Termination why) {
   o.touchdown = why == Termination::Touchdown;
   if (o.touchdown) o.td = plant_.touchdown();
   o.state_at_end = state_;
+  o.first_entry_s = entry_;
   o.in_landing_state = o.touchdown && state_ == mission::State::Landing;
   o.cvode_steps = plant_.num_steps();
   o.rhs_evals = plant_.num_rhs_evals();

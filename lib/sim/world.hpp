@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -41,18 +42,34 @@ enum class ShipModel {
   RecordedC,  ///< Model C: a recorded ship track, interpolated (recorded_motion.hpp).
 };
 
-/// A closed time interval [t0_s, t1_s] [s].
+/// Time of the landing stack's first entry into each mission::State in one run (+inf until it
+/// happens; the start state at 0). Fault windows with a trigger state count from it.
+using StateEntryTimes = std::array<double, 7>;
+
+/// A closed time interval [t0_s, t1_s] [s]. With `after` set, t0_s and t1_s count from the
+/// stack's first entry into that state, and the window is inactive until then (a fault that
+/// hits when it matters, e.g. 1 s after the first entry into Ibvs1; docs/config.md).
 struct TimeWindow {
   double t0_s = 0.0;
   double t1_s = 0.0;
-  bool contains(double t_s) const { return t_s >= t0_s && t_s <= t1_s; }
+  std::optional<mission::State> after{};
+  /// Absolute windows only: a window with a trigger state never contains t here (synth, which
+  /// has no landing stack, uses this).
+  bool contains(double t_s) const { return !after && t_s >= t0_s && t_s <= t1_s; }
+  /// With the run's first-entry times (the closed loop).
+  bool contains(double t_s, const StateEntryTimes& entry) const {
+    const double t_ref = after ? entry[static_cast<std::size_t>(*after)] : 0.0;
+    return t_s >= t_ref + t0_s && t_s <= t_ref + t1_s;
+  }
 };
 
-/// Tag `tag_id` (or every tag when tag_id < 0) is hidden from the camera during [t0_s, t1_s].
+/// Tag `tag_id` (or every tag when tag_id < 0) is hidden from the camera during the window.
 struct TagOcclusion {
   int tag_id = -1;
   double t0_s = 0.0;
   double t1_s = 0.0;
+  std::optional<mission::State> after{};  ///< Trigger state, as TimeWindow::after.
+  TimeWindow window() const { return TimeWindow{t0_s, t1_s, after}; }
 };
 
 /// The ship's GPS/INS at the pad centre (ShipNavSample): Gauss-Markov position error (rate and
@@ -61,6 +78,9 @@ struct ShipNavParams {
   GpsErrorParams gps{};                ///< Position/velocity errors, rate, latency.
   double heading_noise_rad = 0.002;    ///< White heading error std [rad].
   std::vector<TimeWindow> dropouts;    ///< No sample is produced inside these windows.
+  /// Fault injection: samples inside these windows carry NaN in every field but the time (a
+  /// receiver emitting garbage); the landing stack must reject them.
+  std::vector<TimeWindow> nan_windows;
   void validate(std::string_view prefix) const;
 };
 
@@ -99,6 +119,12 @@ struct CameraSensorParams {
   FeatureCameraParams camera{};        ///< Rate, latency, pixel noise, min tag size, frame drops.
   std::vector<TagOcclusion> occlusions;
   CameraFrameHook frame_hook;          ///< Empty: the feature-level camera (see CameraFrameHook).
+  /// Camera lost: no frame at all is delivered inside these windows (the frame is still
+  /// captured, so the camera's random stream does not shift).
+  std::vector<TimeWindow> dropouts;
+  /// Fault injection: inside these windows one corner of the first detection of each frame is
+  /// NaN (sensors.hpp, poison_first_corner); the landing stack must reject it.
+  std::vector<TimeWindow> nan_corner_windows;
   void validate(std::string_view prefix) const;
 };
 
@@ -151,7 +177,7 @@ struct WorldParams {
   /// Gauss-Markov with the UAV receiver's parameters on a fixed 0.1 s grid, interpolated).
   double gps_common_mode_fraction = 0.95;
   /// 10 Hz, 0.05 s detection latency (ours), 0.5 px, 15 px minimum tag, no frame drops.
-  CameraSensorParams camera{FeatureCameraParams{10.0, 0.05, 0.5, 15.0, 0.0}, {}, {}};
+  CameraSensorParams camera{FeatureCameraParams{10.0, 0.05, 0.5, 15.0, 0.0}, {}, {}, {}, {}};
 
   double control_rate_hz = 10.0;   ///< Landing-stack rate (paper: 10 Hz).
   /// Delay between the stack's step and the vehicle receiving its command [s] (0: same tick).
@@ -162,6 +188,9 @@ struct WorldParams {
   /// positions to ~1 mm, velocities to 1 mm/s, UAV angles to 1e-4 rad, ship heave to 0.01 mm
   /// and ship angles to 1e-6 rad (global errors: docs/simulator.md).
   CvodeOptions cvode{CvodeOptions::Adams, 1e-6, 1e-3, 0.1, 100000};
+  /// Skip evaluating the contact and sea roots while a closing-speed bound proves they cannot
+  /// change sign (docs/simulator.md). Results are identical either way; off is for checking that.
+  bool root_gating = true;
   SuccessCriteria success{};
 
   /// Validates every field and sub-struct (keys prefix.field, e.g. "world.uav.mass_kg").
@@ -304,6 +333,11 @@ struct WorldOutcome {
   int ticks = 0;                      ///< Control ticks run.
   long cvode_steps = 0, rhs_evals = 0;
   int ship_samples_delivered = 0, uav_samples_delivered = 0, frames_delivered = 0;
+  /// Bit (1 << int(s)) set when the stack was in state s at some tick (the start state included).
+  unsigned visited_states = 0;
+  /// Ticks whose command had a non-finite component (the stack must never produce one).
+  int nonfinite_commands = 0;
+  StateEntryTimes first_entry_s{};    ///< First entry into each state [s] (+inf: never).
 };
 
 /// Whether outcome o meets criteria c.

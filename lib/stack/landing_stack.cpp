@@ -62,13 +62,28 @@ LandingStack::LandingStack(const StackParams& params)
     desired_side_px_[i] = ibvs::desired_side_px(p_.levels[i], cam_.fx());
 }
 
+namespace {
+// The input gate: a navigation sample with any non-finite field is rejected whole. The stack
+// keeps the last good sample, whose height (z_pad) and heading the commands use directly; the
+// estimator's own gate sees only the NE position and velocity.
+bool finite(const ShipNavSample& s) {
+  return std::isfinite(s.t_s) && s.p_W_m.allFinite() && s.v_W_mps.allFinite() && std::isfinite(s.heading_rad);
+}
+bool finite(const UavNavSample& s) {
+  return std::isfinite(s.t_s) && s.p_W_m.allFinite() && s.v_W_mps.allFinite() && std::isfinite(s.attitude_rad.roll) &&
+         std::isfinite(s.attitude_rad.pitch) && std::isfinite(s.attitude_rad.yaw);
+}
+}  // namespace
+
 void LandingStack::add(const ShipNavSample& s) {
+  if (!finite(s)) return;
   ship_ = s;
   have_ship_ = true;
   est_.add(estimation::PositionVelocityMeasurement{s.t_s, s.p_W_m.head<2>(), s.v_W_mps.head<2>()});
 }
 
 void LandingStack::add(const UavNavSample& s) {
+  if (!finite(s)) return;
   nav_ = s;
   have_nav_ = true;
 }
@@ -129,6 +144,19 @@ StackStep LandingStack::step(double t_s) {
   if (!have_nav_ || !out.estimate.valid) {
     // Nothing to steer by yet: hover in place, keep the machine where it is.
     out.mission = machine_.last_output();
+    return out;
+  }
+
+  out.estimate_live = out.estimate.gps.live || out.estimate.camera.live;
+  if (out.estimate_live) {
+    v_live_NE_ = out.estimate.fused.v_NE_mps;
+  } else {
+    // Every source has timed out: the estimate is a pure prediction of the derivative chain,
+    // which diverges within seconds (thousands of km after 100 s). Do not steer by it: hold
+    // altitude on the last live ship velocity, and keep the machine where it is, until a
+    // source is live again (then its filter re-initialises on the new measurement).
+    out.mission = machine_.last_output();
+    out.command_W = mission::hold_command(v_live_NE_);
     return out;
   }
 

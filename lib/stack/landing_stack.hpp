@@ -70,6 +70,10 @@ struct StackStep {
   ibvs::IbvsOutput ibvs{};                ///< Valid when ibvs_active.
   int camera_measurement_level = 0;       ///< Level whose square gave the camera fix (0: none).
   bool nav_valid = false;                 ///< A UAV navigation sample has arrived.
+  /// A ship-estimate source (GPS or camera) was live at this step. False once every source has
+  /// timed out: the stack then holds altitude on the last live ship velocity and the machine
+  /// does not step (the estimator's pure prediction is not flown).
+  bool estimate_live = false;
 };
 
 /// The online pipeline. Pure: time is an argument, no I/O, no allocation per step.
@@ -77,6 +81,8 @@ class LandingStack {
  public:
   explicit LandingStack(const StackParams& params);
 
+  /// Navigation samples with any non-finite field are rejected whole (the last good one stays);
+  /// a frame's non-finite features make their level incomplete for that frame (observe()).
   void add(const ShipNavSample& s);
   void add(const UavNavSample& s);
   void add(const CameraFrame& f);
@@ -107,6 +113,7 @@ class LandingStack {
   double t_frame_s_ = 0.0;
   int frame_measurement_level_ = 0;
   std::array<LevelObservation, 3> obs_{};
+  Vec2 v_live_NE_ = Vec2::Zero();  ///< fused ship velocity at the last step with a live source
 };
 
 }  // namespace ffibvs::stack

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "io/config.hpp"
 
 using namespace ffibvs;
@@ -72,4 +75,61 @@ TEST(Config, ChoiceListsAllowedNames) {
   const Config c = Config::parse("rule = \"c\"\n", "e.toml");
   const std::string m = message_of([&] { (void)c.choice("rule", R::A, {{"a", R::A}, {"b", R::B}}); });
   EXPECT_NE(m.find("allowed one of a, b"), std::string::npos) << m;
+}
+
+namespace {
+std::filesystem::path write(const std::filesystem::path& p, const std::string& text) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+  return p;
+}
+}  // namespace
+
+TEST(Config, BaseFilesMergeTablesAndReplaceValuesAndNameTheFileOfEachKey) {
+  const auto dir = std::filesystem::temp_directory_path() / "ffibvs_config_base_test";
+  std::filesystem::remove_all(dir);
+  write(dir / "root.toml", "a = 1\nv = [1, 2, 3]\n[t]\nx = 1\ny = 2\n\ntypo = 9\n");
+  write(dir / "mid" / "mid.toml", "base = \"../root.toml\"\n[t]\ny = 20\nz = 30\n");
+  const auto leaf = write(dir / "leaf.toml", "base = \"mid/mid.toml\"\nv = [7]\n[t]\nz = 300\nname = \"leaf\"\n");
+  const Config c = Config::load(leaf);
+  EXPECT_EQ(c.number("a", 0), 1);                             // from root
+  EXPECT_EQ(c.numbers("v", {}), std::vector<double>{7});      // an array replaces, not appends
+  EXPECT_EQ(c.number("t.x", 0), 1);                           // tables merge key by key
+  EXPECT_EQ(c.number("t.y", 0), 20);
+  EXPECT_EQ(c.number("t.z", 0), 300);
+  EXPECT_EQ(c.string("t.name", ""), "leaf");
+  EXPECT_FALSE(c.has("base"));
+  // Messages name the file a key came from.
+  EXPECT_NE(c.where("t.y").find("mid.toml:3"), std::string::npos) << c.where("t.y");
+  EXPECT_NE(c.where("t.z").find("leaf.toml:4"), std::string::npos) << c.where("t.z");
+  const std::string m = message_of([&] { c.reject_unknown(); });
+  EXPECT_NE(m.find("root.toml:7: unknown key t.typo"), std::string::npos) << m;
+  // text() is the merged document, self-contained: parsing it gives the same values.
+  const Config again = Config::parse(c.text(), "merged");
+  EXPECT_EQ(again.number("t.y", 0), 20);
+  EXPECT_EQ(again.numbers("v", {}), std::vector<double>{7});
+  EXPECT_FALSE(again.has("base"));
+  // Without a base, text() is the file's own text.
+  EXPECT_EQ(Config::load(dir / "root.toml").text(), "a = 1\nv = [1, 2, 3]\n[t]\nx = 1\ny = 2\n\ntypo = 9\n");
+}
+
+TEST(Config, BaseErrorsNameTheFile) {
+  const auto dir = std::filesystem::temp_directory_path() / "ffibvs_config_base_errors";
+  std::filesystem::remove_all(dir);
+  const auto missing = write(dir / "missing.toml", "base = \"nowhere.toml\"\n");
+  EXPECT_NE(message_of([&] { (void)Config::load(missing); }).find("missing.toml: base = \"" + (dir / "nowhere.toml").string()),
+            std::string::npos)
+      << message_of([&] { (void)Config::load(missing); });
+  write(dir / "a.toml", "base = \"b.toml\"\n");
+  write(dir / "b.toml", "base = \"a.toml\"\n");
+  EXPECT_NE(message_of([&] { (void)Config::load(dir / "a.toml"); }).find("a cycle of base files"), std::string::npos);
+  const auto wrong = write(dir / "wrong.toml", "x = 1\nbase = 3\n");
+  EXPECT_NE(message_of([&] { (void)Config::load(wrong); }).find("wrong.toml:2: base = must be the path"),
+            std::string::npos)
+      << message_of([&] { (void)Config::load(wrong); });
+  const auto bad_syntax = write(dir / "bad_base.toml", "a = \n");
+  const auto child = write(dir / "child.toml", "base = \"bad_base.toml\"\n");
+  EXPECT_NE(message_of([&] { (void)Config::load(child); }).find("bad_base.toml:1: TOML syntax error"),
+            std::string::npos);
+  (void)bad_syntax;
 }

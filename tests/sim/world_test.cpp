@@ -5,7 +5,9 @@
 //  - a closed-loop landing on a calm sea succeeds in the Landing state;
 //  - determinism (same seed, same records; thread count does not change the Monte Carlo);
 //  - latency delays delivery to the first tick >= t + L; dropouts produce no sample; link loss;
+//  - fault windows triggered by a state entry, camera loss, NaN samples (never a NaN command);
 //  - sources draw from independent streams; the step loop allocates nothing;
+//  - root gating changes nothing (bit for bit);
 //  - model B: the world's ship equals WaveShipMotion, and the closed loop runs;
 //  - validate() keys.
 #include <gtest/gtest.h>
@@ -220,6 +222,31 @@ TEST(World, SameSeedGivesIdenticalRecordsAndAnotherSeedDoesNot) {
   // Another seed: other phases, other noise.
   EXPECT_NE(a.ticks[50].deck.p_W_pad_m, c.ticks[50].deck.p_W_pad_m);
   EXPECT_NE(a.uav_nav[5].m.p_W_m, c.uav_nav[5].m.p_W_m);
+}
+
+// Root gating (WorldParams::root_gating) only skips evaluating root functions that a bound
+// proves positive: CVODE's steps do not depend on g, so the runs are identical bit for bit, for
+// model A and model B, over whole landings (touchdowns included).
+TEST(World, RootGatingChangesNothing) {
+  for (const ShipModel model : {ShipModel::TableA, ShipModel::WavesB}) {
+    WorldParams on;
+    on.ship_model = model;
+    WorldParams off = on;
+    off.root_gating = false;
+    int touchdowns = 0;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      const WorldOutcome a = run_world(stack_params(), on, seed);
+      const WorldOutcome b = run_world(stack_params(), off, seed);
+      ASSERT_EQ(a.termination, b.termination) << seed;
+      EXPECT_EQ(a.t_end_s, b.t_end_s) << seed;
+      EXPECT_EQ(a.cvode_steps, b.cvode_steps) << seed;
+      EXPECT_EQ(a.td.t_s, b.td.t_s) << seed;
+      EXPECT_EQ(a.td.p_D_m, b.td.p_D_m) << seed;
+      EXPECT_EQ(a.td.vz_rel_mps, b.td.vz_rel_mps) << seed;
+      touchdowns += a.termination == Termination::Touchdown;
+    }
+    EXPECT_GE(touchdowns, 3);  // the comparison covered real contacts
+  }
 }
 
 TEST(MonteCarlo, ThreadCountDoesNotChangeTheResults) {
@@ -467,6 +494,61 @@ TEST(World, SuccessCriteria) {
   EXPECT_FALSE(is_success(o, c));
 }
 
+TEST(World, FaultWindowsTriggeredByAStateEntryNanSamplesAndCameraLoss) {
+  // Windows with a trigger state count from the stack's first entry into it (inactive before):
+  // camera frames lost for 2 s, 0.5 s into Ibvs1 (Hold, then back); ship GPS samples NaN for 1 s
+  // at 3 s into Ibvs1 (delivered as NaN, rejected by the stack: every command finite); the
+  // outcome records first entries, visited states and non-finite commands.
+  WorldParams w = calm_world();
+  w.timeout_s = 60.0;
+  w.camera.dropouts = {TimeWindow{0.5, 2.5, mission::State::Ibvs1}};
+  w.ship_nav.nan_windows = {TimeWindow{3.0, 4.0, mission::State::Ibvs1}};
+  WorldRecord rec;
+  const WorldOutcome o = run_world(stack_params(), w, 7, &rec);
+  using S = mission::State;
+  const double t1 = o.first_entry_s[static_cast<std::size_t>(S::Ibvs1)];
+  ASSERT_TRUE(std::isfinite(t1));
+  EXPECT_EQ(o.first_entry_s[static_cast<std::size_t>(S::Rendezvous)], 0.0);
+  for (const auto& tr : rec.transitions)
+    if (tr.state == S::Ibvs1) {
+      EXPECT_EQ(tr.t_s, t1);
+      break;
+    }
+  int frames_in_window = 0, nan_samples = 0, frames_before = 0;
+  for (const auto& d : rec.camera) {
+    frames_in_window += d.m.t_s >= t1 + 0.5 - 1e-9 && d.m.t_s <= t1 + 2.5 + 1e-9;
+    frames_before += d.m.t_s < t1;
+  }
+  EXPECT_EQ(frames_in_window, 0);
+  EXPECT_GT(frames_before, 100);  // nothing lost before the trigger
+  for (const auto& d : rec.ship_nav) {
+    const bool in = d.m.t_s >= t1 + 3.0 - 1e-9 && d.m.t_s <= t1 + 4.0 + 1e-9;
+    EXPECT_EQ(!d.m.p_W_m.allFinite(), in) << d.m.t_s;
+    nan_samples += in && std::isnan(d.m.heading_rad) && !d.m.v_W_mps.allFinite();
+  }
+  EXPECT_GE(nan_samples, 10);
+  EXPECT_EQ(o.nonfinite_commands, 0);
+  for (const auto& tick : rec.ticks) ASSERT_TRUE(tick.step.command_W.allFinite()) << tick.t_s;
+  EXPECT_GE(o.holds, 1);
+  const auto visited = [&](S s) { return (o.visited_states >> static_cast<unsigned>(s)) & 1u; };
+  EXPECT_TRUE(visited(S::Rendezvous) && visited(S::Ibvs1) && visited(S::Hold));
+  bool hold_in_window = false;
+  for (const auto& tr : rec.transitions) hold_in_window |= tr.state == S::Hold && tr.t_s > t1 + 0.5 && tr.t_s < t1 + 1.0;
+  EXPECT_TRUE(hold_in_window);
+  // A window whose trigger state is never entered never fires; synth-style contains() is false.
+  WorldParams never = calm_world();
+  never.timeout_s = 20.0;  // ends in Rendezvous
+  never.camera.dropouts = {TimeWindow{0.0, 100.0, S::Landing}};
+  const WorldOutcome o2 = run_world(stack_params(), never, 7);
+  WorldParams plain = never;
+  plain.camera.dropouts.clear();
+  const WorldOutcome o3 = run_world(stack_params(), plain, 7);
+  EXPECT_GT(o2.frames_delivered, 150);
+  EXPECT_EQ(o2.frames_delivered, o3.frames_delivered);
+  EXPECT_FALSE((TimeWindow{0.0, 100.0, S::Landing}.contains(5.0)));
+  EXPECT_TRUE((TimeWindow{0.0, 100.0}.contains(5.0)));
+}
+
 TEST(WorldParams, ValidateNamesTheKey) {
   const auto expect_key = [](const std::function<void(WorldParams&)>& f, const std::string& key) {
     WorldParams p;
@@ -505,6 +587,9 @@ TEST(WorldParams, ValidateNamesTheKey) {
   expect_key([](auto& p) { p.gps_common_mode_fraction = 1.1; }, "world.gps_common_mode_fraction");
   expect_key([](auto& p) { p.camera.camera.pixel_noise_px = -1; }, "world.camera.camera.pixel_noise_px");
   expect_key([](auto& p) { p.camera.occlusions = {TagOcclusion{3, 2.0, 1.0}}; }, "world.camera.occlusions[0].t1_s");
+  expect_key([](auto& p) { p.camera.dropouts = {TimeWindow{3, 2}}; }, "world.camera.dropouts[0].t1_s");
+  expect_key([](auto& p) { p.camera.nan_corner_windows = {TimeWindow{NAN, 2}}; }, "world.camera.nan_corner_windows[0].t0_s");
+  expect_key([](auto& p) { p.ship_nav.nan_windows = {TimeWindow{0, 1}, TimeWindow{3, 2}}; }, "world.ship_nav.nan_windows[1].t1_s");
   expect_key([](auto& p) { p.control_rate_hz = 0; }, "world.control_rate_hz");
   expect_key([](auto& p) { p.command_latency_s = -1; }, "world.command_latency_s");
   expect_key([](auto& p) { p.timeout_s = 0; }, "world.timeout_s");

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "sim/kinematic_loop.hpp"
+#include "sim/sensors.hpp"
 #include "stack/landing_stack.hpp"
 
 using namespace ffibvs;
@@ -148,4 +150,120 @@ TEST(LandingStack, HoldFliesTheGpsShipVelocityWhenMarkersAreLost) {
   }
   EXPECT_EQ(st.mission.state, mission::State::Rising);
   EXPECT_DOUBLE_EQ(st.command_W[2], -p.mission.rising_speed_mps);
+}
+
+TEST(LandingStack, WhenEverySourceHasTimedOutItHoldsOnTheLastLiveVelocityNotOnThePrediction) {
+  // Ship GPS for 5 s, then nothing (no camera either): after the GPS timeout the estimate is a
+  // pure prediction. The stack must hold altitude on the last live ship velocity, with the
+  // machine frozen, for as long as the silence lasts (here 120 s), and resume when GPS returns.
+  StackParams p = test_params();
+  LandingStack stack(p);
+  UavNavSample nav;
+  ShipNavSample ship;
+  const Vec2 v_ship(5.14, -0.4);
+  StackStep st;
+  Vec2 v_live = Vec2::Zero();
+  for (int k = 0; k <= 1300; ++k) {
+    const double t = 0.1 * k;
+    nav.t_s = t;
+    nav.p_W_m = Vec3(-40 + 5.14 * t, -30, -16);
+    stack.add(nav);
+    const bool gps = t <= 5.0 || t >= 125.0;
+    if (gps) {
+      ship.t_s = t;
+      ship.p_W_m = Vec3(v_ship.x() * t, v_ship.y() * t, 0);
+      ship.v_W_mps = Vec3(v_ship.x(), v_ship.y(), 0);
+      stack.add(ship);
+    }
+    st = stack.step(t);
+    ASSERT_TRUE(st.command_W.allFinite()) << t;
+    if (t <= 5.0) {
+      ASSERT_TRUE(st.estimate_live) << t;
+    }
+    if (t < 125.0 && st.estimate_live) v_live = st.estimate.fused.v_NE_mps;  // the last live one
+    if (t > 6.5 && t < 125.0) {  // GPS timeout is 1 s
+      ASSERT_FALSE(st.estimate_live) << t;
+      ASSERT_EQ(st.command_W, mission::hold_command(v_live)) << t;
+      ASSERT_EQ(st.mission.state, mission::State::Rendezvous) << t;
+    }
+  }
+  EXPECT_TRUE(st.estimate_live);  // GPS back: re-initialised, steering again
+  EXPECT_NEAR(st.estimate.fused.v_NE_mps.x(), v_ship.x(), 0.2);
+  EXPECT_NE(st.command_W, mission::hold_command(v_live));
+}
+
+TEST(LandingStack, NonFiniteNavigationSamplesAreRejectedAtTheInputAndNeverReachTheCommand) {
+  // Rendezvous flies the ship's height (z of the last ship sample) and heading: a ship or UAV
+  // sample with any NaN field must be rejected whole, not stored (before the gate, a NaN heading
+  // made a NaN yaw rate and a NaN height a NaN v_D; the estimator alone rejected only NaN NE data).
+  LandingStack stack(test_params());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ShipNavSample ship;
+  ship.v_W_mps = Vec3(5.14, 0, 0);
+  ship.heading_rad = 0.1;
+  UavNavSample nav;
+  for (int k = 0; k <= 70; ++k) {
+    const double t = 0.1 * k;
+    ship.t_s = nav.t_s = t;
+    ship.p_W_m = Vec3(5.14 * t, 0, -1.0);
+    nav.p_W_m = Vec3(-30 + 5.14 * t, -20, -18);
+    ShipNavSample s = ship;
+    UavNavSample n = nav;
+    switch (k % 7) {
+      case 1: s.heading_rad = nan; break;
+      case 2: s.p_W_m.z() = nan; break;
+      case 3: s.v_W_mps.y() = nan; break;
+      case 4: s.p_W_m.setConstant(nan), s.v_W_mps.setConstant(nan), s.heading_rad = nan; break;
+      case 5: n.attitude_rad.yaw = nan; break;
+      case 6: n.p_W_m.z() = nan, n.v_W_mps.x() = nan; break;
+      default: break;
+    }
+    stack.add(s);
+    stack.add(n);
+    const StackStep st = stack.step(t);
+    ASSERT_TRUE(st.command_W.allFinite()) << "k = " << k << ": " << st.command_W.transpose();
+    ASSERT_TRUE(st.nav_valid);
+    ASSERT_TRUE(st.estimate.valid) << k;
+    ASSERT_TRUE(st.estimate.fused.p_NE_m.allFinite()) << k;
+    EXPECT_EQ(st.mission.state, mission::State::Rendezvous);
+  }
+}
+
+TEST(LandingStack, ANanCornerMakesItsLevelInvisibleForThatFrameAndNeverANanCommand) {
+  // IBVS 1 over a still pad with a perfect camera: a frame whose first detection (a level-1 tag)
+  // has a NaN corner hides level 1 (Hold, finite command); the next clean frame brings IBVS 1 back.
+  StackParams p = test_params();
+  LandingStack stack(p);
+  sim::DeckState deck;
+  deck.R_W_D = Mat3::Identity();
+  UavNavSample nav;
+  nav.p_W_m = Vec3(0.3, -0.2, -7.0);
+  ShipNavSample ship;
+  sim::FeatureCameraParams cp;
+  cp.pixel_noise_px = 0.0;
+  const sim::FeatureCamera cam(p.camera, R_body_cam_down(), p.p_B_cam_m, cp);
+  std::mt19937_64 rng(1);
+  stack.start_in(0.0, mission::State::Ibvs1);
+  std::vector<mission::State> states;
+  for (int k = 0; k <= 4; ++k) {
+    const double t = 0.1 * k;
+    nav.t_s = ship.t_s = t;
+    stack.add(ship);
+    stack.add(nav);
+    pad::CameraFrame f;
+    ASSERT_TRUE(cam.capture(t, p.pad, deck, nav.p_W_m, Mat3::Identity(), rng, f));
+    ASSERT_GT(f.count, 4);
+    if (k == 2) {
+      sim::poison_first_corner(f);
+      ASSERT_EQ(p.pad.tags[static_cast<std::size_t>(p.pad.find(f.detections[0].id))].level, 1);
+    }
+    stack.add(f);
+    const StackStep st = stack.step(t);
+    ASSERT_TRUE(st.command_W.allFinite()) << k;
+    EXPECT_EQ(st.level_visible[0], k != 2) << k;
+    EXPECT_TRUE(st.level_visible[1]) << k;  // the other levels are untouched
+    states.push_back(st.mission.state);
+  }
+  using S = mission::State;
+  EXPECT_EQ(states, (std::vector<S>{S::Ibvs1, S::Ibvs1, S::Hold, S::Ibvs1, S::Ibvs1}));
 }

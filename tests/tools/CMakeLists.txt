@@ -19,3 +19,34 @@ add_test(NAME Cli.Check.MissingFile COMMAND ${_ff} check --config /nonexistent.t
 set_tests_properties(Cli.Check.MissingFile PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent.toml: no such config file")
 add_test(NAME Cli.Demo.OneCalmRunLands COMMAND ${_ff} demo --config ${_data}/calm.toml --runs 1)
 set_tests_properties(Cli.Demo.OneCalmRunLands PROPERTIES PASS_REGULAR_EXPRESSION "touched down 1/1")
+# The fault matrix runner (docs/faults.md): three real fault configs on 3 seeds, behavioural
+# expectations only (rates need >= 50 seeds): exit 0; a deliberately violated expectation: exit 1
+# and the violation named; a bad trigger state: exit 2 naming the key.
+set(_faults ${PROJECT_SOURCE_DIR}/configs/faults)
+set(_faults_ok faults --config ${_faults}/camera_lost_6s.toml --config ${_faults}/nan_ship_gps.toml
+    --config ${_faults}/nan_camera_corner.toml --runs 3 --seed 1 --skip-rate-checks --threads 1)
+add_test(NAME Cli.Faults.BehaviourMet.ExitCode COMMAND ${_ff} ${_faults_ok} --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok1)
+add_test(NAME Cli.Faults.BehaviourMet.Message COMMAND ${_ff} ${_faults_ok} --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok2)
+set_tests_properties(Cli.Faults.BehaviourMet.Message PROPERTIES PASS_REGULAR_EXPRESSION "3 faults, every expectation met")
+add_test(NAME Cli.Faults.Violated.ExitCodeIs1
+         COMMAND sh -c "\"$0\" faults --config \"$1\" --config \"$2\" --runs 2 --seed 1 --threads 1 --out \"$3\"; test $? -eq 1"
+                 ${_ff} ${_faults}/nan_ship_gps.toml ${_data}/faults_violated.toml ${CMAKE_CURRENT_BINARY_DIR}/faults_bad1)
+add_test(NAME Cli.Faults.Violated.Message
+         COMMAND ${_ff} faults --config ${_data}/faults_violated.toml --runs 2 --seed 1 --threads 1
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/faults_bad2)
+set_tests_properties(Cli.Faults.Violated.Message PROPERTIES PASS_REGULAR_EXPRESSION
+                     "VIOLATED: never visits Rendezvous \\(measured 2/2\\).*EXPECTATIONS VIOLATED")
+add_test(NAME Cli.Faults.BadTriggerState.ExitCodeIs2
+         COMMAND sh -c "\"$0\" faults --config \"$1\" --runs 1 --out \"$2\"; test $? -eq 2"
+                 ${_ff} ${_data}/faults_bad_after.toml ${CMAKE_CURRENT_BINARY_DIR}/faults_bad3)
+add_test(NAME Cli.Faults.BadTriggerState.Message
+         COMMAND ${_ff} faults --config ${_data}/faults_bad_after.toml --runs 1 --out ${CMAKE_CURRENT_BINARY_DIR}/faults_bad4)
+set_tests_properties(Cli.Faults.BadTriggerState.Message PROPERTIES PASS_REGULAR_EXPRESSION
+                     "faults_bad_after.toml:3: world.camera.dropouts\\[0\\].after = \"Ibvs4\"")
+# Interrupted runs: sim and replay killed (SIGKILL) while writing leave earlier outputs intact and
+# nothing half-written that looks complete (tests/tools/interrupted_run_test.sh).
+add_test(NAME Cli.InterruptedRunsLeaveNothingThatLooksComplete
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupted_run_test.sh ${_ff} ${PROJECT_SOURCE_DIR}/configs/paper_ss4.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/interrupted)
+set_tests_properties(Cli.InterruptedRunsLeaveNothingThatLooksComplete PROPERTIES
+                     PASS_REGULAR_EXPRESSION "all invariants held" TIMEOUT 300)

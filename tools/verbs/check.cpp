@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "io/params_io.hpp"
+#include "io/world_io.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {
@@ -18,7 +19,10 @@ Verb check_verb() {
               const io::Config c = io::Config::load(*file);
               const stack::StackParams s = io::read_stack_params(c);
               (void)io::read_kinematic_scenario(c);
+              (void)io::read_world_params(c);  // [world] (ffibvs sim): validated too
+              c.touch("vision");               // read by the image-level camera (docs/vision.md)
               c.touch("demo");
+              c.touch("fault");  // a fault config's own table (ffibvs faults, docs/faults.md)
               c.reject_unknown();
               std::printf("%s: ok\n", file->c_str());
               std::printf("camera: %dx%d px, fx %.2f fy %.2f px, principal point (%.1f, %.1f)\n",

@@ -158,6 +158,9 @@ Verb replay_verb() {
               std::error_code ec;
               fs::create_directories(out, ec);
               if (!fs::is_directory(out)) throw InputError(out.string() + ": cannot create: " + ec.message());
+              // scores.json marks a complete replay: with --force, drop the old one before any
+              // file is replaced, so an interrupted rerun never looks complete with mixed files.
+              fs::remove(out / io::logfmt::kScoresFile);
               std::vector<replay::Scores> scores;
               const bool batch = results.size() > 1;
               for (std::size_t i = 0; i < results.size(); ++i) {

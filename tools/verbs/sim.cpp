@@ -13,40 +13,13 @@
 #include "io/world_io.hpp"
 #include "sim/monte_carlo.hpp"
 #include "verbs/verb.hpp"
+#include "verbs/summary_json.hpp"
 #include "verbs/vision_config.hpp"
 
 namespace ffibvs::tools {
 
 namespace {
 
-std::string read_text(const std::string& file) {
-  std::ifstream f(file, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-nlohmann::json summary_json(const sim::MonteCarloSummary& m) {
-  nlohmann::json j;
-  j["runs"] = m.runs;
-  j["successes"] = m.successes;
-  j["success_rate"] = m.success_rate;
-  j["touchdowns"] = m.touchdowns;
-  j["touchdowns_in_landing_state"] = m.touchdowns_in_landing;
-  j["sea"] = m.sea;
-  j["deck_collisions"] = m.deck_collisions;
-  j["timeouts"] = m.timeouts;
-  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  j["touchdown_error_mean_m"] = num(m.touchdown_error_mean_m);
-  j["touchdown_error_std_m"] = num(m.touchdown_error_std_m);
-  j["touchdown_error_max_m"] = num(m.touchdown_error_max_m);
-  j["touchdown_vz_rel_max_mps"] = num(m.touchdown_vz_rel_max_mps);
-  j["mean_time_to_land_s"] = num(m.mean_time_to_land_s);
-  j["sim_seconds"] = m.sim_seconds;
-  j["wall_seconds"] = m.wall_seconds;
-  j["realtime_factor"] = m.realtime_factor;
-  return j;
-}
 
 }  // namespace
 
@@ -84,6 +57,7 @@ Verb sim_verb() {
               else
                 c.touch("vision");
               c.touch("demo");
+              c.touch("fault");  // a fault config's own table (ffibvs faults, docs/faults.md)
               c.touch("scenario");
               c.reject_unknown();
               namespace fs = std::filesystem;
@@ -91,6 +65,9 @@ Verb sim_verb() {
               if (fs::exists(out / "summary.json") && !o->force)
                 throw InputError(out.string() + ": holds a previous run (summary.json); use --force or another --out");
               fs::create_directories(out);
+              // summary.json marks a complete run: with --force, drop the old one before anything
+              // is replaced, so an interrupted rerun never looks complete with mixed files.
+              fs::remove(out / "summary.json");
               const int threads = o->camera == "images" ? 1  // one renderer and tracker
                                   : o->threads > 0 ? o->threads
                                                  : std::max(1u, std::thread::hardware_concurrency());
@@ -128,7 +105,7 @@ Verb sim_verb() {
               io::write_file_atomic(out / "runs.csv", csv);
 
               // Datasets of the first runs (re-run with recording: same seed, same result).
-              const std::string config_text = read_text(o->config);
+              const std::string& config_text = c.text();  // merged with its base, if any
               for (int i = 0; i < std::min(o->record, o->runs); ++i) {
                 sim::WorldRecord rec;
                 const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(i);

@@ -15,47 +15,21 @@
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 #include "tune/tune_io.hpp"
+#include "verbs/summary_json.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {
 
 namespace {
 
-std::string slurp(const std::filesystem::path& file) {
-  std::ifstream f(file, std::ios::binary);
-  if (!f) throw InputError(file.string() + ": cannot read");
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-nlohmann::json stats_json(const sim::MonteCarloSummary& m) {
-  nlohmann::json j;
-  j["runs"] = m.runs;
-  j["successes"] = m.successes;
-  j["success_rate"] = m.success_rate;
-  j["touchdowns"] = m.touchdowns;
-  j["touchdowns_in_landing_state"] = m.touchdowns_in_landing;
-  j["timeouts"] = m.timeouts;
-  j["sea"] = m.sea;
-  j["touchdown_error_mean_m"] = num(m.touchdown_error_mean_m);
-  j["touchdown_error_std_m"] = num(m.touchdown_error_std_m);
-  j["touchdown_error_max_m"] = num(m.touchdown_error_max_m);
-  j["touchdown_vz_rel_max_mps"] = num(m.touchdown_vz_rel_max_mps);
-  j["mean_time_to_land_s"] = num(m.mean_time_to_land_s);
-  return j;
-}
-
 nlohmann::json set_json(const tune::ScenarioSetStats& s, std::uint64_t seed, int runs,
                         const std::vector<std::filesystem::path>& scen) {
-  nlohmann::json j = stats_json(s.all);
+  nlohmann::json j = summary_json(s.all, false);
   j["seed_first"] = seed;
   j["seed_last"] = seed + static_cast<std::uint64_t>(runs) - 1;
   j["cost"] = s.cost;
   for (std::size_t i = 0; i < s.per_scenario.size(); ++i) {
-    nlohmann::json p = stats_json(s.per_scenario[i]);
+    nlohmann::json p = summary_json(s.per_scenario[i], false);
     p["scenario"] = scen[i].string();
     j["per_scenario"].push_back(p);
   }
@@ -98,8 +72,8 @@ Verb tune_verb() {
               // Inputs, all checked before any simulation.
               const io::Config tc = io::Config::load(o->config);
               const tune::TuneConfig t = tune::read_tune_config(tc, fs::path(o->config).parent_path());
-              const std::string base_text = slurp(t.base_config);
-              const io::Config bc = io::Config::parse(base_text, t.base_config.string());
+              const io::Config bc = io::Config::load(t.base_config);
+              const std::string& base_text = bc.text();  // merged with its own base, if any
               const stack::StackParams defaults = io::read_stack_params(bc);
               const sim::WorldParams base_world = io::read_world_params(bc);
               bc.touch("demo");

@@ -1,0 +1,43 @@
+#pragma once
+/// \file summary_json.hpp
+/// JSON of a Monte Carlo summary, shared by the verbs that write one (sim's summary.json, tune's
+/// report.json, faults.json): one home for the key names and units.
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "sim/monte_carlo.hpp"
+
+namespace ffibvs::tools {
+
+/// A number, or null when it is not finite (JSON has no NaN or Inf).
+inline nlohmann::json json_number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+/// Every field of MonteCarloSummary (docs/simulator.md, "ffibvs sim"); the timing fields only when
+/// `with_timing` (they differ from run to run, so tune's and faults' reports leave them out).
+inline nlohmann::json summary_json(const sim::MonteCarloSummary& m, bool with_timing = true) {
+  nlohmann::json j;
+  j["runs"] = m.runs;
+  j["successes"] = m.successes;
+  j["success_rate"] = m.success_rate;
+  j["touchdowns"] = m.touchdowns;
+  j["touchdowns_in_landing_state"] = m.touchdowns_in_landing;
+  j["sea"] = m.sea;
+  j["deck_collisions"] = m.deck_collisions;
+  j["timeouts"] = m.timeouts;
+  j["touchdown_error_mean_m"] = json_number(m.touchdown_error_mean_m);
+  j["touchdown_error_std_m"] = json_number(m.touchdown_error_std_m);
+  j["touchdown_error_max_m"] = json_number(m.touchdown_error_max_m);
+  j["touchdown_vz_rel_max_mps"] = json_number(m.touchdown_vz_rel_max_mps);
+  j["mean_time_to_land_s"] = json_number(m.mean_time_to_land_s);
+  if (with_timing) {
+    j["sim_seconds"] = m.sim_seconds;
+    j["wall_seconds"] = m.wall_seconds;
+    j["realtime_factor"] = m.realtime_factor;
+  }
+  return j;
+}
+
+}  // namespace ffibvs::tools
