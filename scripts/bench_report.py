@@ -113,7 +113,8 @@ def main():
     sa, sb = find(sim, "BM_ShipMotion/modelB:0"), find(sim, "BM_ShipMotion/modelB:1")
     rate_row("CVODE ship motion, model B, simulated s per CPU s (`BM_ShipMotion/modelB:1`)", sb["realtime_x"], "x",
              "real time", 1.0, "–")
-    rows.append(("… the same against model A's closed form (`BM_ShipMotion/modelB:0`)", fmt(sb["realtime_x"], "x"),
+    rows.append(("… the same against model A's closed form (`BM_ShipMotion/modelB:0`; below 1×: "
+                 "integrating costs more than evaluating sinusoids)", fmt(sb["realtime_x"], "x"),
                  "Table 1 in closed form", fmt(sa["realtime_x"], "x"), sb["realtime_x"] / sa["realtime_x"], "–"))
     for arg, label in ((0, "model A, paper_ss4"), (1, "model B, ss4_waves")):
         b = find(sim, f"BM_OneLanding/modelB:{arg}")
@@ -143,7 +144,8 @@ def main():
         f"- CPU: {cpu_model()}; {ctx.get('num_cpus', os.cpu_count())} logical cores at "
         f"{ctx.get('mhz_per_cpu', '?')} MHz (as Google Benchmark reports them)",
         f"- Load average (1, 5, 15 min) before: {a.load_before}; after: {a.load_after}",
-        f"- Build: {ctx.get('library_build_type', '?')} Google Benchmark; ffibvs Release",
+        f"- Build: ffibvs Release (-O3). Google Benchmark's library reports itself as a "
+        f"{ctx.get('library_build_type', '?')} build (Debian's package); it only does the timing.",
         "",
         "Each figure is beside a baseline measured in the same run. **Ratio**: how many times better "
         "the figure is than its baseline (times: baseline / figure; rates: figure / baseline). "
