@@ -50,3 +50,9 @@ add_test(NAME Cli.InterruptedRunsLeaveNothingThatLooksComplete
                  ${CMAKE_CURRENT_BINARY_DIR}/interrupted)
 set_tests_properties(Cli.InterruptedRunsLeaveNothingThatLooksComplete PROPERTIES
                      PASS_REGULAR_EXPRESSION "all invariants held" TIMEOUT 300)
+# `ffibvs sim` results do not depend on --threads (tests/tools/sim_threads_test.sh).
+add_test(NAME Cli.Sim.ThreadCountDoesNotChangeTheOutputs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_threads_test.sh ${_ff} ${PROJECT_SOURCE_DIR}/configs/paper_ss4.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/sim_threads)
+set_tests_properties(Cli.Sim.ThreadCountDoesNotChangeTheOutputs PROPERTIES
+                     PASS_REGULAR_EXPRESSION "identical results for 1 and 2 threads")
