@@ -34,27 +34,9 @@ if [ -z "${FUZZ_HARNESSES:-}" ]; then
   FUZZ_HARNESSES=$(for f in fuzz/fuzz_*.cpp; do n=$(basename "$f" .cpp); echo -n "${n#fuzz_} "; done)
 fi
 
-# --- clang and the libFuzzer runtime (libclang-rt-14-dev), as scripts/install-deps.sh does ----
+# --- clang and the libFuzzer runtime (libclang-rt-14-dev), through scripts/install-deps.sh ----
 if [ "${SKIP_BUILD:-0}" != 1 ]; then
-  bash scripts/install-deps.sh
-  missing=()
-  command -v clang++ >/dev/null 2>&1 || missing+=(clang)
-  for p in libclang-rt-14-dev; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-  done
-  if [ ${#missing[@]} -gt 0 ]; then
-    echo "fuzz: installing ${missing[*]}"
-    SUDO=""
-    if [ "$(id -u)" -ne 0 ]; then
-      if command -v sudo >/dev/null 2>&1; then SUDO="sudo"; else
-        echo "fuzz: not root and no sudo; install these packages: ${missing[*]}" >&2
-        exit 1
-      fi
-    fi
-    export DEBIAN_FRONTEND=noninteractive
-    $SUDO apt-get update -qq
-    $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-  fi
+  bash scripts/install-deps.sh clang libclang-rt-14-dev
 
   # -O1 -g with assertions on (no NDEBUG): Eigen's and csv.h's asserts are checks too.
   nice -n "$NICE" cmake -S . -B "$BUILD_DIR" -G Ninja \

@@ -2,6 +2,7 @@
 # Installs every Debian 12 package ffibvs needs to build, test and report.
 # Idempotent: packages already present are skipped, and `apt-get update` runs only
 # when something must be installed. Run as root (or with sudo available).
+# Extra package names as arguments are installed too (scripts/fuzz.sh: clang and its runtime).
 set -euo pipefail
 
 packages=(
@@ -12,6 +13,7 @@ packages=(
   libfccp-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
+  "$@"
 )
 
 missing=()

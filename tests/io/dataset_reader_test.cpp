@@ -181,6 +181,36 @@ TEST(ReadDataset, DetectionRules) {
                "differ");
 }
 
+// CsvReader's own line reading (64 KiB blocks, a buffer that grows for longer lines): CRLF ends a
+// line as LF does; rows cross block boundaries; a 300 KB cell (several blocks) reads whole; line
+// numbers stay right after it.
+TEST(CsvReader, LinesAcrossBlocksCrlfAndLongLines) {
+  const fs::path file = fs::temp_directory_path() / "ffibvs_csv_lines_test.csv";
+  const std::string long_text(300'000, 'x');
+  std::string text = "t_s,note\r\n";
+  constexpr int kRows = 20'000;  // ~250 KB of short rows, then the long one, then one more
+  for (int i = 0; i < kRows; ++i) text += std::to_string(i) + ".5,row" + std::to_string(i) + (i % 2 ? "\r\n" : "\n");
+  text += "-1," + long_text + "\n";
+  text += "7,last\r\n";
+  std::ofstream(file, std::ios::binary) << text;
+  CsvReader<2> r(file, {"t_s", "note"});
+  for (int i = 0; i < kRows; ++i) {
+    ASSERT_TRUE(r.next_row()) << i;
+    ASSERT_EQ(r.number(0), i + 0.5) << i;
+    ASSERT_EQ(r.text(1), "row" + std::to_string(i)) << i;  // no '\r' left
+    ASSERT_EQ(r.line(), i + 2);
+  }
+  ASSERT_TRUE(r.next_row());
+  EXPECT_EQ(r.number(0), -1.0);
+  EXPECT_EQ(r.text(1), long_text);
+  ASSERT_TRUE(r.next_row());
+  EXPECT_EQ(r.number(0), 7.0);
+  EXPECT_EQ(r.text(1), "last");
+  EXPECT_EQ(r.line(), kRows + 3);
+  EXPECT_FALSE(r.next_row());
+  fs::remove(file);
+}
+
 TEST(ParseDouble, ExactAndStrict) {
   EXPECT_EQ(*parse_double("0.1"), 0.1);
   EXPECT_EQ(*parse_double("-1.2345678901234567e-5"), -1.2345678901234567e-5);
