@@ -120,6 +120,10 @@ def main():
         b = find(sim, f"BM_OneLanding/modelB:{arg}")
         rate_row(f"Closed loop, one landing, {label}, per CPU s (`BM_OneLanding/modelB:{arg}`)", b["realtime_x"], "x",
                  "real time", 1.0, "≥ 5000×" if arg == 0 else "–")
+    rate_row("… model A with ffibvs' serial vector kernels (`BM_OneLanding/modelB:0`)",
+             find(sim, "BM_OneLanding/modelB:0")["realtime_x"], "x",
+             "SUNDIALS' own kernels, as Debian builds them (`BM_OneLandingSundialsVectorOps`)",
+             find(sim, "BM_OneLandingSundialsVectorOps")["realtime_x"], "–")
     m2, m1 = find(sim, "BM_MonteCarlo1000/threads:2"), find(sim, "BM_MonteCarlo1000/threads:1")
     rows.append(("1000 landings, paper_ss4, 2 threads, wall (`BM_MonteCarlo1000/threads:2`)", fmt(m2["wall_s"], "s"),
                  "1 thread (`BM_MonteCarlo1000/threads:1`)", fmt(m1["wall_s"], "s"), m1["wall_s"] / m2["wall_s"],

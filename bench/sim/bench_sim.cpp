@@ -2,6 +2,8 @@
 // configs/ss4_waves.toml (model B).
 //   BM_OneLanding/<model>   one full landing (Rendezvous from the paper's start to touchdown);
 //                           counter realtime_x = simulated seconds per CPU second (one core).
+//   BM_OneLandingSundialsVectorOps  model A with SUNDIALS' own (unoptimised) vector kernels:
+//                           the baseline of ffibvs' kernels (sim/internal/serial_vector_ops.hpp).
 //   BM_ShipMotion/<model>   the ship alone over 600 s at 10 Hz: model B (CVODE) against model A.
 //   BM_MonteCarlo1000/threads:<k>  1000 landings (paper_ss4) on k threads (2, then 1 as the
 //                           baseline), one iteration; wall time is the figure (target < 30 s on
@@ -40,13 +42,12 @@ const Setup& waves() {
   return s;
 }
 
-void BM_OneLanding(benchmark::State& state) {
-  const Setup& s = state.range(0) == 0 ? paper() : waves();
+void one_landing(benchmark::State& state, const stack::StackParams& stack, const sim::WorldParams& world) {
   std::uint64_t seed = 1;
   double sim_s = 0.0;
   long steps = 0, ticks = 0;
   for (auto _ : state) {
-    const sim::WorldOutcome o = sim::run_world(s.stack, s.world, seed++);
+    const sim::WorldOutcome o = sim::run_world(stack, world, seed++);
     benchmark::DoNotOptimize(o.td.error_m);
     sim_s += o.t_end_s;
     steps += o.cvode_steps;
@@ -56,7 +57,20 @@ void BM_OneLanding(benchmark::State& state) {
   state.counters["sim_s_per_run"] = sim_s / static_cast<double>(state.iterations());
   state.counters["cvode_steps_per_tick"] = static_cast<double>(steps) / static_cast<double>(ticks);
 }
+void BM_OneLanding(benchmark::State& state) {
+  const Setup& s = state.range(0) == 0 ? paper() : waves();
+  one_landing(state, s.stack, s.world);
+}
 BENCHMARK(BM_OneLanding)->Arg(0)->Arg(1)->ArgName("modelB")->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// Baseline of BM_OneLanding/modelB:0: the same landings with SUNDIALS' own serial vector kernels
+// (CvodeOptions::fast_vector_ops = false; Debian builds them without optimisation).
+void BM_OneLandingSundialsVectorOps(benchmark::State& state) {
+  sim::WorldParams world = paper().world;
+  world.cvode.fast_vector_ops = false;
+  one_landing(state, paper().stack, world);
+}
+BENCHMARK(BM_OneLandingSundialsVectorOps)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 // The ship alone: model B (irregular sea, heave/roll/pitch integrated by CVODE) sampled at 10 Hz
 // over 600 s, against model A (Table 1, closed form) at the same samples. Counter realtime_x =

@@ -1,5 +1,7 @@
 #include "sim/cvode_integrator.hpp"
 
+#include "sim/internal/serial_vector_ops.hpp"
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -135,6 +137,8 @@ CvodeCore::CvodeCore(int n_states, int n_roots, RhsFn rhs, RootFn roots, void* u
     throw CvodeError(CV_MEM_FAIL, "CV_MEM_FAIL", "SUNContext_Create failed");
   im.y = N_VNew_Serial(n_states, im.ctx);
   if (!im.y) throw CvodeError(CV_MEM_FAIL, "CV_MEM_FAIL", "N_VNew_Serial failed");
+  // Before CVodeInit: CVODE and the nonlinear solver clone their vectors (and this table) from y.
+  if (options.fast_vector_ops) internal::install_serial_vector_ops(im.y);
   double* yd = N_VGetArrayPointer(im.y);
   for (int i = 0; i < n_states; ++i) yd[i] = y0[i];
 

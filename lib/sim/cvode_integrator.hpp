@@ -39,6 +39,10 @@ struct CvodeOptions {
   double atol = 1e-10;      ///< Absolute tolerance [state units].
   double max_step_s = 0.05; ///< Largest internal step [s] (keeps short forcing periods resolved).
   int max_steps = 100000;   ///< Most internal steps per advance_to call before CV_TOO_MUCH_WORK.
+  /// Use ffibvs' optimised copies of the serial N_Vector kernels (same results bit for bit;
+  /// Debian's SUNDIALS is built without optimisation: see sim/internal/serial_vector_ops.hpp).
+  /// false: SUNDIALS' own, e.g. as a benchmark baseline.
+  bool fast_vector_ops = true;
 
   /// Throws InvalidParameter (key prefix.field) unless method is Adams/Bdf, rtol, atol and
   /// max_step_s are positive and finite, and max_steps >= 1.

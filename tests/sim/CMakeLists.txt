@@ -1,5 +1,5 @@
 # Ship motion model B: CVODE wrapper, wave spectra / irregular seas, heave-roll-pitch dynamics.
-ffibvs_add_test(test_sim_cvode SOURCES cvode_integrator_test.cpp LIBS ffibvs_sim)
+ffibvs_add_test(test_sim_cvode SOURCES cvode_integrator_test.cpp serial_vector_ops_test.cpp LIBS ffibvs_sim)
 ffibvs_add_test(test_sim_waves SOURCES waves_test.cpp LIBS ffibvs_sim)
 ffibvs_add_test(test_sim_ship_dynamics SOURCES ship_dynamics_test.cpp LIBS ffibvs_sim)
 

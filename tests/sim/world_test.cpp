@@ -249,6 +249,36 @@ TEST(World, RootGatingChangesNothing) {
   }
 }
 
+// ffibvs' serial vector kernels (CvodeOptions::fast_vector_ops) do SUNDIALS' arithmetic: whole
+// landings, models A and B, are identical bit for bit with SUNDIALS' own kernels.
+TEST(World, FastVectorOpsChangeNothing) {
+  for (const ShipModel model : {ShipModel::TableA, ShipModel::WavesB}) {
+    WorldParams fast;
+    fast.ship_model = model;
+    WorldParams stock = fast;
+    stock.cvode.fast_vector_ops = false;
+    int touchdowns = 0;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      WorldRecord ra, rb;
+      const WorldOutcome a = run_world(stack_params(), fast, seed, &ra);
+      const WorldOutcome b = run_world(stack_params(), stock, seed, &rb);
+      ASSERT_EQ(a.termination, b.termination) << seed;
+      EXPECT_EQ(a.t_end_s, b.t_end_s) << seed;
+      EXPECT_EQ(a.cvode_steps, b.cvode_steps) << seed;
+      EXPECT_EQ(a.td.t_s, b.td.t_s) << seed;
+      EXPECT_EQ(a.td.p_D_m, b.td.p_D_m) << seed;
+      EXPECT_EQ(a.td.vz_rel_mps, b.td.vz_rel_mps) << seed;
+      ASSERT_EQ(ra.ticks.size(), rb.ticks.size()) << seed;
+      for (std::size_t k = 0; k < ra.ticks.size(); k += 97) {
+        EXPECT_EQ(ra.ticks[k].uav.p_W_m, rb.ticks[k].uav.p_W_m) << seed << " tick " << k;
+        EXPECT_EQ(ra.ticks[k].deck.p_W_pad_m, rb.ticks[k].deck.p_W_pad_m) << seed << " tick " << k;
+      }
+      touchdowns += a.termination == Termination::Touchdown;
+    }
+    EXPECT_GE(touchdowns, 2);
+  }
+}
+
 TEST(MonteCarlo, ThreadCountDoesNotChangeTheResults) {
   WorldParams w;
   w.timeout_s = 120.0;
