@@ -13,6 +13,7 @@ OUT=${1:-reports/bench.md}
 PY=${PYTHON:-python3}
 if [ "${BENCH_SKIP_BUILD:-0}" != 1 ]; then
   CMAKE_ARGS="${CMAKE_ARGS:-} -DFFIBVS_BUILD_BENCH=ON" bash scripts/build.sh
+  cmake --build "$BUILD_DIR" -j "${JOBS:-$(nproc 2>/dev/null || echo 2)}" --target benchmarks
 fi
 bin="$BUILD_DIR/bin"
 json="$BUILD_DIR/bench-json"
