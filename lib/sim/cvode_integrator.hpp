@@ -33,7 +33,7 @@ namespace ffibvs::sim {
 struct CvodeOptions {
   /// Adams-Moulton (non-stiff; fixed-point nonlinear solver) or BDF (stiff; Newton iteration
   /// with a dense direct linear solver and a difference-quotient Jacobian).
-  enum Method { Adams = 0, Bdf = 1 };
+  enum Method : int { Adams = 0, Bdf = 1 };  // fixed type: validate() may see any int (UB otherwise)
   Method method = Adams;
   double rtol = 1e-8;       ///< Relative tolerance [-].
   double atol = 1e-10;      ///< Absolute tolerance [state units].
