@@ -12,6 +12,7 @@
 //  - validate() keys.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -224,6 +225,32 @@ TEST(World, SameSeedGivesIdenticalRecordsAndAnotherSeedDoesNot) {
   EXPECT_NE(a.uav_nav[5].m.p_W_m, c.uav_nav[5].m.p_W_m);
 }
 
+// Runs seeds 1..n under x and under y, expects the same landings bit for bit (outcome, CVODE steps,
+// touchdown, every 97th tick's UAV and pad positions) and returns the number of touchdowns.
+namespace {
+int expect_identical_landings(const WorldParams& x, const WorldParams& y, std::uint64_t n) {
+  int touchdowns = 0;
+  for (std::uint64_t seed = 1; seed <= n; ++seed) {
+    WorldRecord ra, rb;
+    const WorldOutcome a = run_world(stack_params(), x, seed, &ra);
+    const WorldOutcome b = run_world(stack_params(), y, seed, &rb);
+    EXPECT_EQ(a.termination, b.termination) << seed;
+    EXPECT_EQ(a.t_end_s, b.t_end_s) << seed;
+    EXPECT_EQ(a.cvode_steps, b.cvode_steps) << seed;
+    EXPECT_EQ(a.td.t_s, b.td.t_s) << seed;
+    EXPECT_EQ(a.td.p_D_m, b.td.p_D_m) << seed;
+    EXPECT_EQ(a.td.vz_rel_mps, b.td.vz_rel_mps) << seed;
+    EXPECT_EQ(ra.ticks.size(), rb.ticks.size()) << seed;
+    for (std::size_t k = 0; k < std::min(ra.ticks.size(), rb.ticks.size()); k += 97) {
+      EXPECT_EQ(ra.ticks[k].uav.p_W_m, rb.ticks[k].uav.p_W_m) << seed << " tick " << k;
+      EXPECT_EQ(ra.ticks[k].deck.p_W_pad_m, rb.ticks[k].deck.p_W_pad_m) << seed << " tick " << k;
+    }
+    touchdowns += a.termination == Termination::Touchdown;
+  }
+  return touchdowns;
+}
+}  // namespace
+
 // Root gating (WorldParams::root_gating) only skips evaluating root functions that a bound
 // proves positive: CVODE's steps do not depend on g, so the runs are identical bit for bit, for
 // model A and model B, over whole landings (touchdowns included).
@@ -233,19 +260,7 @@ TEST(World, RootGatingChangesNothing) {
     on.ship_model = model;
     WorldParams off = on;
     off.root_gating = false;
-    int touchdowns = 0;
-    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-      const WorldOutcome a = run_world(stack_params(), on, seed);
-      const WorldOutcome b = run_world(stack_params(), off, seed);
-      ASSERT_EQ(a.termination, b.termination) << seed;
-      EXPECT_EQ(a.t_end_s, b.t_end_s) << seed;
-      EXPECT_EQ(a.cvode_steps, b.cvode_steps) << seed;
-      EXPECT_EQ(a.td.t_s, b.td.t_s) << seed;
-      EXPECT_EQ(a.td.p_D_m, b.td.p_D_m) << seed;
-      EXPECT_EQ(a.td.vz_rel_mps, b.td.vz_rel_mps) << seed;
-      touchdowns += a.termination == Termination::Touchdown;
-    }
-    EXPECT_GE(touchdowns, 3);  // the comparison covered real contacts
+    EXPECT_GE(expect_identical_landings(on, off, 4), 3);  // the comparison covered real contacts
   }
 }
 
@@ -257,25 +272,7 @@ TEST(World, FastVectorOpsChangeNothing) {
     fast.ship_model = model;
     WorldParams stock = fast;
     stock.cvode.fast_vector_ops = false;
-    int touchdowns = 0;
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-      WorldRecord ra, rb;
-      const WorldOutcome a = run_world(stack_params(), fast, seed, &ra);
-      const WorldOutcome b = run_world(stack_params(), stock, seed, &rb);
-      ASSERT_EQ(a.termination, b.termination) << seed;
-      EXPECT_EQ(a.t_end_s, b.t_end_s) << seed;
-      EXPECT_EQ(a.cvode_steps, b.cvode_steps) << seed;
-      EXPECT_EQ(a.td.t_s, b.td.t_s) << seed;
-      EXPECT_EQ(a.td.p_D_m, b.td.p_D_m) << seed;
-      EXPECT_EQ(a.td.vz_rel_mps, b.td.vz_rel_mps) << seed;
-      ASSERT_EQ(ra.ticks.size(), rb.ticks.size()) << seed;
-      for (std::size_t k = 0; k < ra.ticks.size(); k += 97) {
-        EXPECT_EQ(ra.ticks[k].uav.p_W_m, rb.ticks[k].uav.p_W_m) << seed << " tick " << k;
-        EXPECT_EQ(ra.ticks[k].deck.p_W_pad_m, rb.ticks[k].deck.p_W_pad_m) << seed << " tick " << k;
-      }
-      touchdowns += a.termination == Termination::Touchdown;
-    }
-    EXPECT_GE(touchdowns, 2);
+    EXPECT_GE(expect_identical_landings(fast, stock, 3), 2);
   }
 }
 
