@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "io/json_number.hpp"
 #include "io/log_format.hpp"
 
 namespace ffibvs::replay {
@@ -30,12 +31,12 @@ void cell(std::string& s, const char* v) {
   s += v;
 }
 
-nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+using io::json_number;
 
 nlohmann::json nis_json(const NisScore& n) {
   return {{"updates", n.updates},     {"gated", n.gated},       {"dof", n.dof},
-          {"mean", jnum(n.mean)},     {"band_lo", jnum(n.band_lo)}, {"band_hi", jnum(n.band_hi)},
-          {"in_band_fraction", jnum(n.in_band_fraction)}};
+          {"mean", json_number(n.mean)},     {"band_lo", json_number(n.band_lo)}, {"band_hi", json_number(n.band_hi)},
+          {"in_band_fraction", json_number(n.in_band_fraction)}};
 }
 
 nlohmann::json one_json(const Scores& s) {
@@ -48,13 +49,13 @@ nlohmann::json one_json(const Scores& s) {
   j["t_end_s"] = s.t_end_s;
   j["has_truth"] = s.has_truth;
   j["truth_ticks"] = s.truth_ticks;
-  j["pos_rmse_n_m"] = jnum(s.pos_rmse_NE_m.x());
-  j["pos_rmse_e_m"] = jnum(s.pos_rmse_NE_m.y());
-  j["vel_rmse_n_mps"] = jnum(s.vel_rmse_NE_mps.x());
-  j["vel_rmse_e_mps"] = jnum(s.vel_rmse_NE_mps.y());
-  j["nees_mean"] = jnum(s.nees_mean);
+  j["pos_rmse_n_m"] = json_number(s.pos_rmse_NE_m.x());
+  j["pos_rmse_e_m"] = json_number(s.pos_rmse_NE_m.y());
+  j["vel_rmse_n_mps"] = json_number(s.vel_rmse_NE_mps.x());
+  j["vel_rmse_e_mps"] = json_number(s.vel_rmse_NE_mps.y());
+  j["nees_mean"] = json_number(s.nees_mean);
   j["nees_dof"] = 4;
-  j["nees_in_band_fraction"] = jnum(s.nees_in_band_fraction);
+  j["nees_in_band_fraction"] = json_number(s.nees_in_band_fraction);
   j["nis_gps"] = nis_json(s.gps);
   j["nis_camera"] = nis_json(s.camera);
   nlohmann::json st;
@@ -64,15 +65,15 @@ nlohmann::json one_json(const Scores& s) {
   j["transitions"] = s.transitions;
   j["marker_losses"] = s.marker_losses;
   j["longest_marker_gap_s"] = s.longest_marker_gap_s;
-  j["t_landing_state_s"] = jnum(s.t_landing_state_s);
-  j["t_touchdown_s"] = jnum(s.t_touchdown_s);
-  j["touchdown_error_m"] = jnum(s.touchdown_error_m);
+  j["t_landing_state_s"] = json_number(s.t_landing_state_s);
+  j["t_touchdown_s"] = json_number(s.t_touchdown_s);
+  j["touchdown_error_m"] = json_number(s.touchdown_error_m);
   j["commands_compared"] = s.commands_compared;
   const char* names[4] = {"vn_mps", "ve_mps", "vd_mps", "yaw_rate_radps"};
   nlohmann::json mx, rms;
   for (int i = 0; i < 4; ++i) {
-    mx[names[i]] = jnum(s.command_max_abs_diff[i]);
-    rms[names[i]] = jnum(s.command_rms_diff[i]);
+    mx[names[i]] = json_number(s.command_max_abs_diff[i]);
+    rms[names[i]] = json_number(s.command_rms_diff[i]);
   }
   j["command_max_abs_diff"] = mx;
   j["command_rms_diff"] = rms;

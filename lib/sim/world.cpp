@@ -310,6 +310,7 @@ struct WorldPlant::Impl {
   mutable bool ship_cached = false;
   mutable DeckState deck_cache{};  // deck() at t_s(); valid while deck_cached
   mutable bool deck_cached = false;
+  double legs_radius_m = 0.0;  // farthest leg from the centre of mass (gate_roots)
   // CVodeReInit keeps the last stop time, which then equals the current time and makes an
   // Interpolate call (which sets no new stop time) fail: the first call after a reinit is Exact.
   bool reinitialised = false;
@@ -320,6 +321,7 @@ struct WorldPlant::Impl {
         ship_b(run_wave_params(p, seed)),
         gust_rng(stream_seed(seed, RandomStream::Gust)),
         ode(make_ode()) {
+    for (const Vec3& l : p.uav.legs_B_m) legs_radius_m = std::max(legs_radius_m, l.norm());
     gate_roots();
   }
 
@@ -344,12 +346,10 @@ struct WorldPlant::Impl {
     s.contact_distances(d.p_W_pad_m, d.R_W_D, y(), g);
     const QuadrotorState u = QuadrotorState::unpack(y());
     const double omega = body_rates_from_euler_rates(sh.attitude_rad, sh.euler_rates_radps).norm();
-    double legs_r = 0.0;
-    for (const Vec3& l : s.uav.params().legs_B_m) legs_r = std::max(legs_r, l.norm());
     const double a_uav = s.uav.params().max_specific_thrust() + kGravity + kDragAccel;
     const double v_uav = u.v_W_mps.norm() + a_uav * kWindow_s;
     const double v_pad = d.v_W_pad_mps.norm() + kDeckAccel * kWindow_s;
-    const double r = (u.p_W_m - d.p_W_pad_m).norm() + legs_r + (v_uav + v_pad) * kWindow_s;
+    const double r = (u.p_W_m - d.p_W_pad_m).norm() + legs_radius_m + (v_uav + v_pad) * kWindow_s;
     const double rate_legs = v_uav + v_pad + (omega + kDeckAngAccel * kWindow_s) * r;
     double tau = kWindow_s;
     for (int i = 0; i < 4; ++i) tau = std::min(tau, (g[i] - kMargin_m) / rate_legs);

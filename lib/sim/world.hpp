@@ -24,6 +24,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mission/landing_state_machine.hpp"
 #include "sim/cvode_integrator.hpp"
 #include "sim/kinematic_loop.hpp"
 #include "sim/quadrotor.hpp"
@@ -44,7 +45,7 @@ enum class ShipModel {
 
 /// Time of the landing stack's first entry into each mission::State in one run (+inf until it
 /// happens; the start state at 0). Fault windows with a trigger state count from it.
-using StateEntryTimes = std::array<double, 7>;
+using StateEntryTimes = std::array<double, mission::kAllStates.size()>;
 
 /// A closed time interval [t0_s, t1_s] [s]. With `after` set, t0_s and t1_s count from the
 /// stack's first entry into that state, and the window is inactive until then (a fault that

@@ -11,7 +11,6 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "io/dataset_writer.hpp"
@@ -144,7 +143,7 @@ struct Result {
   sim::MonteCarloSummary summary;
   int armed = 0;
   int nan_command_ticks = 0, nan_command_runs = 0;
-  std::array<int, 7> visits{};  // armed runs that visited each state
+  std::array<int, mission::kAllStates.size()> visits{};  // armed runs that visited each state
   int resets = 0;               // armed runs with at least one reset
   std::vector<Check> checks;
   bool ok = true;
@@ -175,7 +174,7 @@ Result run_fault(const Fault& f, int runs, std::uint64_t seed, int threads, bool
     r.nan_command_runs += o.nonfinite_commands > 0;
     if (!armed(o, windows)) continue;
     ++r.armed;
-    for (std::size_t s = 0; s < 7; ++s) r.visits[s] += visited(o, static_cast<State>(s));
+    for (State s : mission::kAllStates) r.visits[static_cast<std::size_t>(s)] += visited(o, s);
     r.resets += o.resets > 0;
   }
 
@@ -243,7 +242,7 @@ nlohmann::json result_json(const Result& r, bool per_run) {
   j["nonfinite_command_ticks"] = r.nan_command_ticks;
   j["crashes"] = r.crashes;
   nlohmann::json v;
-  for (std::size_t s = 0; s < 7; ++s) v[mission::to_string(static_cast<State>(s))] = r.visits[s];
+  for (State s : mission::kAllStates) v[mission::to_string(s)] = r.visits[static_cast<std::size_t>(s)];
   j["armed_runs_visiting"] = v;
   j["armed_runs_with_reset"] = r.resets;
   nlohmann::json checks = nlohmann::json::array();
@@ -359,8 +358,7 @@ Verb faults_verb() {
               if (files.empty()) throw InputError("no fault configs: give --dir or --config");
               std::vector<Fault> faults;
               for (const auto& f : files) faults.push_back(load_fault(f));  // all validated before any run
-              const int threads =
-                  o->threads > 0 ? o->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+              const int threads = worker_threads(o->threads);
               const auto t0 = std::chrono::steady_clock::now();
               std::vector<Result> results;
               bool all_ok = true;

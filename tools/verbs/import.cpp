@@ -11,6 +11,7 @@
 
 #include "io/dataset_writer.hpp"
 #include "io/importers.hpp"
+#include "io/json_number.hpp"
 #include "io/log_format.hpp"
 #include "verbs/verb.hpp"
 
@@ -54,7 +55,7 @@ void print_stats(const char* what, const io::ImportStats& s) {
 
 std::string touchdown_json(const io::TouchdownLog& t) {
   nlohmann::json j;
-  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  const auto num = io::json_number;
   j["touchdown"] = t.touchdown;
   j["source"] = "px4 landing_target_pose at vehicle_land_detected.landed";
   if (t.touchdown) {

@@ -6,7 +6,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "io/dataset_writer.hpp"
 #include "io/params_io.hpp"
@@ -68,9 +67,7 @@ Verb sim_verb() {
               // summary.json marks a complete run: with --force, drop the old one before anything
               // is replaced, so an interrupted rerun never looks complete with mixed files.
               fs::remove(out / "summary.json");
-              const int threads = o->camera == "images" ? 1  // one renderer and tracker
-                                  : o->threads > 0 ? o->threads
-                                                 : std::max(1u, std::thread::hardware_concurrency());
+              const int threads = o->camera == "images" ? 1 : worker_threads(o->threads);  // images: one renderer
               const auto t0 = std::chrono::steady_clock::now();
               const auto now = [t0] {
                 return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -3,17 +3,14 @@
 /// JSON of a Monte Carlo summary, shared by the verbs that write one (sim's summary.json, tune's
 /// report.json, faults.json): one home for the key names and units.
 
-#include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "io/json_number.hpp"
 #include "sim/monte_carlo.hpp"
 
 namespace ffibvs::tools {
 
-/// A number, or null when it is not finite (JSON has no NaN or Inf).
-inline nlohmann::json json_number(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
+using io::json_number;
 
 /// Every field of MonteCarloSummary (docs/simulator.md, "ffibvs sim"); the timing fields only when
 /// `with_timing` (they differ from run to run, so tune's and faults' reports leave them out).

@@ -3,7 +3,9 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <algorithm>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace ffibvs::tools {
@@ -22,5 +24,10 @@ std::vector<Verb> all_verbs();
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;  ///< the run itself failed (e.g. a landing failed a check)
 inline constexpr int kExitBadInput = 2; ///< bad usage, config or input file
+
+/// The --threads convention of the verbs that run landings: 0 means every core.
+inline int worker_threads(int requested) {
+  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 }  // namespace ffibvs::tools
