@@ -6,7 +6,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential g++ cmake pkg-config ninja-build git
+  build-essential g++ cmake pkg-config ninja-build git ccache
   libeigen3-dev libceres-dev
   libopencv-dev libopencv-contrib-dev
   libsundials-dev
