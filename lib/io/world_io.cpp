@@ -88,12 +88,22 @@ std::vector<sim::ShipTrackSample> read_ship_track_csv(const std::filesystem::pat
   return out;
 }
 
+const char* ship_model_name(sim::ShipModel m) {
+  switch (m) {
+    case sim::ShipModel::TableA: return "table";
+    case sim::ShipModel::WavesB: return "waves";
+    case sim::ShipModel::RecordedC: return "recorded";
+  }
+  return "?";
+}
+
 sim::WorldParams read_world_params(const Config& c) {
   sim::WorldParams w;
+  using sim::ShipModel;
   w.ship_model = c.choice("world.ship_model", w.ship_model,
-                          {{"table", sim::ShipModel::TableA},
-                           {"waves", sim::ShipModel::WavesB},
-                           {"recorded", sim::ShipModel::RecordedC}});
+                          {{ship_model_name(ShipModel::TableA), ShipModel::TableA},
+                           {ship_model_name(ShipModel::WavesB), ShipModel::WavesB},
+                           {ship_model_name(ShipModel::RecordedC), ShipModel::RecordedC}});
   // Model C: the track file, relative to the config file's directory.
   if (c.has("world.ship_c.file") || w.ship_model == sim::ShipModel::RecordedC) {
     const std::string f = c.string("world.ship_c.file", "");

@@ -16,6 +16,10 @@ namespace ffibvs::io {
 /// file's directory unless absolute) with read_ship_track_csv.
 sim::WorldParams read_world_params(const Config& c);
 
+/// The name of a ship model in world.ship_model and in a synth dataset's meta.json:
+/// "table" (A), "waves" (B), "recorded" (C).
+const char* ship_model_name(sim::ShipModel m);
+
 /// Reads a ship track CSV (docs/log-format.md, ship_track.csv): header with the columns
 /// t_s, n_m, e_m, d_m, vn_mps, ve_mps, vd_mps, roll_rad, pitch_rad, yaw_rad (any order; extra
 /// columns ignored), one sample per line, at least 4, t_s strictly increasing. Read with

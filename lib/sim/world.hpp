@@ -59,8 +59,16 @@ struct TimeWindow {
   bool contains(double t_s) const { return !after && t_s >= t0_s && t_s <= t1_s; }
   /// With the run's first-entry times (the closed loop).
   bool contains(double t_s, const StateEntryTimes& entry) const {
-    const double t_ref = after ? entry[static_cast<std::size_t>(*after)] : 0.0;
-    return t_s >= t_ref + t0_s && t_s <= t_ref + t1_s;
+    return t_s >= start_s(entry) && t_s <= end_s(entry);
+  }
+  /// When the window opens and closes in a run with these first-entry times [s] (+inf when the
+  /// trigger state is never entered).
+  double start_s(const StateEntryTimes& entry) const { return reference_s(entry) + t0_s; }
+  double end_s(const StateEntryTimes& entry) const { return reference_s(entry) + t1_s; }
+
+ private:
+  double reference_s(const StateEntryTimes& entry) const {
+    return after ? entry[static_cast<std::size_t>(*after)] : 0.0;
   }
 };
 

@@ -1,8 +1,11 @@
 #include "tune/tune_io.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <toml++/toml.h>
+
+#include "io/json_number.hpp"
 
 namespace ffibvs::tune {
 
@@ -149,28 +152,58 @@ std::string tuned_config_text(std::string_view base_text, const std::string& sou
   return out.str();
 }
 
-NoiseSeries gps_series_from_record(const sim::WorldRecord& rec) {
+NoiseSeries gps_series(const io::Dataset& d) {
   NoiseSeries s;
   s.source = NoiseSource::Gps;
-  std::size_t j = 0;
-  for (const sim::TickRecord& tk : rec.ticks) {
+  s.steps.reserve(d.ship_nav.size());
+  std::size_t j = 0;  // truth rows j-1, j bracket the step time (rows and steps are in time order)
+  for (const auto& r : d.ship_nav) {
     NoiseStep st;
-    st.t_s = tk.t_s;
-    while (j < rec.ship_nav.size() && rec.ship_nav[j].t_delivered_s <= tk.t_s + 1e-9) {
-      const stack::ShipNavSample& m = rec.ship_nav[j].m;
-      if (!st.has_measurement || m.t_s > st.t_meas_s) {
-        st.has_measurement = true;
-        st.t_meas_s = m.t_s;
-        st.p_NE_m = m.p_W_m.head<2>();
-        st.v_NE_mps = m.v_W_mps.head<2>();
-      }
-      ++j;
+    st.t_s = r.t_rx_s;
+    st.has_measurement = true;
+    st.t_meas_s = r.m.t_s;
+    st.p_NE_m = r.m.p_W_m.head<2>();
+    st.v_NE_mps = r.m.v_W_mps.head<2>();
+    while (j < d.truth.size() && d.truth[j].t_s < st.t_s) ++j;
+    if (j < d.truth.size() && d.truth[j].t_s == st.t_s) {
+      st.has_truth = true;
+      st.v_true_NE_mps = d.truth[j].v_W_pad_mps.head<2>();
+    } else if (j > 0 && j < d.truth.size()) {
+      const io::TruthRow &a = d.truth[j - 1], &b = d.truth[j];
+      const double w = (st.t_s - a.t_s) / (b.t_s - a.t_s);
+      st.has_truth = true;
+      st.v_true_NE_mps = ((1.0 - w) * a.v_W_pad_mps + w * b.v_W_pad_mps).head<2>();
     }
-    st.has_truth = true;
-    st.v_true_NE_mps = tk.deck.v_W_pad_mps.head<2>();
     s.steps.push_back(st);
   }
   return s;
+}
+
+std::string closed_loop_trace_csv(const std::vector<IterationRecord>& trace, const std::vector<ParamSpec>& params) {
+  std::string csv =
+      "iteration,cost,cost_change,gradient_max_norm,step_norm,trust_region_radius,step_is_successful,runs_simulated";
+  for (const auto& p : params) csv += "," + p.key;
+  csv += "\n";
+  char buf[256];
+  for (const auto& r : trace) {
+    std::snprintf(buf, sizeof buf, "%d,%.9g,%.9g,%.6g,%.6g,%.6g,%d,%ld", r.iteration, r.cost, r.cost_change,
+                  r.gradient_max_norm, r.step_norm, r.trust_region_radius, r.step_is_successful ? 1 : 0,
+                  r.runs_simulated);
+    csv += buf;
+    for (double v : r.values) {
+      std::snprintf(buf, sizeof buf, ",%.9g", v);
+      csv += buf;
+    }
+    csv += "\n";
+  }
+  return csv;
+}
+
+std::string cost_trace_csv(const std::vector<double>& costs) {
+  std::string csv = "iteration,cost\n";
+  for (std::size_t i = 0; i < costs.size(); ++i)
+    csv += std::to_string(i) + "," + io::json_number(costs[i]).dump() + "\n";
+  return csv;
 }
 
 }  // namespace ffibvs::tune

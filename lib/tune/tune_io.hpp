@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "io/config.hpp"
+#include "io/dataset_reader.hpp"
 #include "sim/world.hpp"
 #include "tune/closed_loop.hpp"
 #include "tune/estimator_fit.hpp"
@@ -56,9 +57,21 @@ std::string tuned_config_text(std::string_view base_text, const std::string& sou
                               const std::vector<std::pair<std::string, double>>& values,
                               const std::string& header);
 
-/// GPS series of a recorded run: one step per control tick, the latest ShipNavSample delivered
-/// at that tick as the measurement (pad position/velocity north, east), the true pad velocity
-/// of the tick as truth.
-NoiseSeries gps_series_from_record(const sim::WorldRecord& rec);
+/// The one rule that turns a dataset (recorded, or a simulated run through io::dataset_from_world)
+/// into the GPS/INS noise series: one step per received ship GPS/INS sample, in reception order,
+/// at its reception time t_rx_s, carrying the sample (time of validity, pad position and velocity
+/// north/east); when the dataset has truth rows, the true pad velocity at t_rx_s, linearly
+/// interpolated between the rows around it (exact at a row's time; no truth outside their span).
+NoiseSeries gps_series(const io::Dataset& d);
+
+/// trace.csv of a closed-loop fit (docs/tune.md): header iteration, cost, cost_change,
+/// gradient_max_norm, step_norm, trust_region_radius, step_is_successful, runs_simulated, then one
+/// column per parameter key; one row per iteration (costs and values %.9g, norms %.6g).
+std::string closed_loop_trace_csv(const std::vector<IterationRecord>& trace, const std::vector<ParamSpec>& params);
+
+/// trace.csv without a closed-loop fit: header iteration, cost; one row per cost of the estimator
+/// noise fit (written as report.json writes the number; null when not finite). Header only when
+/// `costs` is empty.
+std::string cost_trace_csv(const std::vector<double>& costs);
 
 }  // namespace ffibvs::tune

@@ -7,6 +7,7 @@ add_library(ffibvs_vision STATIC
   scene.cpp
   pad_print.cpp
   bands.cpp
+  detection_curve.cpp
   renderer.cpp
   scenes.cpp
   detector.cpp

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "vision/scene.hpp"
 
@@ -97,6 +98,48 @@ std::array<AltitudeBand, pad::kLevels> altitude_bands(const pad::PadLayout& pad,
     b.max_m = lowest_true(kLo, kHi, [&](double h) { return !level_large_enough(cam, pad, l, p, h); });
   }
   return out;
+}
+
+std::array<LevelUse, pad::kLevels> mission_level_use(double rendezvous_height_m, double rendezvous_zone_height_m,
+                                                     const std::array<double, pad::kLevels>& desired_altitude_m) {
+  std::array<LevelUse, pad::kLevels> use;
+  for (std::size_t l = 0; l < use.size(); ++l) {
+    use[l].from_m = l == 0 ? rendezvous_height_m + 0.5 * rendezvous_zone_height_m : desired_altitude_m[l - 1];
+    use[l].to_m = desired_altitude_m[l];
+  }
+  return use;
+}
+
+std::string bands_text(const pad::PadLayout& pad, const camera::PinholeParams& cam, const BandParams& p,
+                       const std::array<LevelUse, pad::kLevels>& use) {
+  const auto bands = altitude_bands(pad, cam, p);
+  std::string s;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "\naltitude bands (camera %dx%d px, fx %.1f px; tag side >= %.1f px, %g px from the border, "
+                "%g quiet cell; camera looking straight down at the pad centre)\n",
+                cam.width_px, cam.height_px, cam.fx_px, p.min_tag_px, p.border_px, p.quiet_cells);
+  s += line;
+  s += "  level  tag [m]  lowest, bow up [m]  lowest, any yaw [m]  highest [m]\n";
+  for (const auto& b : bands) {
+    std::snprintf(line, sizeof line, "  %5d  %7.3f  %18.2f  %19.2f  %11.2f%s\n", b.level, b.tag_size_m,
+                  b.min_aligned_m, b.min_any_yaw_m, b.max_m, b.usable() ? "" : "  (empty band)");
+    s += line;
+  }
+  s += "  mission use (any yaw):\n";
+  for (std::size_t l = 0; l < use.size(); ++l) {
+    const auto& b = bands[l];
+    const bool ok = b.min_any_yaw_m <= use[l].to_m && b.max_m >= use[l].from_m;
+    std::snprintf(line, sizeof line, "    level %zu from %.2f m down to %.2f m: %s", l + 1, use[l].from_m, use[l].to_m,
+                  ok ? "covered" : "NOT covered");
+    s += line;
+    if (!ok) {
+      std::snprintf(line, sizeof line, " (band %.2f .. %.2f m)", b.min_any_yaw_m, b.max_m);
+      s += line;
+    }
+    s += "\n";
+  }
+  return s;
 }
 
 }  // namespace ffibvs::vision

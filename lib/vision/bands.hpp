@@ -11,6 +11,7 @@
 /// sim::FeatureCamera). Distortion is included (PinholeCamera::project).
 
 #include <array>
+#include <string>
 
 #include "camera/pinhole.hpp"
 #include "pad/pad.hpp"
@@ -46,5 +47,22 @@ std::array<AltitudeBand, pad::kLevels> altitude_bands(const pad::PadLayout& pad,
 /// Height at which a tag of side `size_m` seen straight down at the image centre is `side_px`
 /// pixels (no distortion): f * size / side [m], f = min(fx, fy).
 double height_for_tag_px(const camera::PinholeParams& cam, double size_m, double side_px);
+
+/// Where the mission uses a level: the camera height from `from_m` down to `to_m` [m].
+struct LevelUse {
+  double from_m = 0.0;
+  double to_m = 0.0;
+};
+
+/// Level 1 from the top of the rendezvous zone (rendezvous_height_m + rendezvous_zone_height_m / 2)
+/// down to its own desired altitude; level l from level l-1's desired altitude down to its own
+/// (level 3 on, to touchdown). Heights [m].
+std::array<LevelUse, pad::kLevels> mission_level_use(double rendezvous_height_m, double rendezvous_zone_height_m,
+                                                     const std::array<double, pad::kLevels>& desired_altitude_m);
+
+/// The bands report of `ffibvs bands` and `ffibvs pad`: the camera and detectability settings, the
+/// band of each level (altitude_bands), and whether each band covers the level's use.
+std::string bands_text(const pad::PadLayout& pad, const camera::PinholeParams& cam, const BandParams& p,
+                       const std::array<LevelUse, pad::kLevels>& use);
 
 }  // namespace ffibvs::vision

@@ -112,6 +112,18 @@ TEST(WorldConfigs, RecordedModelNeedsATrackFile) {
   EXPECT_NE(m2.find("nope.csv"), std::string::npos) << m2;
 }
 
+TEST(WorldConfigs, ShipModelNamesReadBackAsTheirModel) {
+  for (ShipModel m : {ShipModel::TableA, ShipModel::WavesB}) {
+    const io::Config c =
+        io::Config::parse("[world]\nship_model = \"" + std::string(io::ship_model_name(m)) + "\"\n", "m.toml");
+    EXPECT_EQ(io::read_world_params(c).ship_model, m) << io::ship_model_name(m);
+  }
+  EXPECT_STREQ(io::ship_model_name(ShipModel::RecordedC), "recorded");  // the name the test above reads
+  const std::string m = input_error(
+      [] { (void)io::read_world_params(io::Config::parse("[world]\nship_model = \"tabel\"\n", "m.toml")); });
+  EXPECT_NE(m.find("allowed one of table, waves, recorded"), std::string::npos) << m;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Model C
 

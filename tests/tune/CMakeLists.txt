@@ -2,7 +2,9 @@ ffibvs_add_test(test_tune_tunable SOURCES tunable_test.cpp LIBS ffibvs_tune)
 ffibvs_add_test(test_tune_estimator_fit SOURCES estimator_fit_test.cpp LIBS ffibvs_tune)
 ffibvs_add_test(test_tune_closed_loop SOURCES closed_loop_test.cpp LIBS ffibvs_tune ffibvs_io)
 target_compile_definitions(test_tune_closed_loop PRIVATE FFIBVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-ffibvs_add_test(test_tune_io SOURCES tune_io_test.cpp LIBS ffibvs_tune ffibvs_io)
+# tune_io and the whole tuning (tuning.hpp, with a toy closed loop).
+find_package(nlohmann_json REQUIRED)
+ffibvs_add_test(test_tune_io SOURCES tune_io_test.cpp tuning_test.cpp LIBS ffibvs_tune ffibvs_io nlohmann_json::nlohmann_json)
 target_compile_definitions(test_tune_io PRIVATE FFIBVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The verb: a bad tune config exits with 2 and names the key.
 if(TARGET ffibvs)

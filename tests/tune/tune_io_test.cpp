@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
+#include "io/dataset_reader.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 
@@ -130,7 +132,49 @@ TEST(ReadTuneConfig, BadKeysAndValuesAreNamedWithLineAndRange) {
   EXPECT_NE(error_of(kGood + "[tune.closed_loop]\n").find("TOML syntax error"), std::string::npos);  // duplicate table
 }
 
-TEST(GpsSeriesFromRecord, TakesTheDeliveredSamplesAndTheTruth) {
+stack::Received<stack::ShipNavSample> ship_sample(double t_rx_s, double t_s, double p) {
+  stack::Received<stack::ShipNavSample> r;
+  r.t_rx_s = t_rx_s;
+  r.m.t_s = t_s;
+  r.m.p_W_m = Vec3(p, p + 1, p + 2);
+  r.m.v_W_mps = Vec3(p + 3, p + 4, p + 5);
+  return r;
+}
+
+TEST(GpsSeries, EverySampleAtItsReceptionTimeWithInterpolatedTruth) {
+  io::Dataset d;
+  for (int k = 0; k < 3; ++k) {  // truth linear in t: v = (5 + 10 t, 1 - 2 t)
+    io::TruthRow r;
+    r.t_s = 0.1 * k;
+    r.v_W_pad_mps = Vec3(5.0 + 10.0 * r.t_s, 1.0 - 2.0 * r.t_s, 7.0);
+    d.truth.push_back(r);
+  }
+  d.ship_nav = {ship_sample(0.05, 0.03, 1.0), ship_sample(0.1, 0.08, 2.0), ship_sample(0.1, 0.09, 3.0),
+                ship_sample(0.25, 0.2, 4.0)};
+  const NoiseSeries s = gps_series(d);
+  EXPECT_EQ(s.source, NoiseSource::Gps);
+  ASSERT_EQ(s.steps.size(), 4u);  // two samples received at one time: both kept, in order
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double p = 1.0 + static_cast<double>(i);
+    EXPECT_TRUE(s.steps[i].has_measurement);
+    EXPECT_EQ(s.steps[i].t_s, d.ship_nav[i].t_rx_s);
+    EXPECT_EQ(s.steps[i].t_meas_s, d.ship_nav[i].m.t_s);
+    EXPECT_EQ(s.steps[i].p_NE_m, Vec2(p, p + 1));
+    EXPECT_EQ(s.steps[i].v_NE_mps, Vec2(p + 3, p + 4));
+  }
+  ASSERT_TRUE(s.steps[0].has_truth);  // between rows: interpolated, exact for a linear truth
+  EXPECT_NEAR(s.steps[0].v_true_NE_mps.x(), 5.5, 1e-12);
+  EXPECT_NEAR(s.steps[0].v_true_NE_mps.y(), 0.9, 1e-12);
+  ASSERT_TRUE(s.steps[1].has_truth);  // on a row: that row
+  EXPECT_EQ(s.steps[1].v_true_NE_mps, d.truth[1].v_W_pad_mps.head<2>());
+  EXPECT_EQ(s.steps[2].v_true_NE_mps, d.truth[1].v_W_pad_mps.head<2>());
+  EXPECT_FALSE(s.steps[3].has_truth);  // after the last row
+
+  d.truth.clear();  // a recorded log: measurements only
+  for (const NoiseStep& st : gps_series(d).steps) EXPECT_FALSE(st.has_truth);
+}
+
+TEST(GpsSeries, ASimulatedRunGivesItsDeliveredSamplesAndTheTickTruth) {
   sim::WorldRecord rec;
   for (int k = 0; k < 3; ++k) {
     sim::TickRecord t;
@@ -140,22 +184,40 @@ TEST(GpsSeriesFromRecord, TakesTheDeliveredSamplesAndTheTruth) {
   }
   sim::Delivered<stack::ShipNavSample> a, b;
   a.t_delivered_s = 0.1;
+  a.t_rx_s = 0.1;
   a.m.t_s = 0.05;
   a.m.p_W_m = Vec3(1, 2, 3);
-  a.m.v_W_mps = Vec3(4, 5, 6);
   b = a;
-  b.m.t_s = 0.08;  // the later of two delivered at one tick is used
+  b.m.t_s = 0.08;
   b.m.p_W_m = Vec3(7, 8, 9);
   rec.ship_nav = {a, b};
-  const NoiseSeries s = gps_series_from_record(rec);
-  ASSERT_EQ(s.steps.size(), 3u);
-  EXPECT_FALSE(s.steps[0].has_measurement);
-  ASSERT_TRUE(s.steps[1].has_measurement);
+  const NoiseSeries s = gps_series(io::dataset_from_world(rec));
+  ASSERT_EQ(s.steps.size(), 2u);
+  EXPECT_EQ(s.steps[0].t_meas_s, 0.05);
   EXPECT_EQ(s.steps[1].t_meas_s, 0.08);
   EXPECT_EQ(s.steps[1].p_NE_m, Vec2(7, 8));
-  EXPECT_EQ(s.steps[1].v_NE_mps, Vec2(4, 5));
-  EXPECT_FALSE(s.steps[2].has_measurement);
-  EXPECT_EQ(s.steps[2].v_true_NE_mps, Vec2(7.0, 1.0));
+  ASSERT_TRUE(s.steps[1].has_truth);
+  EXPECT_EQ(s.steps[1].v_true_NE_mps, Vec2(6.0, 1.0));  // the tick at t_rx
+}
+
+TEST(TraceCsv, ClosedLoopRowsAndCostRows) {
+  IterationRecord r;
+  r.iteration = 2;
+  r.cost = 1.0 / 3.0;
+  r.cost_change = -0.25;
+  r.gradient_max_norm = 12.5;
+  r.step_norm = 0.125;
+  r.trust_region_radius = 4.0;
+  r.step_is_successful = true;
+  r.values = {0.0123456789012, -17.5};
+  r.runs_simulated = 96;
+  const std::vector<ParamSpec> params{{"ibvs.k_per_px", 0.001, 0.1, true}, {"ibvs.c0_px", -150.0, 300.0, false}};
+  EXPECT_EQ(closed_loop_trace_csv({r}, params),
+            "iteration,cost,cost_change,gradient_max_norm,step_norm,trust_region_radius,step_is_successful,"
+            "runs_simulated,ibvs.k_per_px,ibvs.c0_px\n"
+            "2,0.333333333,-0.25,12.5,0.125,4,1,96,0.0123456789,-17.5\n");
+  EXPECT_EQ(cost_trace_csv({}), "iteration,cost\n");
+  EXPECT_EQ(cost_trace_csv({2.5, 0.1, std::nan("")}), "iteration,cost\n0,2.5\n1,0.1\n2,null\n");
 }
 
 }  // namespace

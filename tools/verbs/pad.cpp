@@ -11,9 +11,6 @@
 
 namespace ffibvs::tools {
 
-/// Prints the altitude band of each level (shared with `ffibvs bands`).
-void print_bands(const VisionConfig& v, const vision::BandParams& bp);
-
 Verb pad_verb() {
   return {"pad", [](CLI::App& app) -> std::function<int()> {
             auto* cmd = app.add_subcommand(
@@ -90,7 +87,7 @@ Verb pad_verb() {
                             t.level, t.slot, t.centre_D_m.x(), t.centre_D_m.y(), t.size_m);
               VisionConfig scaled = v;
               scaled.stack.pad = pad;
-              print_bands(scaled, v.bands);
+              std::fputs(bands_text(scaled, v.bands).c_str(), stdout);
               return kExitOk;
             };
           }};

@@ -8,19 +8,14 @@
 #include <sstream>
 
 #include "io/dataset_writer.hpp"
+#include "io/monte_carlo_io.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 #include "sim/monte_carlo.hpp"
 #include "verbs/verb.hpp"
-#include "verbs/summary_json.hpp"
 #include "verbs/vision_config.hpp"
 
 namespace ffibvs::tools {
-
-namespace {
-
-
-}  // namespace
 
 Verb sim_verb() {
   return {"sim", [](CLI::App& app) -> std::function<int()> {
@@ -82,24 +77,7 @@ Verb sim_verb() {
               const sim::MonteCarloResult mc =
                   sim::run_monte_carlo(sp, wp, o->runs, o->seed, threads, progress, now);
 
-              // Per-run table.
-              std::string csv =
-                  "run,seed,termination,success,touchdown,in_landing_state,t_end_s,t_touchdown_s,"
-                  "touchdown_x_D_m,touchdown_y_D_m,touchdown_error_m,vz_rel_mps,holds,risings,resets,state_at_end,"
-                  "t_landing_state_s\n";
-              char buf[512];
-              for (std::size_t i = 0; i < mc.outcomes.size(); ++i) {
-                const auto& r = mc.outcomes[i];
-                std::snprintf(buf, sizeof buf, "%zu,%llu,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%s,%.6f\n", i,
-                              static_cast<unsigned long long>(r.seed), sim::to_string(r.termination), r.success,
-                              r.touchdown, r.in_landing_state, r.t_end_s, r.touchdown ? r.td.t_s : NAN,
-                              r.touchdown ? r.td.touchdown_D_m.x() : NAN, r.touchdown ? r.td.touchdown_D_m.y() : NAN,
-                              r.touchdown ? r.td.error_m : NAN, r.touchdown ? r.td.vz_rel_mps : NAN, r.holds,
-                              r.risings, r.resets, mission::to_string(r.state_at_end),
-                              r.t_landing_state_s >= 0.0 ? r.t_landing_state_s : NAN);
-                csv += buf;
-              }
-              io::write_file_atomic(out / "runs.csv", csv);
+              io::write_file_atomic(out / "runs.csv", io::runs_csv(mc.outcomes));
 
               // Datasets of the first runs (re-run with recording: same seed, same result).
               const std::string& config_text = c.text();  // merged with its base, if any
@@ -114,7 +92,7 @@ Verb sim_verb() {
                 io::write_world_dataset(dir, rec, r, io::DatasetMeta{"sim", FFIBVS_VERSION, seed, o->config, config_text});
               }
 
-              nlohmann::json j = summary_json(mc.summary);
+              nlohmann::json j = io::summary_json(mc.summary);
               j["seed"] = o->seed;
               j["threads"] = threads;
               j["config_file"] = o->config;

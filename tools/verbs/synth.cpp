@@ -13,19 +13,6 @@
 
 namespace ffibvs::tools {
 
-namespace {
-
-const char* model_name(sim::ShipModel m) {
-  switch (m) {
-    case sim::ShipModel::TableA: return "table";
-    case sim::ShipModel::WavesB: return "waves";
-    case sim::ShipModel::RecordedC: return "recorded";
-  }
-  return "?";
-}
-
-}  // namespace
-
 Verb synth_verb() {
   return {"synth", [](CLI::App& app) -> std::function<int()> {
             auto* cmd = app.add_subcommand(
@@ -59,9 +46,9 @@ Verb synth_verb() {
               text << f.rdbuf();
               io::write_synth_dataset(o->out, rec,
                                       io::DatasetMeta{"synth", FFIBVS_VERSION, o->seed, o->config, text.str()},
-                                      io::SynthMeta{o->duration_s, model_name(wp.ship_model)});
+                                      io::SynthMeta{o->duration_s, io::ship_model_name(wp.ship_model)});
               std::printf("synth: %.1f s of %s ship motion, %zu ship GPS/INS samples, %zu truth rows -> %s\n",
-                          o->duration_s, model_name(wp.ship_model), rec.ship_nav.size(), rec.truth.size(),
+                          o->duration_s, io::ship_model_name(wp.ship_model), rec.ship_nav.size(), rec.truth.size(),
                           o->out.c_str());
               return kExitOk;
             };

@@ -90,6 +90,17 @@ inline VisionConfig read_vision_config(const io::Config& c) {
   return v;
 }
 
+/// The bands report of `ffibvs bands` and `ffibvs pad` for the config's pad, camera and mission
+/// (vision::bands_text with vision::mission_level_use).
+inline std::string bands_text(const VisionConfig& v, const vision::BandParams& bp) {
+  const auto& m = v.stack.mission;
+  const auto& l = v.stack.levels;
+  return vision::bands_text(v.stack.pad, v.stack.camera, bp,
+                            vision::mission_level_use(m.rendezvous_height_m, m.rendezvous_zone_height_m,
+                                                      {l[0].desired_altitude_m, l[1].desired_altitude_m,
+                                                       l[2].desired_altitude_m}));
+}
+
 /// The simulator's camera hook for the image-level loop (`ffibvs sim --camera images`): each frame
 /// is rendered from the true camera and deck poses with the config's camera, pad and
 /// [vision.render], and its tags detected with [vision.detector] (vision::ImageCamera, the fast

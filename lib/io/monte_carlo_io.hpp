@@ -1,19 +1,22 @@
 #pragma once
-/// \file summary_json.hpp
-/// JSON of a Monte Carlo summary, shared by the verbs that write one (sim's summary.json, tune's
-/// report.json, faults.json): one home for the key names and units.
+/// \file monte_carlo_io.hpp
+/// The output formats of a Monte Carlo of closed-loop landings (docs/log-format.md, "Outputs of
+/// `ffibvs sim`"): the JSON of a sim::MonteCarloSummary (sim's summary.json, tune's report.json,
+/// faults.json share these key names and units) and the per-run table runs.csv.
+/// summary_json is header-only (the including target links nlohmann_json).
 
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "io/json_number.hpp"
 #include "sim/monte_carlo.hpp"
 
-namespace ffibvs::tools {
-
-using io::json_number;
+namespace ffibvs::io {
 
 /// Every field of MonteCarloSummary (docs/simulator.md, "ffibvs sim"); the timing fields only when
 /// `with_timing` (they differ from run to run, so tune's and faults' reports leave them out).
+/// Non-finite statistics (no touchdown) are JSON null.
 inline nlohmann::json summary_json(const sim::MonteCarloSummary& m, bool with_timing = true) {
   nlohmann::json j;
   j["runs"] = m.runs;
@@ -37,4 +40,8 @@ inline nlohmann::json summary_json(const sim::MonteCarloSummary& m, bool with_ti
   return j;
 }
 
-}  // namespace ffibvs::tools
+/// runs.csv: a header line, then one row per outcome (index i in column `run`), %.6f for times
+/// and distances, `nan` where a run has no touchdown (or never entered Landing).
+std::string runs_csv(const std::vector<sim::WorldOutcome>& outcomes);
+
+}  // namespace ffibvs::io
