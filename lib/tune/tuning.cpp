@@ -69,6 +69,19 @@ const char* stack_noise_objective_name(StackNoiseObjective o) {
   return o == StackNoiseObjective::FusedVelocityError ? "fused_velocity_error" : "nis_consistency";
 }
 
+/// The fields problem 1's two fits (NoiseFitResult, StackNoiseFitResult) share, into j.
+template <class Fit>
+void fit_json(nlohmann::json& j, const char* objective, const Fit& nf) {
+  j["objective"] = objective;
+  j["initial_cost"] = nf.initial_cost;
+  j["final_cost"] = nf.final_cost;
+  j["iterations"] = nf.iterations;
+  j["usable"] = nf.usable;
+  j["ceres_brief_report"] = nf.brief_report;
+  j["ceres_full_report"] = nf.full_report;
+  j["cost_trace"] = nf.trace;
+}
+
 /// The values a problem fitted, for report.json and the tuned config.
 struct Fitted {
   std::vector<std::string> keys;
@@ -150,14 +163,8 @@ TuneOutputs run_tuning(const TuneSetup& setup, const std::string& tool_version, 
       std::vector<NoiseSeries> series;
       for (const io::Dataset& d : data) series.push_back(gps_series(d));
       const NoiseFitResult nf = fit_source_noise(series, defaults.estimator.gps, t.noise);
-      j["objective"] = "likelihood";
-      j["initial_cost"] = nf.initial_cost;
-      j["final_cost"] = nf.final_cost;
-      j["iterations"] = nf.iterations;
-      j["usable"] = nf.usable;
-      j["ceres_brief_report"] = nf.brief_report;
-      j["ceres_full_report"] = nf.full_report;
-      j["cost_trace"] = noise_cost_trace = nf.trace;
+      fit_json(j, "likelihood", nf);
+      noise_cost_trace = nf.trace;
       stack::StackParams a = defaults, b = defaults;
       a.estimator.gps = nf.initial;
       b.estimator.gps = nf.fitted;
@@ -170,14 +177,8 @@ TuneOutputs run_tuning(const TuneSetup& setup, const std::string& tool_version, 
       log("  " + nf.brief_report);
     } else {
       const StackNoiseFitResult nf = fit_stack_noise(defaults, data, t.stack_noise);
-      j["objective"] = stack_noise_objective_name(t.stack_noise.objective);
-      j["initial_cost"] = nf.initial_cost;
-      j["final_cost"] = nf.final_cost;
-      j["iterations"] = nf.iterations;
-      j["usable"] = nf.usable;
-      j["ceres_brief_report"] = nf.brief_report;
-      j["ceres_full_report"] = nf.full_report;
-      j["cost_trace"] = noise_cost_trace = nf.trace;
+      fit_json(j, stack_noise_objective_name(t.stack_noise.objective), nf);
+      noise_cost_trace = nf.trace;
       fit.keys = t.stack_noise.keys;
       fit.initial = nf.initial_values;
       fit.final = nf.final_values;

@@ -175,7 +175,9 @@ TEST(DetectionCurve, CountsAreConsistentAndDoNotDependOnTheDetectorChoice) {
   int corners = 0;
   for (const ErrorBin& b : full.bins) {
     corners += b.corners;
-    if (b.corners > 0) EXPECT_LT(std::sqrt(b.corner_se_px2 / b.corners), 3.0);
+    if (b.corners > 0) {
+      EXPECT_LT(std::sqrt(b.corner_se_px2 / b.corners), 3.0);
+    }
   }
   EXPECT_GT(corners, 0);
   // The CSV has one column per header name on every row.
