@@ -38,6 +38,9 @@ ffibvs_vision_cli(Bands.Default 0 "level 2 from 7.00 m down to 4.00 m: covered" 
 ffibvs_vision_cli(Bands.Curve 0 "curve: .*curve.csv.*accuracy: .*acc.csv"
                   bands --config ${_cfg} --curve ${_vout}/curve.csv --accuracy ${_vout}/acc.csv --heights 2:4:2
                   --views 2 --detector both)
+# A malformed --heights is refused naming the option (it used to escape as "error: stod", exit 1).
+ffibvs_vision_cli(Bands.BadHeights 2 "--heights = 5,abc: allowed a:b:n or a comma list"
+                  bands --config ${_cfg} --curve ${_vout}/bad_heights.csv --heights 5,abc)
 ffibvs_vision_cli(Bands.ProposedPad 0 "2    0.250 .* 10.26" bands --config ${_vdata}/proposed_pad.toml)
 ffibvs_vision_cli(Detect.UnreadableImage 2 "unreadable/frame0.png: cannot read as an image"
                   detect --config ${_cfg} --images ${_vdata}/unreadable --times ${_vdata}/unreadable/times.csv
