@@ -15,6 +15,7 @@
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 #include "report/subprocess.hpp"
+#include "stats/statistics.hpp"
 
 namespace ffibvs::report {
 
@@ -221,6 +222,16 @@ std::string md_row(std::initializer_list<std::string> cells) {
   return s + "\n";
 }
 
+/// summary.json's success_rate_ci95, or (a summary written before it existed) the same interval
+/// computed from its runs and successes.
+stats::RateInterval success_interval(const json& s) {
+  const json* ci = s.contains("success_rate_ci95") ? &s["success_rate_ci95"] : nullptr;
+  if (ci && ci->is_array() && ci->size() == 2 && (*ci)[0].is_number() && (*ci)[1].is_number())
+    return {(*ci)[0].get<double>(), (*ci)[1].get<double>()};
+  const int runs = s.value("runs", 0);
+  return stats::clopper_pearson(std::clamp(s.value("successes", 0), 0, std::max(runs, 0)), std::max(runs, 0));
+}
+
 /// The summary table of a sim output, with the paper's column when the scenario is the paper's.
 std::string sim_summary_table(const json& s, bool paper, double ship_speed_mps) {
   const auto P = [paper](const std::string& v) { return paper ? v : std::string(); };
@@ -239,6 +250,9 @@ std::string sim_summary_table(const json& s, bool paper, double ship_speed_mps) 
   row("runs", std::to_string(runs), P(std::to_string(PaperNumbers::kRuns)));
   row("successful landings", std::to_string(s.value("successes", 0)) + " (" +
                                  fmt(100.0 * s.value("success_rate", 0.0), 0) + " %)", P("— (no criterion given)"));
+  const stats::RateInterval ci = success_interval(s);
+  row("success rate, 95 % interval (Clopper–Pearson)",
+      "[" + fmt(100.0 * ci.low, 1) + " %, " + fmt(100.0 * ci.high, 1) + " %]", P("—"));
   row("touchdowns (in Landing state)", std::to_string(s.value("touchdowns", 0)) + " (" +
                                            std::to_string(s.value("touchdowns_in_landing_state", 0)) + ")",
       P("10 (a touchdown error for each run)"));
@@ -248,7 +262,14 @@ std::string sim_summary_table(const json& s, bool paper, double ship_speed_mps) 
   row("touchdown error, mean [m]", fmt_json(s, "touchdown_error_mean_m"), P(fmt(PaperNumbers::kTouchdownMean_m)));
   row("touchdown error, std [m]", fmt_json(s, "touchdown_error_std_m"), P(fmt(PaperNumbers::kTouchdownStd_m)));
   row("touchdown error, max [m]", fmt_json(s, "touchdown_error_max_m"), P(fmt(PaperNumbers::kTouchdownMax_m)));
+  row("touchdown error, p50 / p95 / p99 [m]", fmt_json(s, "touchdown_error_p50_m") + " / " +
+                                                  fmt_json(s, "touchdown_error_p95_m") + " / " +
+                                                  fmt_json(s, "touchdown_error_p99_m"), P("—"));
   row("max vertical speed rel. deck [m/s]", fmt_json(s, "touchdown_vz_rel_max_mps"), P("—"));
+  row("vertical speed rel. deck \\|vz_rel\\|, p50 / p95 / p99 [m/s]",
+      fmt_json(s, "touchdown_vz_rel_p50_mps") + " / " + fmt_json(s, "touchdown_vz_rel_p95_mps") + " / " +
+          fmt_json(s, "touchdown_vz_rel_p99_mps"),
+      P("—"));
   row("mean time to land [s]", fmt_json(s, "mean_time_to_land_s", 1), P("—"));
   row("ship speed [m/s]", fmt(ship_speed_mps), P(fmt(PaperNumbers::kShipSpeed_mps)));
   return md;
@@ -300,6 +321,16 @@ void flatten(const json& j, const std::string& prefix, std::string& md, int dept
     } else if (v.is_string() && v.get<std::string>().size() <= 100 && v.get<std::string>().find('\n') == std::string::npos)
       md += md_row({"`" + key + "`", v.get<std::string>()});
     else if (v.is_null()) md += md_row({"`" + key + "`", "—"});
+    else if (v.is_array() && !v.empty() && v.size() <= 4 &&
+             std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_number(); })) {
+      std::string cell = "[";  // e.g. success_rate_ci95
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        char b[64];
+        std::snprintf(b, sizeof b, "%.6g", v[i].get<double>());
+        cell += (i ? ", " : "") + std::string(b);
+      }
+      md += md_row({"`" + key + "`", cell + "]"});
+    }
   }
 }
 
@@ -359,6 +390,26 @@ RunKind detect_run_kind(const fs::path& d) {
 }
 
 fs::path default_plots_dir() { return FFIBVS_PLOTS_DIR; }
+
+std::string rate_claims_markdown(int successes, int runs) {
+  if (runs <= 0 || successes < 0 || successes > runs) return "";
+  const stats::RateInterval ci = stats::clopper_pearson(successes, runs, 0.95);
+  std::string md = "## What these runs support\n\n";
+  md += std::to_string(successes) + " successes in " + std::to_string(runs) +
+        " runs: the success rate is at least " + fmt(100.0 * ci.low, 1) +
+        " % with 97.5 % confidence (the lower end of its 95 % Clopper–Pearson interval, [" + fmt(100.0 * ci.low, 1) +
+        " %, " + fmt(100.0 * ci.high, 1) + " %]). Runs needed to show a claimed success rate, i.e. for the "
+        "interval's lower end to reach it, with a given number of failures among them (docs/statistics.md):\n\n";
+  md += md_row({"claimed success rate", "no failure", "1 failure", "5 failures"});
+  md += "|---|---:|---:|---:|\n";
+  for (const double claim : kReportedClaims) {
+    char c[32];
+    std::snprintf(c, sizeof c, "%g %%", 100.0 * claim);
+    md += md_row({c, std::to_string(stats::runs_needed(claim, 0)), std::to_string(stats::runs_needed(claim, 1)),
+                  std::to_string(stats::runs_needed(claim, 5))});
+  }
+  return md;
+}
 
 ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
   std::error_code ec;
@@ -450,6 +501,7 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
               : "Scenario: not the paper's (the paper's numbers are shown only for ship model A with Table 1 "
                 "unscaled at 5.14 m/s).\n";
     md += "\n## Summary\n\n" + sim_summary_table(summary, res.paper_scenario, p.ship_speed_mps);
+    md += "\n" + rate_claims_markdown(summary.value("successes", 0), summary.value("runs", 0));
     md += "\nSimulated " + fmt_json(summary, "sim_seconds", 0) + " s in " + fmt_json(summary, "wall_seconds", 1) +
           " s wall (" + fmt_json(summary, "realtime_factor", 0) + "x real time).\n";
     const Csv runs_csv = read_csv(run_dir / "runs.csv");

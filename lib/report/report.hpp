@@ -65,6 +65,15 @@ struct ReportResult {
   bool paper_scenario = false;         ///< the paper's numbers were shown beside ours
 };
 
+/// The claimed success rates the report of a campaign gives the runs needed for.
+inline constexpr double kReportedClaims[] = {0.90, 0.95, 0.99, 0.995, 0.999};
+
+/// The "What these runs support" section of a campaign's report (Markdown): the one-sided 97.5 %
+/// lower bound of the success rate (the 95 % Clopper–Pearson interval's low end) and, for each of
+/// kReportedClaims, the runs needed to show it with 0, 1 and 5 failures (stats::runs_needed).
+/// Empty when runs <= 0 or successes is not in [0, runs].
+std::string rate_claims_markdown(int successes, int runs);
+
 /// The repository's scripts/plots directory (compiled in from the source tree).
 std::filesystem::path default_plots_dir();
 

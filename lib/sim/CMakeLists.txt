@@ -7,5 +7,5 @@ file(GLOB FFIBVS_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/internal/serial_vector_ops.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_library(ffibvs_sim STATIC ${FFIBVS_SIM_SOURCES})
-target_link_libraries(ffibvs_sim PUBLIC ffibvs_stack ffibvs_pad ffibvs_camera ffibvs_core
+target_link_libraries(ffibvs_sim PUBLIC ffibvs_stack ffibvs_pad ffibvs_camera ffibvs_stats ffibvs_core
                       SUNDIALS::cvode SUNDIALS::nvecserial)
