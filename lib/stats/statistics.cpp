@@ -14,15 +14,35 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kTiny = 1e-300;  // keeps Lentz's denominators away from 0
+constexpr double kPi = 3.14159265358979323846;
 
 void require_shape(const char* fn, double a, double b) {
   check::positive(fn, "a", a);
   check::positive(fn, "b", b);
 }
 
-/// ln of the prefactor x^a (1 − x)^b / B(a, b) of the continued fraction, 0 < x < 1.
+/// δ(a) = ln Γ(a) − ((a − ½) ln a − a + ½ ln 2π), the remainder of Stirling's formula: its
+/// asymptotic series for a >= 10 (truncation error < 2e-14), else from lgamma (|ln Γ| < 13 there).
+double stirling_remainder(double a) {
+  if (a >= 10.0) {
+    const double r = 1.0 / a, r2 = r * r;
+    return r * (1.0 / 12 - r2 * (1.0 / 360 - r2 * (1.0 / 1260 - r2 * (1.0 / 1680 - r2 / 1188))));
+  }
+  return std::lgamma(a) - ((a - 0.5) * std::log(a) - a + 0.5 * std::log(2.0 * kPi));
+}
+
+/// ln of x^a (1 − x)^b / B(a, b), 0 < x < 1, written around the mean a / (a + b):
+/// a ln(x (a + b) / a) + b ln((1 − x)(a + b) / b) + ½ ln(ab / (a + b)) − ½ ln 2π
+/// − (δ(a) + δ(b) − δ(a + b)). This keeps its accuracy for large a, b, where a difference of
+/// ln Γ values loses ~1e-9 at a + b = 1e6. Near the mean each log is log1p(±t / ·) with
+/// t = x (a + b) − a (one rounding, by fma); far from it the logs of the factors.
 double log_front(double a, double b, double x) {
-  return a * std::log(x) + b * std::log1p(-x) - log_beta(a, b);
+  const double t = std::fma(x, a + b, -a);
+  const double ta = t / a, tb = -t / b;
+  const double la = std::abs(ta) < 0.5 ? std::log1p(ta) : std::log(x) + std::log1p(b / a);
+  const double lb = std::abs(tb) < 0.5 ? std::log1p(tb) : std::log1p(-x) + std::log1p(a / b);
+  return a * la + b * lb + 0.5 * std::log(a * b / (a + b)) - 0.5 * std::log(2.0 * kPi) -
+         (stirling_remainder(a) + stirling_remainder(b) - stirling_remainder(a + b));
 }
 
 /// The continued fraction of I_x(a, b) (x^a (1 − x)^b / (a B(a, b)) times it), evaluated by the
@@ -63,11 +83,6 @@ double beta_continued_fraction(double a, double b, double x) {
 
 }  // namespace
 
-double log_beta(double a, double b) {
-  require_shape("log_beta", a, b);
-  return std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b);
-}
-
 double regularized_incomplete_beta(double a, double b, double x) {
   require_shape("regularized_incomplete_beta", a, b);
   check::closed("regularized_incomplete_beta", "x", x, 0.0, 1.0);
@@ -88,9 +103,11 @@ double inverse_regularized_incomplete_beta(double a, double b, double p) {
   // Closed forms: I_x(a, 1) = x^a and I_x(1, b) = 1 − (1 − x)^b.
   if (b == 1.0) return std::pow(p, 1.0 / a);
   if (a == 1.0) return -std::expm1(std::log1p(-p) / b);
+  // Above the median solve for 1 − x, I_{1−x}(b, a) = 1 − p (exact in double: p > 0.5): a root
+  // near 1 keeps its digits as a small number.
+  if (p > 0.5) return 1.0 - inverse_regularized_incomplete_beta(b, a, 1.0 - p);
   // Bracketed Newton: I_x(a, b) − p is increasing in x; keep [lo, hi] around the root and bisect
   // whenever a Newton step leaves it. The density is the derivative.
-  const double lb = log_beta(a, b);
   double lo = 0.0, hi = 1.0;
   double x = a / (a + b);  // the mean: inside (0, 1)
   for (int it = 0; it < 2000; ++it) {
@@ -98,11 +115,11 @@ double inverse_regularized_incomplete_beta(double a, double b, double p) {
     if (f == 0.0) return x;
     if (f < 0.0) lo = x;
     else hi = x;
-    const double log_density = (a - 1.0) * std::log(x) + (b - 1.0) * std::log1p(-x) - lb;
+    const double log_density = log_front(a, b, x) - std::log(x) - std::log1p(-x);
     const double density = std::exp(log_density);
     double next = density > 0.0 && std::isfinite(density) ? x - f / density : lo - 1.0;
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - x) <= 2.0 * kEps * std::max(next, kTiny) || next == lo || next == hi) return next;
+    if (std::abs(next - x) <= kEps * std::max(next, kTiny) || next == lo || next == hi) return next;
     x = next;
   }
   throw std::runtime_error("inverse_regularized_incomplete_beta: no convergence for a = " + check::fmt(a) +

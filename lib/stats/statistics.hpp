@@ -7,17 +7,15 @@
 ///
 /// The special function behind all of them is the regularised incomplete beta function
 /// I_x(a, b) = B(x; a, b) / B(a, b), evaluated by its continued fraction (modified Lentz) and
-/// inverted by a bracketed Newton iteration. Relative accuracy ~1e-12 for a, b up to 1e4 and
-/// ~1e-9 up to 1e6 (the log-beta prefactor, lgamma differences, limits it).
+/// inverted by a bracketed Newton iteration (statistics.cpp). Measured relative accuracy against
+/// exact binomial sums (tests/stats/clopper_pearson_reference.py): <= 1e-11 for a, b <= 60,
+/// <= 1.1e-12 up to a + b = 1e6.
 
 #include <cstdint>
 #include <span>
 #include <vector>
 
 namespace ffibvs::stats {
-
-/// ln B(a, b) = ln Γ(a) + ln Γ(b) − ln Γ(a + b), for a, b > 0.
-double log_beta(double a, double b);
 
 /// I_x(a, b), the regularised incomplete beta function (the CDF of Beta(a, b) at x), for a, b > 0
 /// and 0 <= x <= 1. Throws InvalidParameter (a std::invalid_argument

@@ -318,6 +318,42 @@ TEST(MonteCarlo, ThreadCountDoesNotChangeTheResults) {
   EXPECT_DOUBLE_EQ(timed.summary.realtime_factor, timed.summary.sim_seconds / 2.0);
 }
 
+TEST(MonteCarlo, SummaryIntervalAndQuantilesOfConstructedOutcomes) {
+  // 10 runs: 8 touchdowns with errors 0.1 .. 0.8 m (given in reverse) and vz_rel alternating in
+  // sign with |vz_rel| = 0.2 .. 1.6 m/s; 6 successes. Type-7 quantiles over the 8 touchdowns:
+  // h = 7p -> p50 = x[3.5], p95 = x[6.65], p99 = x[6.93].
+  std::vector<WorldOutcome> v(10);
+  for (int i = 0; i < 8; ++i) {
+    WorldOutcome& o = v[static_cast<std::size_t>(i)];
+    o.touchdown = true;
+    o.termination = Termination::Touchdown;
+    o.td.error_m = 0.1 * (8 - i);
+    o.td.vz_rel_mps = (i % 2 ? -0.2 : 0.2) * (i + 1);
+    o.success = i < 6;
+  }
+  v[8].termination = v[9].termination = Termination::Timeout;
+  const MonteCarloSummary s = summarize(v);
+  EXPECT_EQ(s.successes, 6);
+  // 6/10 at 95 %: [0.26238, 0.87844] (R: binom.test(6, 10)$conf.int = 0.2623781 0.8784477).
+  EXPECT_NEAR(s.success_rate_ci95_low, 0.2623781, 5e-8);
+  EXPECT_NEAR(s.success_rate_ci95_high, 0.8784477, 5e-8);
+  EXPECT_NEAR(s.touchdown_error_p50_m, 0.45, 1e-12);
+  EXPECT_NEAR(s.touchdown_error_p95_m, 0.7 + 0.65 * 0.1, 1e-12);
+  EXPECT_NEAR(s.touchdown_error_p99_m, 0.7 + 0.93 * 0.1, 1e-12);
+  EXPECT_NEAR(s.touchdown_vz_rel_p50_mps, 0.9, 1e-12);  // of |vz_rel|: 0.2 .. 1.6
+  EXPECT_NEAR(s.touchdown_vz_rel_p95_mps, 1.4 + 0.65 * 0.2, 1e-12);
+  EXPECT_NEAR(s.touchdown_vz_rel_p99_mps, 1.4 + 0.93 * 0.2, 1e-12);
+  // Without touchdowns the quantiles are NaN; without runs the interval is [0, 1].
+  const MonteCarloSummary none = summarize(std::vector<WorldOutcome>(3));
+  EXPECT_TRUE(std::isnan(none.touchdown_error_p95_m));
+  EXPECT_TRUE(std::isnan(none.touchdown_vz_rel_p99_mps));
+  EXPECT_EQ(none.success_rate_ci95_low, 0.0);
+  EXPECT_NEAR(none.success_rate_ci95_high, 1.0 - std::pow(0.025, 1.0 / 3.0), 1e-12);
+  const MonteCarloSummary empty = summarize({});
+  EXPECT_EQ(empty.success_rate_ci95_low, 0.0);
+  EXPECT_EQ(empty.success_rate_ci95_high, 1.0);
+}
+
 TEST(World, LatencyDelaysDeliveryToTheFirstTickAfterIt) {
   WorldParams w;
   w.timeout_s = 30.0;

@@ -28,6 +28,18 @@ def tail_le(s, n, p):
     return sum(pmf(n, p)[:s + 1])
 
 
+def incomplete_beta(a, b, x):
+    """I_x(a, b) = P(Binomial(a + b - 1, x) >= a) for integer a, b, at the double x exactly."""
+    n = a + b - 1
+    x = Decimal(x)  # Decimal(float) is the exact binary value
+    t = Decimal(comb(n, a)) * x**a * (1 - x)**(n - a)
+    s = Decimal(0)
+    for j in range(a, n + 1):
+        s += t
+        t = t * Decimal(n - j) / Decimal(j + 1) * x / (1 - x)
+    return s
+
+
 def solve(f, target, increasing):
     lo, hi = Decimal(0), Decimal(1)
     for _ in range(200):
@@ -72,5 +84,8 @@ if __name__ == "__main__":
     print(f"CP90 7/20: {lo:.17e} {hi:.17e}")
     for b, c in [(10, 2), (2, 10), (5, 5), (0, 6), (25, 40)]:
         print(f"McNemar b={b} c={c}: {mcnemar(b, c):.17e}")
+    for a, b, x in [(4410, 5591, 0.44), (4410, 5591, 0.43), (9000, 1001, 0.9), (19990, 11, 0.9993),
+                    (199000, 1001, 0.995), (995000, 5001, 0.9948)]:
+        print(f"I_x(a, b) a={a} b={b} x={x}: {incomplete_beta(a, b, x):.17e}")
     for claim, k in [("0.9", 1), ("0.99", 1), ("0.99", 3), ("0.995", 2)]:
         print(f"runs_needed {claim} with {k} failures: {runs_needed(claim, k)}")

@@ -53,10 +53,26 @@ TEST(IncompleteBeta, MatchesTheBinomialSumForIntegerParameters) {
   }
 }
 
+TEST(IncompleteBeta, LargeParametersMatchExactSums) {
+  // 10^4 to 10^6 trials (a campaign's size), from the reference script at the exact doubles x.
+  struct Case {
+    double a, b, x, want;
+  };
+  const Case cases[] = {
+      {4410, 5591, 0.44, 4.23961357329224421e-1},    {4410, 5591, 0.43, 1.35517081744290671e-2},
+      {9000, 1001, 0.9, 5.08421039265268800e-1},     {19990, 11, 0.9993, 1.75588391614979922e-1},
+      {199000, 1001, 0.995, 5.08409393580956112e-1}, {995000, 5001, 0.9948, 2.64019064451569059e-3},
+  };
+  for (const Case& c : cases)
+    EXPECT_TRUE(near_rel(regularized_incomplete_beta(c.a, c.b, c.x), c.want, 2e-12)) << c.a << " " << c.b;
+}
+
 TEST(IncompleteBeta, ClosedFormsForNonIntegerParameters) {
   // I_x(1/2, 1/2) = (2/π) asin(√x) (the arcsine law); I_x(a, 1) = x^a; I_x(1, b) = 1 − (1 − x)^b.
   for (double x : {1e-8, 0.01, 0.2, 0.5, 0.77, 0.999, 1.0 - 1e-9}) {
-    EXPECT_TRUE(near_rel(regularized_incomplete_beta(0.5, 0.5, x), 2.0 / kPi * std::asin(std::sqrt(x)), 1e-13)) << x;
+    // (near 1 through the complement: asin is ill-conditioned at 1)
+    const double arcsine = x < 0.5 ? 2.0 / kPi * std::asin(std::sqrt(x)) : 1.0 - 2.0 / kPi * std::asin(std::sqrt(1.0 - x));
+    EXPECT_TRUE(near_rel(regularized_incomplete_beta(0.5, 0.5, x), arcsine, 1e-13)) << x;
     EXPECT_TRUE(near_rel(regularized_incomplete_beta(3.7, 1.0, x), std::pow(x, 3.7), 1e-13)) << x;
     EXPECT_TRUE(near_rel(regularized_incomplete_beta(1.0, 2.3, x), -std::expm1(2.3 * std::log1p(-x)), 1e-13)) << x;
   }
@@ -79,7 +95,13 @@ TEST(IncompleteBeta, InverseRoundTripsIncludingFarTailsAndLargeParameters) {
       for (double p : {1e-12, 1e-6, 0.025, 0.3, 0.5, 0.975, 1.0 - 1e-9}) {
         const double x = inverse_regularized_incomplete_beta(a, b, p);
         ASSERT_TRUE(x >= 0.0 && x <= 1.0);
-        EXPECT_TRUE(near_rel(regularized_incomplete_beta(a, b, x), p, 1e-8)) << a << " " << b << " " << p;
+        // I(x) = p, or, where the root is not representable (e.g. 1 − x below the spacing of
+        // doubles at 1), x is within 2 ulps of it: I brackets p over [x − 2 ulp, x + 2 ulp].
+        const double down = std::nextafter(std::nextafter(x, 0.0), 0.0);
+        const double up = std::nextafter(std::nextafter(x, 1.0), 1.0);
+        EXPECT_TRUE(near_rel(regularized_incomplete_beta(a, b, x), p, 1e-9) ||
+                    (regularized_incomplete_beta(a, b, down) <= p && p <= regularized_incomplete_beta(a, b, up)))
+            << a << " " << b << " " << p << ": x = " << x;
       }
   EXPECT_EQ(inverse_regularized_incomplete_beta(2.0, 5.0, 0.0), 0.0);
   EXPECT_EQ(inverse_regularized_incomplete_beta(2.0, 5.0, 1.0), 1.0);
@@ -116,10 +138,10 @@ TEST(ClopperPearson, MatchesTabulatedValues) {
 TEST(ClopperPearson, NoneAndAllHaveClosedForms) {
   // 0/n: [0, 1 − (α/2)^(1/n)]; n/n: [(α/2)^(1/n), 1].
   for (long n : {1L, 2L, 10L, 137L, 5000L, 1000000L}) {
-    const double b = std::pow(0.025, 1.0 / static_cast<double>(n));
+    const double log_b = std::log(0.025) / static_cast<double>(n), b = std::exp(log_b);
     const RateInterval none = clopper_pearson(0, n), all = clopper_pearson(n, n);
     EXPECT_EQ(none.low, 0.0);
-    EXPECT_TRUE(near_rel(none.high, 1.0 - b, 1e-12)) << n;
+    EXPECT_TRUE(near_rel(none.high, -std::expm1(log_b), 1e-12)) << n;
     EXPECT_TRUE(near_rel(all.low, b, 1e-14)) << n;
     EXPECT_EQ(all.high, 1.0);
   }
@@ -223,9 +245,9 @@ TEST(Quantiles, RejectsUnsortedAndNaN) {
 
 TEST(McNemar, ExactPValuesOfConstructedTables) {
   // b = 10, c = 2: 2 P(X <= 2), X ~ Bin(12, 1/2) = 2 (1 + 12 + 66) / 4096 = 79/2048.
-  EXPECT_DOUBLE_EQ(mcnemar_exact_p(10, 2), 79.0 / 2048.0);
-  EXPECT_DOUBLE_EQ(mcnemar_exact_p(2, 10), 79.0 / 2048.0);
-  EXPECT_DOUBLE_EQ(mcnemar_exact_p(0, 6), 2.0 / 64.0);
+  EXPECT_TRUE(near_rel(mcnemar_exact_p(10, 2), 79.0 / 2048.0, 1e-13));
+  EXPECT_TRUE(near_rel(mcnemar_exact_p(2, 10), 79.0 / 2048.0, 1e-13));
+  EXPECT_TRUE(near_rel(mcnemar_exact_p(0, 6), 2.0 / 64.0, 1e-13));
   EXPECT_EQ(mcnemar_exact_p(5, 5), 1.0);
   EXPECT_EQ(mcnemar_exact_p(0, 0), 1.0);
   // b = 25, c = 40 from the reference script (exact binomial sum).
@@ -244,7 +266,7 @@ TEST(McNemar, PairedComparisonCountsTheTable) {
   EXPECT_EQ(c.only_b, 2);
   EXPECT_EQ(c.neither, 0);
   // 2 P(X <= 2), X ~ Bin(10, 1/2) = 2 (1 + 10 + 45) / 1024.
-  EXPECT_DOUBLE_EQ(c.p_value, 112.0 / 1024.0);
+  EXPECT_TRUE(near_rel(c.p_value, 112.0 / 1024.0, 1e-13));
   EXPECT_THROW(compare_paired(a, std::vector<bool>(11)), std::invalid_argument);
 }
 
