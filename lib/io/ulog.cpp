@@ -294,7 +294,7 @@ class Reader {
 
   void run() {
     header();
-    std::size_t pos = definitions(kHeaderSize);
+    std::size_t pos = messages(kHeaderSize, b_.size(), true);
     if (stopped_) return finish();
     // Appended data: the data section up to each appended offset, then from it.
     std::vector<std::uint64_t> ends;
@@ -308,13 +308,13 @@ class Reader {
       if (ends[i] > b_.size()) {
         truncate(ends[i], "appended data at byte " + std::to_string(ends[i]) + " lies beyond the end of the file (" +
                               std::to_string(b_.size()) + " bytes)");
-        pos = data(pos, b_.size());
+        messages(pos, b_.size(), false);
         return finish();
       }
-      pos = data(pos, static_cast<std::size_t>(ends[i]));
+      messages(pos, static_cast<std::size_t>(ends[i]), false);
       pos = static_cast<std::size_t>(ends[i]);
     }
-    if (!stopped_) data(pos, b_.size());
+    if (!stopped_) messages(pos, b_.size(), false);
     finish();
   }
 
@@ -340,43 +340,16 @@ class Reader {
       issue(7, "file format version " + std::to_string(log_.version) + " is newer than 1: read as version 1");
   }
 
-  /// The definitions section from `pos`; returns where the data section starts.
-  std::size_t definitions(std::size_t pos) {
-    while (true) {
-      if (pos == b_.size()) return pos;
-      if (pos + kMsgHeaderSize > b_.size()) return cut(pos, 0, 0), pos;
-      const std::size_t size = le<std::uint16_t>(b_.data() + pos);
-      const auto type = static_cast<std::uint8_t>(b_[pos + 2]);
-      if (type == 'A' || type == 'L' || type == 'C') return pos;  // the data section begins
-      if (pos + kMsgHeaderSize + size > b_.size()) return cut(pos, size, type), pos;
-      const std::string_view msg = b_.substr(pos + kMsgHeaderSize, size);
-      switch (type) {
-        case 'B': flag_bits(pos, msg); break;
-        case 'F': format(pos, msg); break;
-        case 'I': info(pos, msg); break;
-        case 'M': info_multiple(pos, msg); break;
-        case 'P': parameter(pos, msg, false); break;
-        case 'Q': parameter_default(pos, msg); break;
-        default:
-          if (corrupt(type, size)) {
-            pos = resync(pos, type, size);
-            if (stopped_) return pos;
-            continue;
-          }
-          unknown(pos, type, size, "the definitions section");
-      }
-      pos += kMsgHeaderSize + size;
-    }
-  }
-
-  /// The data section from `pos` up to `end` (a message ending after `end` is dropped); returns
-  /// where it stopped.
-  std::size_t data(std::size_t pos, std::size_t end) {
+  /// Messages from `pos` up to `end` (a message that would end after `end` is discarded): the
+  /// definitions section (which ends before the first 'A', 'L' or 'C') or the data section.
+  /// Returns where it stopped.
+  std::size_t messages(std::size_t pos, std::size_t end, bool definitions) {
     while (!stopped_) {
       if (pos >= end) return pos;
       if (pos + kMsgHeaderSize > b_.size()) return cut(pos, 0, 0), pos;
       const std::size_t size = le<std::uint16_t>(b_.data() + pos);
       const auto type = static_cast<std::uint8_t>(b_[pos + 2]);
+      if (definitions && (type == 'A' || type == 'L' || type == 'C')) return pos;  // the data section begins
       if (pos + kMsgHeaderSize + size > b_.size()) return cut(pos, size, type), pos;
       if (pos + kMsgHeaderSize + size > end) {
         issue(pos, "message " + printable_type(type) + " of " + std::to_string(size) +
@@ -384,13 +357,23 @@ class Reader {
         return pos;
       }
       const std::string_view msg = b_.substr(pos + kMsgHeaderSize, size);
+      // Types of the other section are skipped (as pyulog does).
+      const bool other_section = definitions ? std::strchr("DOSR", type) != nullptr : (type == 'B' || type == 'F');
+      if (type != 0 && other_section) {
+        issue(pos, "message type " + printable_type(type) + " does not belong in the " +
+                       (definitions ? "definitions" : "data") + " section: skipped");
+        pos += kMsgHeaderSize + size;
+        continue;
+      }
       switch (type) {
-        case 'A': add_logged(pos, msg); break;
-        case 'D': data_message(pos, msg); break;
+        case 'B': flag_bits(pos, msg); break;
+        case 'F': format(pos, msg); break;
         case 'I': info(pos, msg); break;
         case 'M': info_multiple(pos, msg); break;
-        case 'P': parameter(pos, msg, true); break;
+        case 'P': parameter(pos, msg, !definitions); break;
         case 'Q': parameter_default(pos, msg); break;
+        case 'A': add_logged(pos, msg); break;
+        case 'D': data_message(pos, msg); break;
         case 'L': logging(pos, msg, false); break;
         case 'C': logging(pos, msg, true); break;
         case 'O':
@@ -403,16 +386,13 @@ class Reader {
           ++log_.sync_messages;
           break;
         case 'R': break;  // unsubscribe: "not used currently"; ulog2csv keeps the topic's rows
-        case 'B':
-        case 'F':
-          issue(pos, "message type " + printable_type(type) + " belongs to the definitions section: skipped");
-          break;
         default:
           if (corrupt(type, size)) {
             pos = resync(pos, type, size);
             continue;
           }
-          unknown(pos, type, size, "the data section");
+          issue(pos, "message type " + printable_type(type) + " (" + std::to_string(size) +
+                         " bytes) unknown: skipped");
       }
       pos += kMsgHeaderSize + size;
     }
@@ -450,11 +430,6 @@ class Reader {
                    std::to_string(next - pos) + " bytes skipped)");
     ++log_.sync_messages;
     return next;
-  }
-
-  void unknown(std::size_t pos, std::uint8_t type, std::size_t size, const char* where) {
-    issue(pos, "message type " + printable_type(type) + " (" + std::to_string(size) + " bytes) unknown in " + where +
-                   ": skipped");
   }
 
   void flag_bits(std::size_t pos, std::string_view msg) {

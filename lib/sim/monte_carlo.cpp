@@ -9,8 +9,6 @@
 #include <stdexcept>
 #include <thread>
 
-#include "stats/statistics.hpp"
-
 namespace ffibvs::sim {
 
 MonteCarloSummary summarize(const std::vector<WorldOutcome>& outcomes) {
@@ -32,9 +30,7 @@ MonteCarloSummary summarize(const std::vector<WorldOutcome>& outcomes) {
     s.touchdown_vz_rel_max_mps = std::max(s.touchdown_vz_rel_max_mps, std::abs(o.td.vz_rel_mps));
   }
   s.success_rate = s.runs > 0 ? static_cast<double>(s.successes) / s.runs : 0.0;
-  const stats::RateInterval ci = stats::clopper_pearson(s.successes, s.runs, 0.95);
-  s.success_rate_ci95_low = ci.low;
-  s.success_rate_ci95_high = ci.high;
+  s.success_rate_ci95 = stats::clopper_pearson(s.successes, s.runs, 0.95);
   std::vector<double> errors_m, closing_mps;  // in run order; the quantiles sort copies
   errors_m.reserve(static_cast<std::size_t>(s.touchdowns));
   closing_mps.reserve(static_cast<std::size_t>(s.touchdowns));
@@ -43,14 +39,8 @@ MonteCarloSummary summarize(const std::vector<WorldOutcome>& outcomes) {
       errors_m.push_back(o.td.error_m);
       closing_mps.push_back(std::abs(o.td.vz_rel_mps));
     }
-  const stats::Quantiles qe = stats::quantiles_p50_p95_p99(errors_m);
-  const stats::Quantiles qv = stats::quantiles_p50_p95_p99(closing_mps);
-  s.touchdown_error_p50_m = qe.p50;
-  s.touchdown_error_p95_m = qe.p95;
-  s.touchdown_error_p99_m = qe.p99;
-  s.touchdown_vz_rel_p50_mps = qv.p50;
-  s.touchdown_vz_rel_p95_mps = qv.p95;
-  s.touchdown_vz_rel_p99_mps = qv.p99;
+  s.touchdown_error_q_m = stats::quantiles_p50_p95_p99(errors_m);
+  s.touchdown_vz_rel_q_mps = stats::quantiles_p50_p95_p99(closing_mps);
   if (s.touchdowns == 0) {
     s.touchdown_error_mean_m = std::numeric_limits<double>::quiet_NaN();
     s.mean_time_to_land_s = std::numeric_limits<double>::quiet_NaN();

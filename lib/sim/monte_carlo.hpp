@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sim/world.hpp"
+#include "stats/statistics.hpp"
 
 namespace ffibvs::sim {
 
@@ -20,8 +21,7 @@ struct MonteCarloSummary {
   int runs = 0;
   int successes = 0;
   double success_rate = 0.0;          ///< successes / runs.
-  double success_rate_ci95_low = 0.0;   ///< 95 % Clopper–Pearson interval of success_rate ([0, 1]
-  double success_rate_ci95_high = 1.0;  ///< without runs).
+  stats::RateInterval success_rate_ci95;  ///< 95 % Clopper–Pearson interval ([0, 1] without runs).
   int touchdowns = 0;                 ///< Runs that ended with a touchdown on the deck.
   int touchdowns_in_landing = 0;      ///< ... of them with the stack in its Landing state.
   int sea = 0, deck_collisions = 0, timeouts = 0;
@@ -29,11 +29,8 @@ struct MonteCarloSummary {
   double touchdown_error_std_m = 0.0;   ///< Sample std (n - 1) [m] (0 with one touchdown).
   double touchdown_error_max_m = 0.0;   ///< [m]
   double touchdown_vz_rel_max_mps = 0.0;  ///< Largest |vz_rel| at touchdown [m/s].
-  /// Quantiles p50, p95, p99 of the touchdown error [m] (NaN without touchdowns).
-  double touchdown_error_p50_m = 0.0, touchdown_error_p95_m = 0.0, touchdown_error_p99_m = 0.0;
-  /// Quantiles p50, p95, p99 of the closing speed |vz_rel| at touchdown [m/s] (NaN without
-  /// touchdowns).
-  double touchdown_vz_rel_p50_mps = 0.0, touchdown_vz_rel_p95_mps = 0.0, touchdown_vz_rel_p99_mps = 0.0;
+  stats::Quantiles touchdown_error_q_m;     ///< p50, p95, p99 of the touchdown error [m] (NaN: none).
+  stats::Quantiles touchdown_vz_rel_q_mps;  ///< p50, p95, p99 of |vz_rel| at touchdown [m/s].
   double mean_time_to_land_s = 0.0;   ///< Mean touchdown time of the touchdowns [s].
   double sim_seconds = 0.0;           ///< Simulated time of all runs [s].
   double wall_seconds = 0.0;          ///< Wall time (from `now`; 0 without it) [s].

@@ -167,13 +167,14 @@ double quantile_sorted(std::span<const double> sorted, double p) {
 }
 
 Quantiles quantiles_p50_p95_p99(std::span<const double> values) {
-  if (values.empty()) {
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    return {nan, nan, nan};
-  }
+  Quantiles q;
+  if (values.empty()) return q;
   std::vector<double> v(values.begin(), values.end());
   std::sort(v.begin(), v.end());  // NaN (unordered) is reported by quantile_sorted
-  return {quantile_sorted(v, 0.50), quantile_sorted(v, 0.95), quantile_sorted(v, 0.99)};
+  q.p50 = quantile_sorted(v, 0.50);
+  q.p95 = quantile_sorted(v, 0.95);
+  q.p99 = quantile_sorted(v, 0.99);
+  return q;
 }
 
 double mcnemar_exact_p(std::int64_t only_a, std::int64_t only_b) {

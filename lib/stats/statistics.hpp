@@ -12,6 +12,7 @@
 /// <= 1.1e-12 up to a + b = 1e6.
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -52,9 +53,11 @@ RateInterval clopper_pearson(std::int64_t successes, std::int64_t trials, double
 /// [0, 1] is an InvalidParameter).
 double quantile_sorted(std::span<const double> sorted, double p);
 
-/// The quantiles p50, p95 and p99 (type 7) of a sample, or NaN for an empty sample.
+/// The quantiles p50, p95 and p99 (type 7) of a sample; NaN for an empty sample.
 struct Quantiles {
-  double p50, p95, p99;
+  double p50 = std::numeric_limits<double>::quiet_NaN();
+  double p95 = std::numeric_limits<double>::quiet_NaN();
+  double p99 = std::numeric_limits<double>::quiet_NaN();
 };
 /// Sorts a copy of `values` (finite values required; throws std::invalid_argument for NaN) and
 /// returns its p50, p95, p99 by quantile_sorted; all NaN when `values` is empty.

@@ -129,6 +129,15 @@ UlogWriter sample_log() {
   return w;
 }
 
+/// A log with one topic "t" of format `fields` subscribed as msg_id 0, instance 0.
+UlogWriter one_topic_log(std::string_view fields) {
+  UlogWriter w(0);
+  w.flag_bits();
+  w.format("t:" + std::string(fields));
+  w.add_logged(0, 0, "t");
+  return w;
+}
+
 std::map<std::string, std::string> ulog2csv_outputs() {
   std::map<std::string, std::string> out;  // by table key
   const std::string prefix = "spec_sample_";
@@ -337,10 +346,7 @@ TEST(Ulog, UnknownIncompatibleFlagsAreRefused) {
 }
 
 TEST(Ulog, UnknownSubscriptionWrongSizeAndMissingFormatAreSkippedAndReported) {
-  UlogWriter w(0);
-  w.flag_bits();
-  w.format("t:uint64_t timestamp;float v;");
-  w.add_logged(0, 0, "t");
+  UlogWriter w = one_topic_log("uint64_t timestamp;float v;");
   w.add_logged(0, 1, "missing_format");
   w.data(0, Payload().u64(10).f32(1.0f));
   w.data(7, Payload().u64(11).f32(2.0f));          // no subscription 7
@@ -361,10 +367,7 @@ TEST(Ulog, UnknownSubscriptionWrongSizeAndMissingFormatAreSkippedAndReported) {
 TEST(Ulog, DataWithItsTrailingPaddingIsAccepted) {
   // The specification lets a writer leave the trailing padding out; a message with it is read
   // and the padding dropped.
-  UlogWriter w(0);
-  w.flag_bits();
-  w.format("t:uint64_t timestamp;uint8_t v;uint8_t[7] _padding0;");
-  w.add_logged(0, 0, "t");
+  UlogWriter w = one_topic_log("uint64_t timestamp;uint8_t v;uint8_t[7] _padding0;");
   w.data(0, Payload().u64(1).u8(5));
   w.data(0, Payload().u64(2).u8(6).raw(std::string(7, '\0')));
   const Log log = read(w.bytes(), "pad.ulg");
@@ -373,10 +376,7 @@ TEST(Ulog, DataWithItsTrailingPaddingIsAccepted) {
 }
 
 TEST(Ulog, CorruptHeaderResynchronisesAtTheNextSyncMessage) {
-  UlogWriter w(0);
-  w.flag_bits();
-  w.format("t:uint64_t timestamp;float v;");
-  w.add_logged(0, 0, "t");
+  UlogWriter w = one_topic_log("uint64_t timestamp;float v;");
   w.data(0, Payload().u64(1).f32(1.0f));
   w.raw(std::string("\x00\x00\x00garbage", 10));  // a message header of size 0, type 0
   w.data(0, Payload().u64(2).f32(2.0f));            // lost: before the sync
@@ -387,10 +387,7 @@ TEST(Ulog, CorruptHeaderResynchronisesAtTheNextSyncMessage) {
   ASSERT_EQ(log.issues.size(), 1u);
   EXPECT_NE(log.issues[0].what.find("resynchronised"), std::string::npos) << log.issues[0].what;
   // Without a sync message after the corruption, reading stops there (reported).
-  UlogWriter w2(0);
-  w2.flag_bits();
-  w2.format("t:uint64_t timestamp;float v;");
-  w2.add_logged(0, 0, "t");
+  UlogWriter w2 = one_topic_log("uint64_t timestamp;float v;");
   w2.data(0, Payload().u64(1).f32(1.0f));
   w2.raw(std::string("\x00\x00\x00", 3));
   w2.data(0, Payload().u64(2).f32(2.0f));

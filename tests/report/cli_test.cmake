@@ -20,6 +20,15 @@ if(CASE STREQUAL "e2e")
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "ffibvs sim failed (${rc}): ${err}")
   endif()
+  # summary.json carries the interval and the quantiles (docs/log-format.md).
+  file(READ ${WORK}/sim/summary.json summary)
+  foreach(k success_rate_ci95 touchdown_error_p50_m touchdown_error_p95_m touchdown_error_p99_m
+            touchdown_vz_rel_p50_mps touchdown_vz_rel_p95_mps touchdown_vz_rel_p99_mps)
+    string(FIND "${summary}" "\"${k}\"" pos)
+    if(pos EQUAL -1)
+      message(FATAL_ERROR "summary.json lacks '${k}'")
+    endif()
+  endforeach()
   execute_process(COMMAND ${FFIBVS} report ${WORK}/sim --out ${WORK}/report
                   RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
   if(NOT rc EQUAL 0)
@@ -35,7 +44,9 @@ if(CASE STREQUAL "e2e")
     endif()
   endforeach()
   file(READ ${WORK}/report/report.md md)
-  foreach(s "paper (simulation, SS4)" "0.52" "0.77" "5.14" "![Touchdown points (paper Fig. 13)](touchdowns.png)")
+  foreach(s "paper (simulation, SS4)" "0.52" "0.77" "5.14" "![Touchdown points (paper Fig. 13)](touchdowns.png)"
+            "success rate, 95 % interval (Clopper–Pearson)" "touchdown error, p50 / p95 / p99 [m]"
+            "## What these runs support")
     string(FIND "${md}" "${s}" pos)
     if(pos EQUAL -1)
       message(FATAL_ERROR "report.md lacks '${s}'")

@@ -37,6 +37,19 @@ TEST(WriteReport, FailingScriptShowsItsNameStatusAndStderr) {
   }
 }
 
+TEST(RateClaims, StatesTheBoundAndTheRunsNeeded) {
+  // 82/200 (reports/paper_ss4): 95 % Clopper–Pearson [34.1 %, 48.2 %]; runs needed for 99 % with
+  // 0 / 1 / 5 failures: 368 / 555 / 1164 (docs/statistics.md §4).
+  const std::string md = rate_claims_markdown(82, 200);
+  EXPECT_TRUE(contains(md, "## What these runs support")) << md;
+  EXPECT_TRUE(contains(md, "82 successes in 200 runs: the success rate is at least 34.1 % with 97.5 % confidence")) << md;
+  EXPECT_TRUE(contains(md, "[34.1 %, 48.2 %]")) << md;
+  EXPECT_TRUE(contains(md, "| 99 % | 368 | 555 | 1164 |")) << md;
+  EXPECT_TRUE(contains(md, "| 99.5 % | 736 | 1113 | 2331 |")) << md;
+  EXPECT_EQ(rate_claims_markdown(0, 0), "");
+  EXPECT_EQ(rate_claims_markdown(5, 3), "");
+}
+
 TEST(DetectRunKind, ByMarkerFiles) {
   const auto d = test::scratch_dir();
   test::write_file(d / "sim" / "summary.json", "{}");

@@ -335,23 +335,23 @@ TEST(MonteCarlo, SummaryIntervalAndQuantilesOfConstructedOutcomes) {
   const MonteCarloSummary s = summarize(v);
   EXPECT_EQ(s.successes, 6);
   // 6/10 at 95 %: [0.26238, 0.87844] (R: binom.test(6, 10)$conf.int = 0.2623781 0.8784477).
-  EXPECT_NEAR(s.success_rate_ci95_low, 0.2623781, 5e-8);
-  EXPECT_NEAR(s.success_rate_ci95_high, 0.8784477, 5e-8);
-  EXPECT_NEAR(s.touchdown_error_p50_m, 0.45, 1e-12);
-  EXPECT_NEAR(s.touchdown_error_p95_m, 0.7 + 0.65 * 0.1, 1e-12);
-  EXPECT_NEAR(s.touchdown_error_p99_m, 0.7 + 0.93 * 0.1, 1e-12);
-  EXPECT_NEAR(s.touchdown_vz_rel_p50_mps, 0.9, 1e-12);  // of |vz_rel|: 0.2 .. 1.6
-  EXPECT_NEAR(s.touchdown_vz_rel_p95_mps, 1.4 + 0.65 * 0.2, 1e-12);
-  EXPECT_NEAR(s.touchdown_vz_rel_p99_mps, 1.4 + 0.93 * 0.2, 1e-12);
+  EXPECT_NEAR(s.success_rate_ci95.low, 0.2623781, 5e-8);
+  EXPECT_NEAR(s.success_rate_ci95.high, 0.8784477, 5e-8);
+  EXPECT_NEAR(s.touchdown_error_q_m.p50, 0.45, 1e-12);
+  EXPECT_NEAR(s.touchdown_error_q_m.p95, 0.7 + 0.65 * 0.1, 1e-12);
+  EXPECT_NEAR(s.touchdown_error_q_m.p99, 0.7 + 0.93 * 0.1, 1e-12);
+  EXPECT_NEAR(s.touchdown_vz_rel_q_mps.p50, 0.9, 1e-12);  // of |vz_rel|: 0.2 .. 1.6
+  EXPECT_NEAR(s.touchdown_vz_rel_q_mps.p95, 1.4 + 0.65 * 0.2, 1e-12);
+  EXPECT_NEAR(s.touchdown_vz_rel_q_mps.p99, 1.4 + 0.93 * 0.2, 1e-12);
   // Without touchdowns the quantiles are NaN; without runs the interval is [0, 1].
   const MonteCarloSummary none = summarize(std::vector<WorldOutcome>(3));
-  EXPECT_TRUE(std::isnan(none.touchdown_error_p95_m));
-  EXPECT_TRUE(std::isnan(none.touchdown_vz_rel_p99_mps));
-  EXPECT_EQ(none.success_rate_ci95_low, 0.0);
-  EXPECT_NEAR(none.success_rate_ci95_high, 1.0 - std::pow(0.025, 1.0 / 3.0), 1e-12);
+  EXPECT_TRUE(std::isnan(none.touchdown_error_q_m.p95));
+  EXPECT_TRUE(std::isnan(none.touchdown_vz_rel_q_mps.p99));
+  EXPECT_EQ(none.success_rate_ci95.low, 0.0);
+  EXPECT_NEAR(none.success_rate_ci95.high, 1.0 - std::pow(0.025, 1.0 / 3.0), 1e-12);
   const MonteCarloSummary empty = summarize({});
-  EXPECT_EQ(empty.success_rate_ci95_low, 0.0);
-  EXPECT_EQ(empty.success_rate_ci95_high, 1.0);
+  EXPECT_EQ(empty.success_rate_ci95.low, 0.0);
+  EXPECT_EQ(empty.success_rate_ci95.high, 1.0);
 }
 
 TEST(World, LatencyDelaysDeliveryToTheFirstTickAfterIt) {

@@ -131,9 +131,9 @@ Verb sim_verb() {
                           m.touchdown_vz_rel_max_mps, m.mean_time_to_land_s);
               std::printf("success rate 95 %% interval [%.1f %%, %.1f %%]; touchdown error p50/p95/p99 %.3f/%.3f/%.3f m; "
                           "|vz_rel| p50/p95/p99 %.2f/%.2f/%.2f m/s\n",
-                          100.0 * m.success_rate_ci95_low, 100.0 * m.success_rate_ci95_high, m.touchdown_error_p50_m,
-                          m.touchdown_error_p95_m, m.touchdown_error_p99_m, m.touchdown_vz_rel_p50_mps,
-                          m.touchdown_vz_rel_p95_mps, m.touchdown_vz_rel_p99_mps);
+                          100.0 * m.success_rate_ci95.low, 100.0 * m.success_rate_ci95.high,
+                          m.touchdown_error_q_m.p50, m.touchdown_error_q_m.p95, m.touchdown_error_q_m.p99,
+                          m.touchdown_vz_rel_q_mps.p50, m.touchdown_vz_rel_q_mps.p95, m.touchdown_vz_rel_q_mps.p99);
               std::printf("simulated %.0f s in %.2f s wall (%.0fx realtime); results in %s\n", m.sim_seconds,
                           m.wall_seconds, m.realtime_factor, out.string().c_str());
               return kExitOk;

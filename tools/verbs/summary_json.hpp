@@ -19,7 +19,7 @@ inline nlohmann::json summary_json(const sim::MonteCarloSummary& m, bool with_ti
   j["runs"] = m.runs;
   j["successes"] = m.successes;
   j["success_rate"] = m.success_rate;
-  j["success_rate_ci95"] = {m.success_rate_ci95_low, m.success_rate_ci95_high};
+  j["success_rate_ci95"] = {m.success_rate_ci95.low, m.success_rate_ci95.high};
   j["touchdowns"] = m.touchdowns;
   j["touchdowns_in_landing_state"] = m.touchdowns_in_landing;
   j["sea"] = m.sea;
@@ -29,12 +29,12 @@ inline nlohmann::json summary_json(const sim::MonteCarloSummary& m, bool with_ti
   j["touchdown_error_std_m"] = json_number(m.touchdown_error_std_m);
   j["touchdown_error_max_m"] = json_number(m.touchdown_error_max_m);
   j["touchdown_vz_rel_max_mps"] = json_number(m.touchdown_vz_rel_max_mps);
-  j["touchdown_error_p50_m"] = json_number(m.touchdown_error_p50_m);
-  j["touchdown_error_p95_m"] = json_number(m.touchdown_error_p95_m);
-  j["touchdown_error_p99_m"] = json_number(m.touchdown_error_p99_m);
-  j["touchdown_vz_rel_p50_mps"] = json_number(m.touchdown_vz_rel_p50_mps);
-  j["touchdown_vz_rel_p95_mps"] = json_number(m.touchdown_vz_rel_p95_mps);
-  j["touchdown_vz_rel_p99_mps"] = json_number(m.touchdown_vz_rel_p99_mps);
+  j["touchdown_error_p50_m"] = json_number(m.touchdown_error_q_m.p50);
+  j["touchdown_error_p95_m"] = json_number(m.touchdown_error_q_m.p95);
+  j["touchdown_error_p99_m"] = json_number(m.touchdown_error_q_m.p99);
+  j["touchdown_vz_rel_p50_mps"] = json_number(m.touchdown_vz_rel_q_mps.p50);
+  j["touchdown_vz_rel_p95_mps"] = json_number(m.touchdown_vz_rel_q_mps.p95);
+  j["touchdown_vz_rel_p99_mps"] = json_number(m.touchdown_vz_rel_q_mps.p99);
   j["mean_time_to_land_s"] = json_number(m.mean_time_to_land_s);
   if (with_timing) {
     j["sim_seconds"] = m.sim_seconds;
