@@ -501,9 +501,9 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
               : "Scenario: not the paper's (the paper's numbers are shown only for ship model A with Table 1 "
                 "unscaled at 5.14 m/s).\n";
     md += "\n## Summary\n\n" + sim_summary_table(summary, res.paper_scenario, p.ship_speed_mps);
-    md += "\n" + rate_claims_markdown(summary.value("successes", 0), summary.value("runs", 0));
     md += "\nSimulated " + fmt_json(summary, "sim_seconds", 0) + " s in " + fmt_json(summary, "wall_seconds", 1) +
           " s wall (" + fmt_json(summary, "realtime_factor", 0) + "x real time).\n";
+    md += "\n" + rate_claims_markdown(summary.value("successes", 0), summary.value("runs", 0));
     const Csv runs_csv = read_csv(run_dir / "runs.csv");
     if (runs_csv.rows.size() <= 50) md += "\n## Runs\n\n" + runs_table(runs_csv);
     else md += "\n## Runs\n\n" + std::to_string(runs_csv.rows.size()) + " runs: see `runs.csv`.\n";

@@ -343,6 +343,12 @@ TEST(Ulog, UnknownIncompatibleFlagsAreRefused) {
   UlogWriter w3(0);
   w3.flag_bits(0xff);
   EXPECT_NO_THROW(read(w3.bytes(), "compat.ulg"));
+  // Logs written before the flag bits message existed have none: read as they are.
+  UlogWriter old(0);
+  old.format("t:uint64_t timestamp;float v;").add_logged(0, 0, "t").data(0, Payload().u64(3).f32(0.5f));
+  const Log l = read(old.bytes(), "old.ulg");
+  EXPECT_TRUE(l.issues.empty());
+  EXPECT_EQ(l.tables.at("t_0").csv(), "timestamp,v\n3,0.5\n");
 }
 
 TEST(Ulog, UnknownSubscriptionWrongSizeAndMissingFormatAreSkippedAndReported) {
