@@ -3,6 +3,9 @@
 #include <cmath>
 #include <random>
 
+#include "sim/world.hpp"
+#include "stack/feed.hpp"
+
 namespace ffibvs::sim {
 
 void KinematicUavParams::validate(std::string_view prefix) const {
@@ -54,11 +57,15 @@ LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
   LandingResult res;
   res.seed = sc.seed;
 
-  TableMotionParams ship_p = sc.ship;
-  ship_p.randomize_phases(sc.seed);
-  const TableShipMotion ship(ship_p);
-  std::mt19937_64 rng(sc.seed ^ 0x9E3779B97F4A7C15ull);
-  std::normal_distribution<double> n01(0.0, 1.0);
+  // The world's ship (model A) and sensor models, on the world's random streams of the seed
+  // (world.hpp, RandomStream): for seed s the ship is that of `ffibvs sim` run s under model A.
+  const TableShipMotion ship(run_ship_a_params(sc.ship, sc.seed));
+  CommonGpsError common(sc.uav_gps, stream_seed(sc.seed, RandomStream::CommonGps));
+  ShipNavSensor ship_gps(sc.ship_gps, 0.0, sc.gps_common_mode_fraction,
+                         stream_seed(sc.seed, RandomStream::ShipGps));  // no heading error here
+  UavNavSensor uav_gps(sc.uav_gps, sc.uav_attitude_noise_rad, sc.gps_common_mode_fraction,
+                       stream_seed(sc.seed, RandomStream::UavGps));
+  std::mt19937_64 rng_cam(stream_seed(sc.seed, RandomStream::Camera));
 
   stack::LandingStack stack(stack_params);
   const auto& sp = stack.params();
@@ -67,11 +74,6 @@ LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
   const double dt_ctrl = 1.0 / sc.control_rate_hz;
   const double dt_gps_ship = 1.0 / sc.ship_gps.rate_hz, dt_gps_uav = 1.0 / sc.uav_gps.rate_hz;
   const double dt_cam = 1.0 / sc.camera.rate_hz;
-  GaussMarkov3 ship_err(sc.ship_gps, dt_gps_ship, rng), uav_err(sc.uav_gps, dt_gps_uav, rng);
-  // The common part follows the UAV receiver's model, sampled at the UAV rate.
-  GaussMarkov3 common_err(sc.uav_gps, dt_gps_uav, rng);
-  const double w_common = std::sqrt(sc.gps_common_mode_fraction);
-  const double w_own = std::sqrt(1.0 - sc.gps_common_mode_fraction);
 
   DeckState deck = deck_from_ship(ship.state(0.0), sc.p_S_pad_m);
   Vec3 p_uav = deck.p_W_pad_m + sc.p_start_from_pad_W_m;
@@ -86,36 +88,24 @@ LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
   mission::State last_state = mission::State::Rendezvous;
   res.transitions.push_back({0.0, last_state, mission::Reason::Start});
   pad::CameraFrame frame;
-  constexpr double eps = 1e-9;
 
+  // An event is due at the first integration step whose time t reaches it within the stack's
+  // delivery tolerance (stack::is_due: the rounding of the accumulated step times).
   while (t < sc.timeout_s) {
     // Sensors (sampled at their own rates; latency ignored here, the simulator models it).
-    if (t + eps >= t_next_ship) {
-      const Vec3 e = w_own * ship_err.next(rng) + w_common * common_err.value();
-      stack::ShipNavSample s;
-      s.t_s = t;
-      s.p_W_m = deck.p_W_pad_m + e;
-      s.v_W_mps = deck.v_W_pad_mps + sc.ship_gps.sigma_vel_mps * Vec3(n01(rng), n01(rng), n01(rng));
-      s.heading_rad = deck.attitude_rad.yaw;
-      stack.add(s);
+    if (stack::is_due(t_next_ship, t)) {
+      stack.add(ship_gps.sample(t, deck, common));
       t_next_ship += dt_gps_ship;
     }
-    if (t + eps >= t_next_uav) {
-      const Vec3 e = w_own * uav_err.next(rng) + w_common * common_err.next(rng);
-      stack::UavNavSample u;
-      u.t_s = t;
-      u.p_W_m = p_uav + e;
-      u.v_W_mps = v_uav + sc.uav_gps.sigma_vel_mps * Vec3(n01(rng), n01(rng), n01(rng));
-      const double sa = sc.uav_attitude_noise_rad;
-      u.attitude_rad = Euler{att.roll + sa * n01(rng), att.pitch + sa * n01(rng), att.yaw + sa * n01(rng)};
-      stack.add(u);
+    if (stack::is_due(t_next_uav, t)) {
+      stack.add(uav_gps.sample(t, p_uav, v_uav, att, common));
       t_next_uav += dt_gps_uav;
     }
-    if (t + eps >= t_next_cam) {
-      if (camera.capture(t, sp.pad, deck, p_uav, rotation_from_euler(att), rng, frame)) stack.add(frame);
+    if (stack::is_due(t_next_cam, t)) {
+      if (camera.capture(t, sp.pad, deck, p_uav, rotation_from_euler(att), rng_cam, frame)) stack.add(frame);
       t_next_cam += dt_cam;
     }
-    if (t + eps >= t_next_ctrl) {
+    if (stack::is_due(t_next_ctrl, t)) {
       const stack::StackStep st = stack.step(t);
       cmd = st.command_W;
       if (st.mission.state != last_state) {

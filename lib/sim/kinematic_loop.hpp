@@ -1,9 +1,10 @@
 #pragma once
 /// \file kinematic_loop.hpp
 /// A kinematic closed loop: the landing stack flying an idealised multirotor (first-order velocity
-/// response, tilt from acceleration) toward the paper's Table-1 ship, with GPS and feature-level
-/// camera sensors. It checks the whole pipeline end to end; the quadrotor dynamics and the
-/// CVODE-integrated world are the simulator's job (docs/simulator.md).
+/// response, tilt from acceleration) toward the paper's Table-1 ship, with the simulator's GPS/INS
+/// (ShipNavSensor, UavNavSensor, CommonGpsError) and feature-level camera, without latencies. It
+/// checks the whole pipeline end to end; the quadrotor dynamics and the CVODE-integrated world
+/// are the simulator's job (docs/simulator.md).
 
 #include <cstdint>
 #include <vector>
@@ -37,15 +38,17 @@ struct KinematicScenario {
   GpsErrorParams ship_gps;
   GpsErrorParams uav_gps;
   /// Share of the position-error variance common to both receivers (same satellites, same
-  /// atmosphere): each receiver's error is sqrt(f) * common + sqrt(1 - f) * its own, both
-  /// Gauss-Markov with that receiver's parameters. 0 = independent receivers.
+  /// atmosphere), as WorldParams::gps_common_mode_fraction: each receiver's error is
+  /// sqrt(f) * common + sqrt(1 - f) * its own (GpsReceiver, CommonGpsError with uav_gps's
+  /// parameters). 0 = independent receivers.
   double gps_common_mode_fraction = 0.0;
   double uav_attitude_noise_rad = 0.005;
   FeatureCameraParams camera;
   double control_rate_hz = 10.0;     ///< Landing-stack rate (the paper's 10 Hz).
   double integration_step_s = 0.01;  ///< Kinematic integration step [s].
   double timeout_s = 300.0;
-  std::uint64_t seed = 1;            ///< Ship phases and every sensor draw.
+  /// Ship phases and every sensor draw, on the world's streams of this run seed (stream_seed).
+  std::uint64_t seed = 1;
   void validate(std::string_view prefix) const;
 };
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/error.hpp"
+
 namespace ffibvs::sim {
 
 void GpsErrorParams::validate(std::string_view prefix) const {
@@ -33,6 +35,72 @@ GaussMarkov3::GaussMarkov3(const GpsErrorParams& p, double ts_s, std::mt19937_64
 const Vec3& GaussMarkov3::next(std::mt19937_64& rng) {
   for (int i = 0; i < 3; ++i) v_[i] = phi_ * v_[i] + sigma_eta_[i] * n_(rng);
   return v_;
+}
+
+namespace {
+
+const GpsErrorParams& validated(const GpsErrorParams& p, double common_mode_fraction) {
+  p.validate("sensors.gps");
+  check::closed("sensors", "gps_common_mode_fraction", common_mode_fraction, 0.0, 1.0);
+  return p;
+}
+
+}  // namespace
+
+GpsReceiver::GpsReceiver(const GpsErrorParams& p, double common_mode_fraction, std::uint64_t seed)
+    : p_(validated(p, common_mode_fraction)),
+      w_own_(std::sqrt(1.0 - common_mode_fraction)),
+      w_common_(std::sqrt(common_mode_fraction)),
+      rng_(seed),
+      own_(p_, 1.0 / p_.rate_hz, rng_) {}
+
+Vec3 GpsReceiver::standard_normal3() {
+  // Sequenced z, y, x: the order in which GCC evaluated the arguments of the former
+  // Vec3(n(), n(), n()) (unspecified in C++), kept so that the simulator's outputs did not move
+  // and are now the same under any compiler.
+  const double z = n01_(rng_);
+  const double y = n01_(rng_);
+  const double x = n01_(rng_);
+  return Vec3(x, y, z);
+}
+
+void GpsReceiver::measure(double t, const Vec3& p_W_m, const Vec3& v_W_mps, CommonGpsError& common,
+                          Vec3& p_meas_W_m, Vec3& v_meas_W_mps) {
+  const Vec3 own = own_.next(rng_);
+  const Vec3 dv = standard_normal3();
+  p_meas_W_m = p_W_m + w_own_ * own + w_common_ * common.at(t);
+  v_meas_W_mps = v_W_mps + p_.sigma_vel_mps * dv;
+}
+
+ShipNavSensor::ShipNavSensor(const GpsErrorParams& gps, double heading_noise_rad,
+                             double common_mode_fraction, std::uint64_t seed)
+    : gps_(gps, common_mode_fraction, seed), heading_noise_rad_(heading_noise_rad) {
+  check::non_negative("sensors.ship_nav", "heading_noise_rad", heading_noise_rad);
+}
+
+stack::ShipNavSample ShipNavSensor::sample(double t, const DeckState& d, CommonGpsError& common) {
+  stack::ShipNavSample s;
+  s.t_s = t;
+  gps_.measure(t, d.p_W_pad_m, d.v_W_pad_mps, common, s.p_W_m, s.v_W_mps);
+  s.heading_rad = wrap_pi(d.attitude_rad.yaw + heading_noise_rad_ * gps_.standard_normal());
+  return s;
+}
+
+UavNavSensor::UavNavSensor(const GpsErrorParams& gps, double attitude_noise_rad,
+                           double common_mode_fraction, std::uint64_t seed)
+    : gps_(gps, common_mode_fraction, seed), attitude_noise_rad_(attitude_noise_rad) {
+  check::non_negative("sensors.uav_nav", "attitude_noise_rad", attitude_noise_rad);
+}
+
+stack::UavNavSample UavNavSensor::sample(double t, const Vec3& p_W_m, const Vec3& v_W_mps,
+                                         const Euler& a, CommonGpsError& common) {
+  stack::UavNavSample u;
+  u.t_s = t;
+  gps_.measure(t, p_W_m, v_W_mps, common, u.p_W_m, u.v_W_mps);
+  const Vec3 da = gps_.standard_normal3();
+  const double s = attitude_noise_rad_;
+  u.attitude_rad = Euler{a.roll + s * da.x(), a.pitch + s * da.y(), wrap_pi(a.yaw + s * da.z())};
+  return u;
 }
 
 void FeatureCameraParams::validate(std::string_view prefix) const {

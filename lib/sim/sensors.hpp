@@ -1,8 +1,9 @@
 #pragma once
 /// \file sensors.hpp
 /// Sensor models of the simulator: GPS/INS errors (first-order Gauss–Markov position error, white
-/// velocity error) and a feature-level camera that projects every tag corner of the pad.
-/// Each model owns its random stream, seeded explicitly; nothing here reads a clock.
+/// velocity error, a part common to both receivers), the ship's and the UAV's GPS/INS built on
+/// them, and a feature-level camera that projects every tag corner of the pad. Each model owns
+/// its random stream, seeded explicitly (or is handed one); nothing here reads a clock.
 
 #include <cstdint>
 #include <random>
@@ -53,8 +54,9 @@ class GaussMarkov3 {
 /// The part of the GPS position error common to two receivers that see the same satellites: a
 /// first-order Gauss-Markov process with the given parameters (stationary from the start) on a
 /// fixed 0.1 s grid, linearly interpolated in between, so that its value at t does not depend on
-/// who asks when. Queries must be non-decreasing in time. Used by the world (ship and UAV
-/// receivers) and by synth, which therefore draw the same common error for the same seed.
+/// who asks when. Queries must be non-decreasing in time. One per run, shared by the ship and UAV
+/// receivers (GpsReceiver): the world, synth and the kinematic loop draw the same common error
+/// for the same seed.
 class CommonGpsError {
  public:
   static constexpr double kGrid_s = 0.1;  ///< Grid step of the process [s].
@@ -70,6 +72,71 @@ class CommonGpsError {
   Vec3 sigma_;
   Vec3 a_ = Vec3::Zero(), b_ = Vec3::Zero();
   long k_ = 0;
+};
+
+/// One GPS/INS receiver's position and velocity measurement: its own Gauss-Markov position
+/// error (GaussMarkov3 at the receiver's 1 / rate_hz, started stationary) mixed with the
+/// common-mode error as sqrt(1 - f) own + sqrt(f) common (f = common_mode_fraction, the share of
+/// the position-error variance the receivers have in common), and a white velocity error of
+/// sigma_vel_mps per axis. Owns its random stream (one std::mt19937_64, seeded explicitly); the
+/// sensors below draw their extra noise from it.
+class GpsReceiver {
+ public:
+  /// p validated (prefix "gps"), common_mode_fraction in [0, 1] (InvalidParameter otherwise).
+  GpsReceiver(const GpsErrorParams& p, double common_mode_fraction, std::uint64_t seed);
+  /// The measurement at t_s [s] of a true position p_W_m [m] and velocity v_W_mps [m/s]: draws
+  /// the next own error (3 normals) and the velocity error (3), adds common.at(t_s).
+  void measure(double t_s, const Vec3& p_W_m, const Vec3& v_W_mps, CommonGpsError& common,
+               Vec3& p_meas_W_m, Vec3& v_meas_W_mps);
+  /// The next standard normal draw of the receiver's stream.
+  double standard_normal() { return n01_(rng_); }
+  /// Three standard normal draws, in the order z, y, x (see sensors.cpp).
+  Vec3 standard_normal3();
+  const GpsErrorParams& params() const { return p_; }
+
+ private:
+  GpsErrorParams p_;
+  double w_own_, w_common_;
+  std::mt19937_64 rng_;
+  GaussMarkov3 own_;  // after rng_: its stationary start is drawn from it
+  std::normal_distribution<double> n01_{0.0, 1.0};
+};
+
+/// The ship's GPS/INS at the pad centre (stack::ShipNavSample): a GpsReceiver at the pad plus a
+/// white heading error. The world's closed loop, synth and the kinematic loop all sample the
+/// ship through it. Per sample it draws, in this order: own position error, velocity error,
+/// heading error; the caller draws whether or not it keeps the sample (link loss, dropouts), so
+/// the stream stays aligned in time.
+class ShipNavSensor {
+ public:
+  /// heading_noise_rad >= 0: white heading error std [rad].
+  ShipNavSensor(const GpsErrorParams& gps, double heading_noise_rad, double common_mode_fraction,
+                std::uint64_t seed);
+  /// The sample taken at t_s [s] of a pad in deck state d (heading wrapped to (-pi, pi]).
+  stack::ShipNavSample sample(double t_s, const DeckState& d, CommonGpsError& common);
+  const GpsErrorParams& gps() const { return gps_.params(); }
+
+ private:
+  GpsReceiver gps_;
+  double heading_noise_rad_;
+};
+
+/// The UAV's GPS/INS (stack::UavNavSample): a GpsReceiver plus white roll, pitch and yaw errors.
+/// Per sample it draws own position error, velocity error, attitude error, in this order.
+class UavNavSensor {
+ public:
+  /// attitude_noise_rad >= 0: white roll/pitch/yaw error std [rad].
+  UavNavSensor(const GpsErrorParams& gps, double attitude_noise_rad, double common_mode_fraction,
+               std::uint64_t seed);
+  /// The sample taken at t_s [s] of a UAV at p_W_m [m] with velocity v_W_mps [m/s] and
+  /// attitude_rad (measured yaw wrapped to (-pi, pi]).
+  stack::UavNavSample sample(double t_s, const Vec3& p_W_m, const Vec3& v_W_mps,
+                             const Euler& attitude_rad, CommonGpsError& common);
+  const GpsErrorParams& gps() const { return gps_.params(); }
+
+ private:
+  GpsReceiver gps_;
+  double attitude_noise_rad_;
 };
 
 /// Feature-level camera: projects every corner of every tag, adds pixel noise, drops tags that

@@ -34,17 +34,6 @@ void check_sinusoids(std::string_view prefix, const char* name, const std::array
   }
 }
 
-double sum_sin(const std::array<Sinusoid, 3>& s, double scale, double t, double& rate) {
-  double x = 0.0;
-  rate = 0.0;
-  for (const Sinusoid& c : s) {
-    const double w = 2.0 * kPi / c.period_s;
-    x += scale * c.amplitude * std::sin(w * t + c.phase_rad);
-    rate += scale * c.amplitude * w * std::cos(w * t + c.phase_rad);
-  }
-  return x;
-}
-
 }  // namespace
 
 void VesselParams::validate(std::string_view prefix) const {
@@ -145,6 +134,13 @@ WaveMotionParams WaveMotionParams::from_sea_state(int code, SpectrumKind spectru
   return p;
 }
 
+void WaveMotionParams::draw_horizontal_phases() {
+  std::mt19937_64 rng(waves.seed ^ 0x9E3779B97F4A7C15ull);
+  std::uniform_real_distribution<double> u(0.0, 2.0 * kPi);
+  for (auto* s : {&surge, &sway, &yaw})
+    for (Sinusoid& c : *s) c.phase_rad = u(rng);
+}
+
 void WaveMotionParams::validate(std::string_view prefix) const {
   sea.validate(check::join_key(prefix, "sea"));
   waves.validate(check::join_key(prefix, "waves"));
@@ -161,10 +157,38 @@ void WaveMotionParams::validate(std::string_view prefix) const {
   cvode.validate(check::join_key(prefix, "cvode"));
 }
 
+WaveShipKinematics::WaveShipKinematics(const WaveMotionParams& p)
+    : surge_(harmonics(p.surge, p.horizontal_scale())),
+      sway_(harmonics(p.sway, p.horizontal_scale())),
+      yaw_(harmonics(p.yaw, p.horizontal_scale())),
+      path_(p.speed_mps, p.heading_rad, p.p0_W_m) {}
+
+void WaveShipKinematics::dof(double t, const double* y, DofValues& x, DofValues& xd) const {
+  constexpr int D = ShipDynamics::kDofs;
+  x[kHeave] = y[ShipDynamics::kZ];
+  x[kRoll] = y[ShipDynamics::kPhi];
+  x[kPitch] = y[ShipDynamics::kTheta];
+  xd[kHeave] = y[D + ShipDynamics::kZ];
+  xd[kRoll] = y[D + ShipDynamics::kPhi];
+  xd[kPitch] = y[D + ShipDynamics::kTheta];
+  x[kSurge] = harmonic_sum(surge_, t, xd[kSurge]);
+  x[kSway] = harmonic_sum(sway_, t, xd[kSway]);
+  x[kYaw] = harmonic_sum(yaw_, t, xd[kYaw]);
+}
+
+ShipState WaveShipKinematics::state(double t, const double* y) const {
+  DofValues x{}, xd{};
+  dof(t, y, x, xd);
+  return path_.state(t, x, xd);
+}
+
 namespace {
-const WaveMotionParams& validated(const WaveMotionParams& p) {
+/// The params a WaveShipMotion runs with: validated (prefix "ship"), phases drawn.
+WaveMotionParams run_params(const WaveMotionParams& p) {
   p.validate("ship");
-  return p;
+  WaveMotionParams r = p;
+  r.draw_horizontal_phases();
+  return r;
 }
 }  // namespace
 
@@ -176,50 +200,31 @@ std::array<double, ShipDynamics::kStates> WaveShipMotion::initial_state(const Wa
 }
 
 WaveShipMotion::WaveShipMotion(const WaveMotionParams& p)
-    : p_(validated(p)),
+    : p_(run_params(p)),
       waves_(WaveSpectrum(p_.sea), p_.waves, p_.speed_mps),
       ode_([this] {
         ShipDynamics d = ShipDynamics::make(p_.vessel, waves_);
         const auto y0 = initial_state(p_, d);
         return Cvode<ShipDynamics>(std::move(d), y0, 0.0, p_.cvode);
       }()),
-      horizontal_scale_(p_.sea.hs_m / p_.horizontal_reference_hs_m) {
-  // Surge, sway and yaw phases: drawn from the wave seed (independent stream).
-  std::mt19937_64 rng(p_.waves.seed ^ 0x9E3779B97F4A7C15ull);
-  std::uniform_real_distribution<double> u(0.0, 2.0 * kPi);
-  for (auto* s : {&p_.surge, &p_.sway, &p_.yaw})
-    for (Sinusoid& c : *s) c.phase_rad = u(rng);
-}
+      kinematics_(p_) {}
 
-void WaveShipMotion::dof(double t, std::array<double, kDofs>& x, std::array<double, kDofs>& xd) {
+void WaveShipMotion::advance(double t) {
   if (t < ode_.t_s())
     throw std::invalid_argument("WaveShipMotion: time " + check::fmt(t) +
                                 " s is before the last requested time " + check::fmt(ode_.t_s()) +
                                 " s (model B only integrates forward)");
   ode_.advance_to(t, StopMode::Interpolate);  // the ship's RHS depends on t and y only
-  const auto y = ode_.y();
-  x[kHeave] = y[ShipDynamics::kZ];
-  x[kRoll] = y[ShipDynamics::kPhi];
-  x[kPitch] = y[ShipDynamics::kTheta];
-  xd[kHeave] = y[ShipDynamics::kDofs + ShipDynamics::kZ];
-  xd[kRoll] = y[ShipDynamics::kDofs + ShipDynamics::kPhi];
-  xd[kPitch] = y[ShipDynamics::kDofs + ShipDynamics::kTheta];
-  x[kSurge] = sum_sin(p_.surge, horizontal_scale_, t, xd[kSurge]);
-  x[kSway] = sum_sin(p_.sway, horizontal_scale_, t, xd[kSway]);
-  x[kYaw] = sum_sin(p_.yaw, horizontal_scale_, t, xd[kYaw]);
+}
+
+void WaveShipMotion::dof(double t, DofValues& x, DofValues& xd) {
+  advance(t);
+  kinematics_.dof(t, ode_.y().data(), x, xd);
 }
 
 ShipState WaveShipMotion::state(double t) {
-  std::array<double, kDofs> x{}, xd{};
-  dof(t, x, xd);
-  const double c = std::cos(p_.heading_rad), s = std::sin(p_.heading_rad);
-  const Vec3 along(c, s, 0), across(-s, c, 0), down(0, 0, 1);
-  ShipState st;
-  st.p_W_m = p_.p0_W_m + (p_.speed_mps * t + x[kSurge]) * along + x[kSway] * across + x[kHeave] * down;
-  st.v_W_mps = (p_.speed_mps + xd[kSurge]) * along + xd[kSway] * across + xd[kHeave] * down;
-  st.attitude_rad = Euler{x[kRoll], x[kPitch], p_.heading_rad + x[kYaw]};
-  st.euler_rates_radps = Vec3(xd[kRoll], xd[kPitch], xd[kYaw]);
-  return st;
+  advance(t);
+  return kinematics_.state(t, ode_.y().data());
 }
 
 }  // namespace ffibvs::sim

@@ -140,7 +140,31 @@ struct WaveMotionParams {
   WaveMotionParams();
   /// Defaults with Hs and Tp of WMO sea state `code` (0..7).
   static WaveMotionParams from_sea_state(int code, SpectrumKind spectrum = SpectrumKind::Ittc);
+  /// Factor on Table 1's surge, sway and yaw amplitudes: sea.hs_m / horizontal_reference_hs_m [-].
+  double horizontal_scale() const { return sea.hs_m / horizontal_reference_hs_m; }
+  /// Draws the surge, sway and yaw phases uniformly in [0, 2 pi) from waves.seed, on a stream of
+  /// their own (std::mt19937_64 of waves.seed ^ 0x9E3779B97F4A7C15): WaveShipMotion does it to
+  /// its copy of the params, so a run's phases follow from its wave seed.
+  void draw_horizontal_phases();
   void validate(std::string_view prefix) const;
+};
+
+/// Model B's closed-form part and the assembly of its ShipState: the mean path (speed, heading,
+/// p0) and surge, sway and yaw as Table-1 sinusoids with amplitudes x horizontal_scale() and the
+/// params' phases; heave, roll and pitch are read from ShipDynamics' integrated state y
+/// (ShipDynamics::kStates, SI). WaveShipMotion integrates y on its own; the world integrates it
+/// with the UAV (world.cpp); both turn it into the ship through this one class.
+class WaveShipKinematics {
+ public:
+  explicit WaveShipKinematics(const WaveMotionParams& p);
+  /// DOF values (Dof order) and their rates at t_s [s] of the integrated state y.
+  void dof(double t_s, const double* y, DofValues& x, DofValues& xdot) const;
+  /// The ship state at t_s [s] of the integrated state y (ShipMeanPath::state of dof()).
+  ShipState state(double t_s, const double* y) const;
+
+ private:
+  std::array<Harmonic, 3> surge_{}, sway_{}, yaw_{};  ///< Amplitudes scaled.
+  ShipMeanPath path_;
 };
 
 /// Model B: an irregular sea, the vessel's heave/roll/pitch integrated by CVODE, surge/sway/yaw
@@ -155,7 +179,7 @@ class WaveShipMotion {
   /// Ship state at t_s [s] >= the last requested time (throws std::invalid_argument otherwise).
   ShipState state(double t_s);
   /// DOF values (Dof order: surge, sway, heave [m], roll, pitch, yaw [rad]) and their rates.
-  void dof(double t_s, std::array<double, kDofs>& x, std::array<double, kDofs>& xdot);
+  void dof(double t_s, DofValues& x, DofValues& xdot);
   /// Wave elevation (up) [m] at the motion centre's mean position at t_s [s].
   double wave_elevation(double t_s) const { return waves_.elevation(t_s); }
 
@@ -163,15 +187,20 @@ class WaveShipMotion {
   const WaveField& waves() const { return waves_; }
   const ShipDynamics& dynamics() const { return ode_.system(); }
   const Cvode<ShipDynamics>& integrator() const { return ode_; }
+  /// The closed-form part (what the world embeds beside dynamics()).
+  const WaveShipKinematics& kinematics() const { return kinematics_; }
+  /// The params, surge/sway/yaw phases as drawn.
   const WaveMotionParams& params() const { return p_; }
 
  private:
   static std::array<double, ShipDynamics::kStates> initial_state(const WaveMotionParams& p,
                                                                  const ShipDynamics& d);
+  /// Integrates to t_s (throws std::invalid_argument before the last requested time).
+  void advance(double t_s);
   WaveMotionParams p_;
   WaveField waves_;
   Cvode<ShipDynamics> ode_;
-  double horizontal_scale_ = 1.0;
+  WaveShipKinematics kinematics_;
 };
 
 }  // namespace ffibvs::sim

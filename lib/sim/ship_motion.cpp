@@ -15,14 +15,57 @@ Vec3 body_rates_from_euler_rates(const Euler& e, const Vec3& r) {
   return Vec3(r.x() - r.z() * sp, r.y() * cr + r.z() * sr * cp, -r.y() * sr + r.z() * cr * cp);
 }
 
+void deck_pose_from_ship(const Vec3& p_W_m, const Euler& attitude_rad, const Vec3& p_S_pad_m,
+                         Vec3& p_W_pad_m, Mat3& R_W_D) {
+  R_W_D = rotation_from_euler(attitude_rad);
+  p_W_pad_m = p_W_m + R_W_D * p_S_pad_m;
+}
+
 DeckState deck_from_ship(const ShipState& s, const Vec3& p_S_pad_m) {
   DeckState d;
-  d.R_W_D = rotation_from_euler(s.attitude_rad);
+  deck_pose_from_ship(s.p_W_m, s.attitude_rad, p_S_pad_m, d.p_W_pad_m, d.R_W_D);
   d.attitude_rad = s.attitude_rad;
-  d.p_W_pad_m = s.p_W_m + d.R_W_D * p_S_pad_m;
   const Vec3 omega_S = body_rates_from_euler_rates(s.attitude_rad, s.euler_rates_radps);
   d.v_W_pad_mps = s.v_W_mps + d.R_W_D * omega_S.cross(p_S_pad_m);
   return d;
+}
+
+ShipMeanPath::ShipMeanPath(double speed_mps, double heading_rad, const Vec3& p0_W_m)
+    : speed_mps_(speed_mps),
+      heading_rad_(heading_rad),
+      p0_W_m_(p0_W_m),
+      along_(std::cos(heading_rad), std::sin(heading_rad), 0.0),
+      across_(-std::sin(heading_rad), std::cos(heading_rad), 0.0) {}
+
+Vec3 ShipMeanPath::position(double t, const DofValues& x) const {
+  const Vec3 down(0.0, 0.0, 1.0);
+  return p0_W_m_ + (speed_mps_ * t + x[kSurge]) * along_ + x[kSway] * across_ + x[kHeave] * down;
+}
+
+Euler ShipMeanPath::attitude(const DofValues& x) const {
+  return Euler{x[kRoll], x[kPitch], heading_rad_ + x[kYaw]};
+}
+
+ShipState ShipMeanPath::state(double t, const DofValues& x, const DofValues& xd) const {
+  const Vec3 down(0.0, 0.0, 1.0);
+  ShipState st;
+  st.p_W_m = position(t, x);
+  st.v_W_mps = (speed_mps_ + xd[kSurge]) * along_ + xd[kSway] * across_ + xd[kHeave] * down;
+  st.attitude_rad = attitude(x);
+  st.euler_rates_radps = Vec3(xd[kRoll], xd[kPitch], xd[kYaw]);
+  return st;
+}
+
+void ShipMeanPath::pose(double t, const DofValues& x, Vec3& p_W_m, Euler& attitude_rad) const {
+  p_W_m = position(t, x);
+  attitude_rad = attitude(x);
+}
+
+std::array<Harmonic, 3> harmonics(const std::array<Sinusoid, 3>& s, double scale) {
+  std::array<Harmonic, 3> h{};
+  for (std::size_t k = 0; k < s.size(); ++k)
+    h[k] = Harmonic{scale * s[k].amplitude, 2.0 * kPi / s[k].period_s, s[k].phase_rad};
+  return h;
 }
 
 TableMotionParams TableMotionParams::paper_table1() {
@@ -66,33 +109,36 @@ void TableMotionParams::validate(std::string_view prefix) const {
     }
 }
 
-TableShipMotion::TableShipMotion(const TableMotionParams& p) : p_(p) { p_.validate("ship"); }
+namespace {
+const TableMotionParams& validated(const TableMotionParams& p) {
+  p.validate("ship");
+  return p;
+}
+}  // namespace
 
-void TableShipMotion::dof(double t, std::array<double, kDofs>& x, std::array<double, kDofs>& xd) const {
+TableShipMotion::TableShipMotion(const TableMotionParams& p)
+    : p_(validated(p)), path_(p_.speed_mps, p_.heading_rad, p_.p0_W_m) {
+  for (std::size_t d = 0; d < kDofs; ++d) h_[d] = harmonics(p_.dof[d]);
+}
+
+void TableShipMotion::dof(double t, DofValues& x, DofValues& xd) const {
   for (std::size_t d = 0; d < kDofs; ++d) {
-    double xs = 0.0, xds = 0.0;  // locals: x and xd could alias p_, which would keep GCC from
-    for (const Sinusoid& s : p_.dof[d]) {  // merging sin and cos of one angle into one sincos
-      const double w = 2.0 * kPi / s.period_s;
-      const double angle = w * t + s.phase_rad;
-      xs += s.amplitude * std::sin(angle);
-      xds += s.amplitude * w * std::cos(angle);
-    }
-    x[d] = xs;
-    xd[d] = xds;
+    double rate = 0.0;
+    x[d] = harmonic_sum(h_[d], t, rate);
+    xd[d] = rate;
   }
 }
 
 ShipState TableShipMotion::state(double t) const {
-  std::array<double, kDofs> x{}, xd{};
+  DofValues x{}, xd{};
   dof(t, x, xd);
-  const double c = std::cos(p_.heading_rad), s = std::sin(p_.heading_rad);
-  const Vec3 along(c, s, 0), across(-s, c, 0), down(0, 0, 1);
-  ShipState st;
-  st.p_W_m = p_.p0_W_m + (p_.speed_mps * t + x[kSurge]) * along + x[kSway] * across + x[kHeave] * down;
-  st.v_W_mps = (p_.speed_mps + xd[kSurge]) * along + xd[kSway] * across + xd[kHeave] * down;
-  st.attitude_rad = Euler{x[kRoll], x[kPitch], p_.heading_rad + x[kYaw]};
-  st.euler_rates_radps = Vec3(xd[kRoll], xd[kPitch], xd[kYaw]);
-  return st;
+  return path_.state(t, x, xd);
+}
+
+void TableShipMotion::pose(double t, Vec3& p_W_m, Euler& attitude_rad) const {
+  DofValues x{};
+  for (std::size_t d = 0; d < kDofs; ++d) x[d] = harmonic_sum(h_[d], t);
+  path_.pose(t, x, p_W_m, attitude_rad);
 }
 
 }  // namespace ffibvs::sim

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/error.hpp"
+#include "stack/feed.hpp"
 
 namespace ffibvs::sim {
 
@@ -16,21 +17,14 @@ void SynthParams::validate(std::string_view prefix) const {
 
 namespace {
 
-constexpr double kDeliveryTolerance_s = 1e-9;  // as the world's
-
 /// The ship in one of the three models, advanced in non-decreasing time.
 class Ship {
  public:
   Ship(const WorldParams& w, std::uint64_t seed) : model_(w.ship_model), recorded_(w.ship_c.get()) {
-    if (model_ == ShipModel::TableA) {
-      TableMotionParams a = w.ship_a;
-      a.randomize_phases(stream_seed(seed, RandomStream::ShipPhases));
-      table_.emplace(a);
-    } else if (model_ == ShipModel::WavesB) {
-      WaveMotionParams b = w.ship_b;
-      b.waves.seed = stream_seed(seed, RandomStream::Waves);
-      waves_.emplace(b);
-    }
+    if (model_ == ShipModel::TableA)
+      table_.emplace(run_ship_a_params(w.ship_a, seed));
+    else if (model_ == ShipModel::WavesB)
+      waves_.emplace(run_ship_b_params(w.ship_b, seed));
   }
   ShipState state(double t) {
     if (model_ == ShipModel::TableA) return table_->state(t);
@@ -45,11 +39,12 @@ class Ship {
   std::optional<WaveShipMotion> waves_;
 };
 
-/// First control tick >= t_arrival (within the world's delivery tolerance) [s].
-double delivery_tick(double t_arrival, double control_rate_hz) {
-  auto k = static_cast<long>(std::floor((t_arrival - kDeliveryTolerance_s) * control_rate_hz)) - 1;
+/// The first control tick k / rate at which a sample received at t_rx is due (stack::is_due, the
+/// world's delivery rule) [s].
+double delivery_tick(double t_rx, double control_rate_hz) {
+  auto k = static_cast<long>(std::floor((t_rx - stack::kFeedTolerance_s) * control_rate_hz)) - 1;
   k = std::max(k, 0L);
-  while (static_cast<double>(k) / control_rate_hz + kDeliveryTolerance_s < t_arrival) ++k;
+  while (!stack::is_due(t_rx, static_cast<double>(k) / control_rate_hz)) ++k;
   return static_cast<double>(k) / control_rate_hz;
 }
 
@@ -62,16 +57,12 @@ SynthRecord run_synth(const WorldParams& w, const SynthParams& sp, std::uint64_t
     throw InvalidParameter("synth.duration_s", check::fmt(sp.duration_s),
                            "<= the ship track's " + check::fmt(w.ship_c->duration_s()) + " s");
   Ship ship(w, seed);
-  // The world's streams and draw order for the ship receiver (ClosedLoop::sample_ship).
-  std::mt19937_64 rng_ship(stream_seed(seed, RandomStream::ShipGps));
+  // The world's sensor, streams and draw order for the ship receiver (ClosedLoop::sample_ship).
+  ShipNavSensor gps(w.ship_nav.gps, w.ship_nav.heading_noise_rad, w.gps_common_mode_fraction,
+                    stream_seed(seed, RandomStream::ShipGps));
   std::mt19937_64 rng_link(stream_seed(seed, RandomStream::Link));
-  GaussMarkov3 own_err(w.ship_nav.gps, 1.0 / w.ship_nav.gps.rate_hz, rng_ship);
   CommonGpsError common(w.uav_nav.gps, stream_seed(seed, RandomStream::CommonGps));
-  const double w_common = std::sqrt(w.gps_common_mode_fraction);
-  const double w_own = std::sqrt(1.0 - w.gps_common_mode_fraction);
-  std::normal_distribution<double> n01(0.0, 1.0);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const double latency = w.ship_nav.gps.latency_s + w.link.latency_s;
 
   SynthRecord rec;
   const double T = sp.duration_s;
@@ -87,22 +78,17 @@ SynthRecord run_synth(const WorldParams& w, const SynthParams& sp, std::uint64_t
     const DeckState d = deck_from_ship(s, w.p_S_pad_m);
     if (t_gps == t) {
       ++n_gps;
-      const Vec3 own = own_err.next(rng_ship);
-      const Vec3 dv(n01(rng_ship), n01(rng_ship), n01(rng_ship));
-      const double dpsi = n01(rng_ship);
+      const stack::ShipNavSample sample = gps.sample(t, d, common);
       const bool lost = u01(rng_link) < w.link.loss_probability;
       bool dropped = false;
       for (const TimeWindow& win : w.ship_nav.dropouts) dropped = dropped || win.contains(t);
-      const Vec3 common_err = common.at(t);
-      const double t_rx = delivery_tick(t + latency, w.control_rate_hz);
-      if (!lost && !dropped && t_rx <= T) {
+      const double t_rx = t + w.ship_nav.gps.latency_s + w.link.latency_s;  // as the world's
+      const double t_tick = delivery_tick(t_rx, w.control_rate_hz);
+      if (!lost && !dropped && t_tick <= T) {
         Delivered<stack::ShipNavSample> m;
-        m.t_delivered_s = t_rx;
-        m.t_rx_s = t + w.ship_nav.gps.latency_s + w.link.latency_s;  // as the world computes it
-        m.m.t_s = t;
-        m.m.p_W_m = d.p_W_pad_m + w_own * own + w_common * common_err;
-        m.m.v_W_mps = d.v_W_pad_mps + w.ship_nav.gps.sigma_vel_mps * dv;
-        m.m.heading_rad = wrap_pi(d.attitude_rad.yaw + w.ship_nav.heading_noise_rad * dpsi);
+        m.t_delivered_s = t_tick;
+        m.t_rx_s = t_rx;
+        m.m = sample;
         rec.ship_nav.push_back(m);
       }
     }

@@ -140,17 +140,6 @@ namespace {
 constexpr int kUav = QuadrotorState::kStates;
 constexpr int kRoots = 5;  // four legs, then the sea surface
 
-double sum_sin(const std::array<Sinusoid, 3>& s, double scale, double t, double& rate) {
-  double x = 0.0;
-  rate = 0.0;
-  for (const Sinusoid& c : s) {
-    const double w = 2.0 * kPi / c.period_s;
-    x += scale * c.amplitude * std::sin(w * t + c.phase_rad);
-    rate += scale * c.amplitude * w * std::cos(w * t + c.phase_rad);
-  }
-  return x;
-}
-
 constexpr int kMaxStates = kUav + ShipDynamics::kStates;
 
 /// CVODE integrates the state in scaled units z = scale * y (y in SI), so that one absolute
@@ -172,13 +161,11 @@ struct WorldSystem {
   QuadrotorInput input{};
   bool model_b = false;
   TableShipMotion ship_a;
-  ShipDynamics ship_b{};
-  WaveMotionParams ship_b_params{};
+  ShipDynamics ship_b{};            ///< Model B's heave/roll/pitch ODE (states [17, 23)).
+  WaveShipKinematics ship_b_kin;    ///< Model B's surge/sway/yaw and its ShipState.
   const RecordedShipMotion* ship_c = nullptr;  ///< Model C when non-null (owned by WorldParams).
-  double hscale = 1.0;
   Vec3 p_S_pad = Vec3::Zero();
   double z_sea = 0.0;
-  std::array<std::array<double, 3>, kDofs> omega_a{};  ///< Model A: 2 pi / period [rad/s].
   /// Before this time the contact and sea root functions are known to stay positive (a bound on
   /// the closing speed, WorldPlant::Impl::gate_roots), so roots() returns +1 without evaluating
   /// the deck: no sign change is hidden, and the integration path is the same bit for bit.
@@ -207,45 +194,21 @@ struct WorldSystem {
   ShipState ship_state(double t, const double* y) const {
     if (ship_c) return ship_c->state(t);
     if (!model_b) return ship_a.state(t);
-    // As WaveShipMotion::state: heave/roll/pitch integrated, surge/sway/yaw in closed form.
-    const double* s = y + kUav;
-    double d_surge = 0, d_sway = 0, d_yaw = 0;
-    const double surge = sum_sin(ship_b_params.surge, hscale, t, d_surge);
-    const double sway = sum_sin(ship_b_params.sway, hscale, t, d_sway);
-    const double yaw = sum_sin(ship_b_params.yaw, hscale, t, d_yaw);
-    const double c = std::cos(ship_b_params.heading_rad), sn = std::sin(ship_b_params.heading_rad);
-    const Vec3 along(c, sn, 0), across(-sn, c, 0), down(0, 0, 1);
-    constexpr int D = ShipDynamics::kDofs;
-    ShipState st;
-    st.p_W_m = ship_b_params.p0_W_m + (ship_b_params.speed_mps * t + surge) * along + sway * across +
-               s[ShipDynamics::kZ] * down;
-    st.v_W_mps = (ship_b_params.speed_mps + d_surge) * along + d_sway * across +
-                 s[D + ShipDynamics::kZ] * down;
-    st.attitude_rad = Euler{s[ShipDynamics::kPhi], s[ShipDynamics::kTheta], ship_b_params.heading_rad + yaw};
-    st.euler_rates_radps = Vec3(s[D + ShipDynamics::kPhi], s[D + ShipDynamics::kTheta], d_yaw);
-    return st;
+    return ship_b_kin.state(t, y + kUav);
   }
 
-  /// Deck pose only (no velocities): what the root functions need.
+  /// Deck pose only (no velocities): what the root functions need. Equal, bit for bit, to the
+  /// pose of deck_from_ship(ship_state(t, y), p_S_pad); model A skips the rates' cosines.
   void deck_pose(double t, const double* y, Vec3& p_W_pad, Mat3& R_W_D) const {
     if (!model_b && !ship_c) {
-      // Model A positions and angles: Table 1's sinusoids without their rates.
-      const TableMotionParams& a = ship_a.params();
-      double x[kDofs];
-      for (std::size_t d = 0; d < static_cast<std::size_t>(kDofs); ++d) {
-        x[d] = 0.0;
-        for (std::size_t k = 0; k < 3; ++k)
-          x[d] += a.dof[d][k].amplitude * std::sin(omega_a[d][k] * t + a.dof[d][k].phase_rad);
-      }
-      const double ch = std::cos(a.heading_rad), sh = std::sin(a.heading_rad);
-      const double along = a.speed_mps * t + x[kSurge];
-      R_W_D = rotation_from_euler(Euler{x[kRoll], x[kPitch], a.heading_rad + x[kYaw]});
-      p_W_pad = a.p0_W_m + Vec3(along * ch - x[kSway] * sh, along * sh + x[kSway] * ch, x[kHeave]) + R_W_D * p_S_pad;
+      Vec3 p_W_ship;
+      Euler attitude;
+      ship_a.pose(t, p_W_ship, attitude);
+      deck_pose_from_ship(p_W_ship, attitude, p_S_pad, p_W_pad, R_W_D);
       return;
     }
     const ShipState s = ship_state(t, y);
-    R_W_D = rotation_from_euler(s.attitude_rad);
-    p_W_pad = s.p_W_m + R_W_D * p_S_pad;
+    deck_pose_from_ship(s.p_W_m, s.attitude_rad, p_S_pad, p_W_pad, R_W_D);
   }
 
   void roots(double t, const double* z, double* g) const {
@@ -278,24 +241,24 @@ struct WorldSystem {
   }
 };
 
-WaveMotionParams run_wave_params(const WorldParams& p, std::uint64_t seed) {
-  WaveMotionParams b = p.ship_b;
-  b.waves.seed = stream_seed(seed, RandomStream::Waves);
-  return b;
-}
-
-TableMotionParams run_table_params(const WorldParams& p, std::uint64_t seed) {
-  TableMotionParams a = p.ship_a;
-  a.randomize_phases(stream_seed(seed, RandomStream::ShipPhases));
-  return a;
-}
-
 const WorldParams& validated(const WorldParams& p) {
   p.validate("world");
   return p;
 }
 
 }  // namespace
+
+TableMotionParams run_ship_a_params(const TableMotionParams& ship_a, std::uint64_t seed) {
+  TableMotionParams a = ship_a;
+  a.randomize_phases(stream_seed(seed, RandomStream::ShipPhases));
+  return a;
+}
+
+WaveMotionParams run_ship_b_params(const WaveMotionParams& ship_b, std::uint64_t seed) {
+  WaveMotionParams b = ship_b;
+  b.waves.seed = stream_seed(seed, RandomStream::Waves);
+  return b;
+}
 
 struct WorldPlant::Impl {
   WorldParams p;
@@ -317,8 +280,8 @@ struct WorldPlant::Impl {
 
   Impl(const WorldParams& params, std::uint64_t seed)
       : p(validated(params)),
-        ship_a(run_table_params(p, seed)),
-        ship_b(run_wave_params(p, seed)),
+        ship_a(run_ship_a_params(p.ship_a, seed)),
+        ship_b(run_ship_b_params(p.ship_b, seed)),
         gust_rng(stream_seed(seed, RandomStream::Gust)),
         ode(make_ode()) {
     for (const Vec3& l : p.uav.legs_B_m) legs_radius_m = std::max(legs_radius_m, l.norm());
@@ -358,18 +321,19 @@ struct WorldPlant::Impl {
   }
 
   Cvode<WorldSystem> make_ode() {
-    WorldSystem sys{Quadrotor(p.uav, p.wind), QuadrotorInput{}, p.ship_model == ShipModel::WavesB,
-                    TableShipMotion(ship_a), ShipDynamics{}, WaveMotionParams{},
-                    p.ship_model == ShipModel::RecordedC ? p.ship_c.get() : nullptr,
-                    1.0, p.p_S_pad_m, 0.0, {}};
-    for (std::size_t d = 0; d < static_cast<std::size_t>(kDofs); ++d)
-      for (std::size_t k = 0; k < 3; ++k) sys.omega_a[d][k] = 2.0 * kPi / ship_a.dof[d][k].period_s;
+    WorldSystem sys{.uav = Quadrotor(p.uav, p.wind),
+                    .input = QuadrotorInput{},
+                    .model_b = p.ship_model == ShipModel::WavesB,
+                    .ship_a = TableShipMotion(ship_a),
+                    .ship_b = ShipDynamics{},
+                    .ship_b_kin = WaveShipKinematics(ship_b),
+                    .ship_c = p.ship_model == ShipModel::RecordedC ? p.ship_c.get() : nullptr,
+                    .p_S_pad = p.p_S_pad_m};
     std::vector<double> y0(static_cast<std::size_t>(sys.size()), 0.0);
     if (sys.model_b) {
       const WaveShipMotion w(ship_b);  // builds the sea, the dynamics and the surge/sway/yaw phases
       sys.ship_b = w.dynamics();
-      sys.ship_b_params = w.params();
-      sys.hscale = ship_b.sea.hs_m / ship_b.horizontal_reference_hs_m;
+      sys.ship_b_kin = w.kinematics();
       const auto ys = w.integrator().y();
       std::copy(ys.begin(), ys.end(), y0.begin() + kUav);
     }
@@ -533,7 +497,6 @@ struct InFlight {
 /// The common part of the two receivers' GPS errors (sensors.hpp).
 using CommonModeGps = CommonGpsError;
 
-constexpr double kDeliveryTolerance_s = 1e-9;  // rounding of t + L against tick stamps
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::size_t queue_capacity(double latency_s, double rate_hz, double control_rate_hz) {
@@ -549,15 +512,13 @@ class ClosedLoop {
         plant_(p_, seed),
         stack_(sp),
         camera_(stack_.params().camera, R_body_cam_down(), stack_.params().p_B_cam_m, p_.camera.camera),
-        rng_ship_(stream_seed(seed, RandomStream::ShipGps)),
-        rng_uav_(stream_seed(seed, RandomStream::UavGps)),
         rng_link_(stream_seed(seed, RandomStream::Link)),
         rng_cam_(stream_seed(seed, RandomStream::Camera)),
-        ship_err_(p_.ship_nav.gps, 1.0 / p_.ship_nav.gps.rate_hz, rng_ship_),
-        uav_err_(p_.uav_nav.gps, 1.0 / p_.uav_nav.gps.rate_hz, rng_uav_),
+        ship_gps_(p_.ship_nav.gps, p_.ship_nav.heading_noise_rad, p_.gps_common_mode_fraction,
+                  stream_seed(seed, RandomStream::ShipGps)),
+        uav_gps_(p_.uav_nav.gps, p_.uav_nav.attitude_noise_rad, p_.gps_common_mode_fraction,
+                 stream_seed(seed, RandomStream::UavGps)),
         common_(p_.uav_nav.gps, stream_seed(seed, RandomStream::CommonGps)),
-        w_common_(std::sqrt(p_.gps_common_mode_fraction)),
-        w_own_(std::sqrt(1.0 - p_.gps_common_mode_fraction)),
         q_ship_(queue_capacity(p_.ship_nav.gps.latency_s + p_.link.latency_s, p_.ship_nav.gps.rate_hz,
                                p_.control_rate_hz)),
         q_uav_(queue_capacity(p_.uav_nav.gps.latency_s, p_.uav_nav.gps.rate_hz, p_.control_rate_hz)),
@@ -602,11 +563,10 @@ class ClosedLoop {
   WorldPlant plant_;
   stack::LandingStack stack_;
   FeatureCamera camera_;
-  std::mt19937_64 rng_ship_, rng_uav_, rng_link_, rng_cam_;
-  GaussMarkov3 ship_err_, uav_err_;
+  std::mt19937_64 rng_link_, rng_cam_;
+  ShipNavSensor ship_gps_;
+  UavNavSensor uav_gps_;
   CommonModeGps common_;
-  double w_common_, w_own_;
-  std::normal_distribution<double> n01_{0.0, 1.0};
   std::uniform_real_distribution<double> u01_{0.0, 1.0};
   Fifo<InFlight<stack::ShipNavSample>> q_ship_;
   Fifo<InFlight<stack::UavNavSample>> q_uav_;
@@ -620,35 +580,22 @@ class ClosedLoop {
 
 void ClosedLoop::sample_ship(double t) {
   // Every draw is made whether or not the sample survives (the stream stays aligned in time).
-  const Vec3 own = ship_err_.next(rng_ship_);
-  const Vec3 dv(n01_(rng_ship_), n01_(rng_ship_), n01_(rng_ship_));
-  const double dpsi = n01_(rng_ship_);
+  const stack::ShipNavSample m = ship_gps_.sample(t, plant_.deck(), common_);
   const bool lost = u01_(rng_link_) < p_.link.loss_probability;
   if (lost || in_any(p_.ship_nav.dropouts, t, entry_)) return;
-  const DeckState d = plant_.deck();
   auto& slot = q_ship_.push_slot();
   slot.t_arrival_s = t + p_.ship_nav.gps.latency_s + p_.link.latency_s;
-  slot.m.t_s = t;
-  slot.m.p_W_m = d.p_W_pad_m + w_own_ * own + w_common_ * common_.at(t);
-  slot.m.v_W_mps = d.v_W_pad_mps + p_.ship_nav.gps.sigma_vel_mps * dv;
-  slot.m.heading_rad = wrap_pi(d.attitude_rad.yaw + p_.ship_nav.heading_noise_rad * dpsi);
+  slot.m = m;
   if (in_any(p_.ship_nav.nan_windows, t, entry_)) poison(slot.m);
 }
 
 void ClosedLoop::sample_uav(double t) {
-  const Vec3 own = uav_err_.next(rng_uav_);
-  const Vec3 dv(n01_(rng_uav_), n01_(rng_uav_), n01_(rng_uav_));
-  const Vec3 da(n01_(rng_uav_), n01_(rng_uav_), n01_(rng_uav_));
-  if (in_any(p_.uav_nav.dropouts, t, entry_)) return;
   const QuadrotorState u = plant_.uav();
-  const double s = p_.uav_nav.attitude_noise_rad;
+  const stack::UavNavSample m = uav_gps_.sample(t, u.p_W_m, u.v_W_mps, u.attitude_rad, common_);
+  if (in_any(p_.uav_nav.dropouts, t, entry_)) return;
   auto& slot = q_uav_.push_slot();
   slot.t_arrival_s = t + p_.uav_nav.gps.latency_s;
-  slot.m.t_s = t;
-  slot.m.p_W_m = u.p_W_m + w_own_ * own + w_common_ * common_.at(t);
-  slot.m.v_W_mps = u.v_W_mps + p_.uav_nav.gps.sigma_vel_mps * dv;
-  slot.m.attitude_rad = Euler{u.attitude_rad.roll + s * da.x(), u.attitude_rad.pitch + s * da.y(),
-                              wrap_pi(u.attitude_rad.yaw + s * da.z())};
+  slot.m = m;
 }
 
 void ClosedLoop::sample_camera(double t) {
@@ -771,7 +718,8 @@ WorldOutcome ClosedLoop::run() {
     const double t_cmd = q_cmd_.empty() ? kInf : q_cmd_.front().t_arrival_s;
     const double t = std::min({t_ctrl, t_ship, t_uav, t_cam, t_gust, t_cmd, T});
     // The input jumps at gust updates and command arrivals: CVODE must stop exactly there.
-    const bool jump = t_gust == t || t_cmd <= t + kDeliveryTolerance_s || (t_ctrl == t && p_.command_latency_s == 0.0);
+    // Commands reach the vehicle by the stack's delivery rule (stack::is_due).
+    const bool jump = t_gust == t || stack::is_due(t_cmd, t) || (t_ctrl == t && p_.command_latency_s == 0.0);
     if (t > plant_.t_s()) {
       const PlantEvent ev = plant_.advance_to(t, jump ? StopMode::Exact : StopMode::Interpolate);
       if (ev != PlantEvent::None) {
@@ -792,7 +740,7 @@ WorldOutcome ClosedLoop::run() {
       ++n_gust;
       changed = true;
     }
-    while (!q_cmd_.empty() && q_cmd_.front().t_arrival_s <= t + kDeliveryTolerance_s) {
+    while (!q_cmd_.empty() && stack::is_due(q_cmd_.front().t_arrival_s, t)) {
       u.command_W = q_cmd_.front().m;
       q_cmd_.pop();
       changed = true;

@@ -73,8 +73,9 @@ struct TagOcclusion {
   TimeWindow window() const { return TimeWindow{t0_s, t1_s, after}; }
 };
 
-/// The ship's GPS/INS at the pad centre (ShipNavSample): Gauss-Markov position error (rate and
-/// latency in gps), white velocity error, white heading error; no sample inside a dropout window.
+/// The ship's GPS/INS at the pad centre (ShipNavSample, sampled by ShipNavSensor, sensors.hpp):
+/// Gauss-Markov position error (rate and latency in gps), white velocity error, white heading
+/// error; no sample inside a dropout window.
 struct ShipNavParams {
   GpsErrorParams gps{};                ///< Position/velocity errors, rate, latency.
   double heading_noise_rad = 0.002;    ///< White heading error std [rad].
@@ -92,7 +93,8 @@ struct LinkParams {
   void validate(std::string_view prefix) const;
 };
 
-/// The UAV's GPS/INS (UavNavSample): the same error model plus white attitude noise.
+/// The UAV's GPS/INS (UavNavSample, sampled by UavNavSensor): the same error model plus white
+/// attitude noise.
 struct UavNavParams {
   GpsErrorParams gps{};
   double attitude_noise_rad = 0.005;   ///< White roll/pitch/yaw error std [rad].
@@ -206,6 +208,13 @@ enum class RandomStream : std::uint64_t {
 /// source's use of its stream (e.g. its rate) never changes another source's draws.
 std::uint64_t stream_seed(std::uint64_t run_seed, RandomStream s);
 
+/// Model A in the run with seed run_seed: ship_a with its phases drawn from the run's
+/// ShipPhases stream (the world, synth and the kinematic loop all use it).
+TableMotionParams run_ship_a_params(const TableMotionParams& ship_a, std::uint64_t run_seed);
+/// Model B in the run with seed run_seed: ship_b with waves.seed from the run's Waves stream
+/// (WaveShipMotion draws the surge, sway and yaw phases from that seed).
+WaveMotionParams run_ship_b_params(const WaveMotionParams& ship_b, std::uint64_t run_seed);
+
 /// Why a run ended.
 enum class Termination {
   Touchdown,       ///< A landing leg met the deck plane inside the deck area.
@@ -273,8 +282,8 @@ class WorldPlant {
 
   const Quadrotor& quadrotor() const;
   const WorldParams& params() const;
-  const TableMotionParams& ship_a_params() const;  ///< Model A with this run's phases.
-  const WaveMotionParams& ship_b_params() const;   ///< Model B with this run's wave seed.
+  const TableMotionParams& ship_a_params() const;  ///< run_ship_a_params: this run's phases.
+  const WaveMotionParams& ship_b_params() const;   ///< run_ship_b_params: this run's wave seed.
   long num_steps() const;      ///< CVODE steps since construction.
   long num_rhs_evals() const;  ///< Right-hand-side evaluations since construction.
 

@@ -78,6 +78,77 @@ TEST(TableShipMotion, MovesAtSpeedOnHeadingAndVelocityIsTheDerivative) {
   }
 }
 
+// The DOF -> ShipState rule (docs/frames.md, "Ship motion") on a case worked by hand: heading
+// 90 deg (the ship steams east), so "along" is east and "across" (starboard) is south.
+TEST(ShipMeanPath, AssemblesTheStateFromTheDofsAsDocumented) {
+  const ShipMeanPath path(5.0, kPi / 2, Vec3(10.0, 20.0, 30.0));
+  const DofValues x{1.0, 2.0, 3.0, 0.1, 0.2, 0.3};     // surge, sway, heave, roll, pitch, yaw
+  const DofValues xd{0.5, -0.25, 0.75, 0.01, 0.02, 0.03};
+  const double t = 2.0;
+  const ShipState s = path.state(t, x, xd);
+  // p = p0 + (U t + surge) east + sway south + heave down = (10 - 2, 20 + 11, 30 + 3).
+  EXPECT_LT((s.p_W_m - Vec3(8.0, 31.0, 33.0)).norm(), 1e-12);
+  // v = (U + surge') east + sway' south + heave' down.
+  EXPECT_LT((s.v_W_mps - Vec3(0.25, 5.5, 0.75)).norm(), 1e-12);
+  EXPECT_EQ(s.attitude_rad.roll, 0.1);
+  EXPECT_EQ(s.attitude_rad.pitch, 0.2);
+  EXPECT_EQ(s.attitude_rad.yaw, kPi / 2 + 0.3);
+  EXPECT_EQ(s.euler_rates_radps, Vec3(0.01, 0.02, 0.03));
+  // pose() is state()'s position and attitude, bit for bit.
+  Vec3 p;
+  Euler a;
+  path.pose(t, x, p, a);
+  EXPECT_EQ(p, s.p_W_m);
+  EXPECT_EQ(a.roll, s.attitude_rad.roll);
+  EXPECT_EQ(a.pitch, s.attitude_rad.pitch);
+  EXPECT_EQ(a.yaw, s.attitude_rad.yaw);
+}
+
+TEST(HarmonicSum, RateIsTheDerivativeAndTheValueAloneIsTheSame) {
+  const std::array<Sinusoid, 3> s{Sinusoid{1.0, 12.0, 0.3}, Sinusoid{0.36, 8.75, 2.0}, Sinusoid{0.096, 3.75, -1.0}};
+  const std::array<Harmonic, 3> h = harmonics(s, 1.7);
+  EXPECT_EQ(h[1].amplitude, 1.7 * 0.36);
+  EXPECT_EQ(h[1].omega_radps, 2.0 * kPi / 8.75);
+  for (double t : {0.0, 3.3, 41.0}) {
+    double rate = 0.0;
+    const double x = harmonic_sum(h, t, rate);
+    double expected = 0.0;
+    for (const Sinusoid& c : s) expected += 1.7 * c.amplitude * std::sin(2.0 * kPi / c.period_s * t + c.phase_rad);
+    EXPECT_NEAR(x, expected, 1e-14);
+    EXPECT_EQ(harmonic_sum(h, t), x);  // bit for bit
+    const double e = 1e-5;
+    double r0 = 0.0;
+    EXPECT_NEAR((harmonic_sum(h, t + e, r0) - harmonic_sum(h, t - e, r0)) / (2 * e), rate, 1e-8);
+  }
+}
+
+TEST(TableShipMotion, PoseIsThePoseOfTheStateBitForBit) {
+  for (const double heading : {0.0, 0.7, -2.5}) {
+    TableMotionParams p = TableMotionParams::paper_table1();
+    p.heading_rad = heading;
+    p.p0_W_m = Vec3(120.0, -35.0, 0.5);
+    p.randomize_phases(9);
+    const TableShipMotion ship(p);
+    const Vec3 lever(-20.0, 1.0, -3.0);
+    for (double t : {0.0, 0.1, 17.3, 299.9}) {
+      const ShipState s = ship.state(t);
+      Vec3 pos;
+      Euler att;
+      ship.pose(t, pos, att);
+      EXPECT_EQ(pos, s.p_W_m) << t;
+      EXPECT_EQ(att.roll, s.attitude_rad.roll);
+      EXPECT_EQ(att.pitch, s.attitude_rad.pitch);
+      EXPECT_EQ(att.yaw, s.attitude_rad.yaw);
+      const DeckState d = deck_from_ship(s, lever);
+      Vec3 p_pad;
+      Mat3 R_W_D;
+      deck_pose_from_ship(pos, att, lever, p_pad, R_W_D);
+      EXPECT_EQ(p_pad, d.p_W_pad_m);
+      EXPECT_EQ(R_W_D, d.R_W_D);
+    }
+  }
+}
+
 TEST(DeckFromShip, PadVelocityIsTheDerivativeOfPadPositionWithLeverArm) {
   TableMotionParams p = TableMotionParams::paper_table1();
   p.randomize_phases(5);

@@ -8,13 +8,16 @@
 //  - fault windows triggered by a state entry, camera loss, NaN samples (never a NaN command);
 //  - sources draw from independent streams; the step loop allocates nothing;
 //  - root gating changes nothing (bit for bit);
-//  - model B: the world's ship equals WaveShipMotion, and the closed loop runs;
+//  - model B: the world's ship is the closed-form response of a linear vessel (tight and default
+//    tolerances), and the closed loop runs;
 //  - validate() keys.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <complex>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <new>
@@ -456,48 +459,128 @@ TEST(World, StepLoopAllocatesNothing) {
   EXPECT_EQ(with_record(20.0), with_record(40.0));
 }
 
-TEST(World, ModelBShipMatchesWaveShipMotionAndTheClosedLoopRuns) {
-  // The same sea through WaveShipMotion (its own CVODE at rtol 1e-8, interpolated output).
-  const auto max_errors = [](const WorldParams& w, std::uint64_t seed, WorldOutcome& o) {
-    WorldRecord rec;
-    o = run_world(stack_params(), w, seed, &rec);
-    WaveMotionParams b = w.ship_b;
-    b.waves.seed = stream_seed(seed, RandomStream::Waves);
-    WaveShipMotion ref(b);
-    Vec3 err = Vec3::Zero();  // heave [m], roll, pitch [rad]
-    double heave_sq = 0, surge_err = 0;
-    for (const TickRecord& r : rec.ticks) {
-      const ShipState s = ref.state(r.t_s);
-      err = err.cwiseMax(Vec3(std::abs(r.ship.p_W_m.z() - s.p_W_m.z()),
-                              std::abs(r.ship.attitude_rad.roll - s.attitude_rad.roll),
-                              std::abs(r.ship.attitude_rad.pitch - s.attitude_rad.pitch)));
-      surge_err = std::max(surge_err, std::abs(r.ship.p_W_m.x() - s.p_W_m.x()));
-      heave_sq += s.p_W_m.z() * s.p_W_m.z();
+namespace {
+
+/// Largest deviations of a recorded model-B ship from the closed form, over the ticks.
+struct ModelBErrors {
+  double heave_m = 0, roll_rad = 0, pitch_rad = 0;   // integrated DOFs
+  double heave_rate_mps = 0, roll_rate_radps = 0;    // and their rates
+  double horizontal_m = 0, yaw_rad = 0;              // closed-form DOFs and the mean path
+  double heave_rms_m = 0;                            // size of the motion
+};
+
+/// The closed-form model-B ship of a LINEAR vessel (no quadratic damping) started on its
+/// linear steady state, against the world's record of run `seed`. Written here from the
+/// equations of docs/ship-model.md, not from the library's assembly of them: per wave component
+/// i (amplitude a, encounter frequency w_e, phase) and DOF j in heave, roll, pitch,
+///   x_j(t) = sum_i Re(H_j(w_e) G_j a exp(i (w_e t + phase))),
+///   H_j(w) = 1 / (C_j - (M_j + A_j) w^2 + i B_j w)  (G_j: Froude-Krylov gain, tested elsewhere);
+/// surge, sway, yaw = sum_k (Hs / 1.875) a_k sin(2 pi t / T_k + phi_k) (Table 1, drawn phases);
+/// p_W = p0 + (U t + surge) (cos psi0, sin psi0, 0) + sway (-sin psi0, cos psi0, 0) + heave e_z.
+ModelBErrors model_b_errors(const WorldParams& w, std::uint64_t seed, const WorldRecord& rec) {
+  WaveMotionParams b = run_ship_b_params(w.ship_b, seed);
+  b.draw_horizontal_phases();
+  const WaveField sea(WaveSpectrum(b.sea), b.waves, b.speed_mps);
+  const auto dof = ShipDynamics::coefficients(b.vessel);
+  using C = std::complex<double>;
+  std::vector<std::array<C, 3>> response;  // H_j G_j a per component
+  for (const WaveComponent& c : sea.components()) {
+    const auto G = ShipDynamics::froude_krylov_gain(c, b.vessel);
+    std::array<C, 3> r{};
+    for (std::size_t j = 0; j < 3; ++j) {
+      const DofCoefficients& k = dof[j];
+      const double we = c.omega_e_radps;
+      r[j] = c.amplitude_m * G[j] / C(k.stiffness - (k.inertia + k.added) * we * we, k.damping * we);
     }
-    EXPECT_GT(rec.ticks.size(), 300u);
-    EXPECT_GT(std::sqrt(heave_sq / static_cast<double>(rec.ticks.size())), 0.1);  // a real sea
-    EXPECT_LT(surge_err, 1e-9);  // closed form, same phases
-    return err;
+    response.push_back(r);
+  }
+  const double scale = b.sea.hs_m / 1.875;
+  const auto table = [&](const std::array<Sinusoid, 3>& s, double t, double& rate) {
+    double x = 0;
+    rate = 0;
+    for (const Sinusoid& c : s) {
+      x += scale * c.amplitude * std::sin(2 * kPi / c.period_s * t + c.phase_rad);
+      rate += scale * c.amplitude * 2 * kPi / c.period_s * std::cos(2 * kPi / c.period_s * t + c.phase_rad);
+    }
+    return x;
   };
+  ModelBErrors e;
+  for (const TickRecord& r : rec.ticks) {
+    const double t = r.t_s;
+    std::array<double, 3> x{}, xd{};
+    for (std::size_t i = 0; i < response.size(); ++i) {
+      const WaveComponent& c = sea.components()[i];
+      const C rot = std::polar(1.0, c.omega_e_radps * t + c.phase_rad);
+      for (std::size_t j = 0; j < 3; ++j) {
+        x[j] += (response[i][j] * rot).real();
+        xd[j] += (C(0.0, c.omega_e_radps) * response[i][j] * rot).real();
+      }
+    }
+    double d_surge, d_sway, d_yaw;
+    const double surge = table(b.surge, t, d_surge), sway = table(b.sway, t, d_sway);
+    const double yaw = table(b.yaw, t, d_yaw);
+    const double ch = std::cos(b.heading_rad), sh = std::sin(b.heading_rad);
+    const double along = b.speed_mps * t + surge;
+    const Vec3 p(b.p0_W_m.x() + along * ch - sway * sh, b.p0_W_m.y() + along * sh + sway * ch,
+                 b.p0_W_m.z() + x[0]);
+    const Vec3 v((b.speed_mps + d_surge) * ch - d_sway * sh, (b.speed_mps + d_surge) * sh + d_sway * ch, xd[0]);
+    e.heave_m = std::max(e.heave_m, std::abs(r.ship.p_W_m.z() - p.z()));
+    e.roll_rad = std::max(e.roll_rad, std::abs(r.ship.attitude_rad.roll - x[1]));
+    e.pitch_rad = std::max(e.pitch_rad, std::abs(r.ship.attitude_rad.pitch - x[2]));
+    e.heave_rate_mps = std::max(e.heave_rate_mps, std::abs(r.ship.v_W_mps.z() - v.z()));
+    e.roll_rate_radps = std::max(e.roll_rate_radps, std::abs(r.ship.euler_rates_radps.x() - xd[1]));
+    e.horizontal_m = std::max({e.horizontal_m, (r.ship.p_W_m - p).head<2>().norm(),
+                               (r.ship.v_W_mps - v).head<2>().norm()});
+    e.yaw_rad = std::max({e.yaw_rad, std::abs(r.ship.attitude_rad.yaw - (b.heading_rad + yaw)),
+                          std::abs(r.ship.euler_rates_radps.z() - d_yaw)});
+    e.heave_rms_m += x[0] * x[0];
+  }
+  e.heave_rms_m = std::sqrt(e.heave_rms_m / static_cast<double>(rec.ticks.size()));
+  return e;
+}
+
+}  // namespace
+
+// Model B in the world is checked against physics, not against another copy of itself: a linear
+// vessel in an irregular sea has a closed-form steady-state response (model_b_errors), which the
+// world's embedded, scaled integration (restarted at every control tick) must follow to its
+// tolerance; the closed-form DOFs and the mean path must be exact.
+TEST(World, ModelBShipIsTheClosedFormResponseOfALinearVessel) {
   WorldParams w;
   w.ship_model = ShipModel::WavesB;
-  // Tight tolerances: the embedding is the same system.
+  w.ship_b.vessel.roll_quadratic_damping = 0.0;  // linear: the closed form is exact
+  w.ship_b.heading_rad = 0.3;                     // exercise the mean path's rotation
+  w.ship_b.p0_W_m = Vec3(100.0, -40.0, 0.0);
+  // Tight tolerances, 60 s: the integration error becomes negligible.
   WorldParams tight = w;
   tight.timeout_s = 60.0;
   tight.cvode.rtol = 1e-10;
   tight.cvode.atol = 1e-8;
-  WorldOutcome o;
-  const Vec3 e_tight = max_errors(tight, 13, o);
-  EXPECT_LT(e_tight.x(), 1e-5);
-  EXPECT_LT(e_tight.y(), 1e-6);
-  EXPECT_LT(e_tight.z(), 1e-6);
-  // Default tolerances: the accuracy docs/simulator.md states, over a whole landing.
-  const Vec3 e = max_errors(w, 13, o);
-  EXPECT_LT(e.x(), 1e-3);
-  EXPECT_LT(e.y(), 1.5e-4);
-  EXPECT_LT(e.z(), 1.5e-4);
+  WorldRecord rec;
+  run_world(stack_params(), tight, 13, &rec);
+  ASSERT_GT(rec.ticks.size(), 500u);
+  const ModelBErrors et = model_b_errors(tight, 13, rec);
+  EXPECT_GT(et.heave_rms_m, 0.1);  // a real sea
+  EXPECT_LT(et.heave_m, 1e-5);
+  EXPECT_LT(et.roll_rad, 1e-6);
+  EXPECT_LT(et.pitch_rad, 1e-6);
+  EXPECT_LT(et.heave_rate_mps, 1e-5);
+  EXPECT_LT(et.roll_rate_radps, 1e-6);
+  EXPECT_LT(et.horizontal_m, 1e-9);
+  EXPECT_LT(et.yaw_rad, 1e-12);
+  // Default tolerances over a whole landing: the accuracy docs/simulator.md states.
+  const WorldOutcome o = run_world(stack_params(), w, 13, &rec);
+  const ModelBErrors e = model_b_errors(w, 13, rec);
+  EXPECT_LT(e.heave_m, 1e-3);
+  EXPECT_LT(e.roll_rad, 1.5e-4);
+  EXPECT_LT(e.pitch_rad, 1.5e-4);
+  EXPECT_LT(e.horizontal_m, 1e-9);
+  EXPECT_LT(e.yaw_rad, 1e-12);
   EXPECT_NE(o.termination, Termination::DeckCollision);
   EXPECT_GT(o.ticks, 300);  // it flew the approach at least
+  std::printf("model B against the closed form, default tolerances, %d ticks: heave %.3g m, roll %.3g rad, "
+              "pitch %.3g rad, heave rate %.3g m/s\n", o.ticks, e.heave_m, e.roll_rad, e.pitch_rad,
+              e.heave_rate_mps);
 }
 
 TEST(World, SuccessCriteria) {
