@@ -568,19 +568,26 @@ TEST(World, ModelBShipIsTheClosedFormResponseOfALinearVessel) {
   EXPECT_LT(et.roll_rate_radps, 1e-6);
   EXPECT_LT(et.horizontal_m, 1e-9);
   EXPECT_LT(et.yaw_rad, 1e-12);
-  // Default tolerances over a whole landing: the accuracy docs/simulator.md states.
+  // Default tolerances: a whole landing, and 300 s of flight far from the ship (the accuracy
+  // docs/simulator.md states).
   const WorldOutcome o = run_world(stack_params(), w, 13, &rec);
-  const ModelBErrors e = model_b_errors(w, 13, rec);
-  EXPECT_LT(e.heave_m, 1e-3);
-  EXPECT_LT(e.roll_rad, 1.5e-4);
-  EXPECT_LT(e.pitch_rad, 1.5e-4);
-  EXPECT_LT(e.horizontal_m, 1e-9);
-  EXPECT_LT(e.yaw_rad, 1e-12);
   EXPECT_NE(o.termination, Termination::DeckCollision);
   EXPECT_GT(o.ticks, 300);  // it flew the approach at least
-  std::printf("model B against the closed form, default tolerances, %d ticks: heave %.3g m, roll %.3g rad, "
-              "pitch %.3g rad, heave rate %.3g m/s\n", o.ticks, e.heave_m, e.roll_rad, e.pitch_rad,
-              e.heave_rate_mps);
+  WorldParams far = w;
+  far.p_start_from_pad_W_m = Vec3(-3000.0, 0.0, -16.2);
+  WorldRecord rec_far;
+  EXPECT_EQ(run_world(stack_params(), far, 13, &rec_far).termination, Termination::Timeout);
+  for (const auto* r : {&rec, &rec_far}) {
+    const ModelBErrors e = model_b_errors(w, 13, *r);
+    EXPECT_LT(e.heave_m, 1e-3);
+    EXPECT_LT(e.roll_rad, 1.5e-4);
+    EXPECT_LT(e.pitch_rad, 1.5e-4);
+    EXPECT_LT(e.horizontal_m, 1e-9);
+    EXPECT_LT(e.yaw_rad, 1e-12);
+    std::printf("model B against the closed form, default tolerances, %zu ticks: heave %.2g m, roll %.2g rad, "
+                "pitch %.2g rad, heave rate %.2g m/s, roll rate %.2g rad/s\n", r->ticks.size(), e.heave_m,
+                e.roll_rad, e.pitch_rad, e.heave_rate_mps, e.roll_rate_radps);
+  }
 }
 
 TEST(World, SuccessCriteria) {
