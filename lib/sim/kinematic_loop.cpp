@@ -58,7 +58,8 @@ LandingResult run_kinematic_landing(const stack::StackParams& stack_params,
   res.seed = sc.seed;
 
   // The world's ship (model A) and sensor models, on the world's random streams of the seed
-  // (world.hpp, RandomStream): for seed s the ship is that of `ffibvs sim` run s under model A.
+  // (world.hpp, RandomStream): for seed s the ship moves as in the world's run with seed s under
+  // model A (same Table 1, speed and heading).
   const TableShipMotion ship(run_ship_a_params(sc.ship, sc.seed));
   CommonGpsError common(sc.uav_gps, stream_seed(sc.seed, RandomStream::CommonGps));
   ShipNavSensor ship_gps(sc.ship_gps, 0.0, sc.gps_common_mode_fraction,

@@ -147,7 +147,13 @@ bool FeatureCamera::capture(double t_s, const pad::PadLayout& pad, const DeckSta
                                    det.corners_px[static_cast<std::size_t>(k)]).norm());
     if (side_px < p_.min_tag_px) continue;
     if (p_.pixel_noise_px > 0.0)
-      for (auto& c : det.corners_px) c += p_.pixel_noise_px * Vec2(n(rng), n(rng));
+      for (auto& c : det.corners_px) {
+        // Sequenced y, x: GCC's evaluation order of the former Vec2(n(), n()) (unspecified in
+        // C++), so the outputs did not move and no longer depend on the compiler.
+        const double dy = n(rng);
+        const double dx = n(rng);
+        c += p_.pixel_noise_px * Vec2(dx, dy);
+      }
     out.add(det);
   }
   return true;

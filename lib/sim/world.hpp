@@ -176,8 +176,8 @@ struct WorldParams {
   LinkParams link{};
   UavNavParams uav_nav{};
   /// Share of the GPS position-error variance common to both receivers: each error is
-  /// sqrt(f) common + sqrt(1 - f) own (own: the receiver's Gauss-Markov at its rate; common: a
-  /// Gauss-Markov with the UAV receiver's parameters on a fixed 0.1 s grid, interpolated).
+  /// sqrt(f) common + sqrt(1 - f) own (GpsReceiver; own: the receiver's Gauss-Markov at its
+  /// rate; common: CommonGpsError with the UAV receiver's parameters).
   double gps_common_mode_fraction = 0.95;
   /// 10 Hz, 0.05 s detection latency (ours), 0.5 px, 15 px minimum tag, no frame drops.
   CameraSensorParams camera{FeatureCameraParams{10.0, 0.05, 0.5, 15.0, 0.0}, {}, {}, {}, {}};

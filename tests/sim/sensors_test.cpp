@@ -206,3 +206,22 @@ TEST(GpsReceiver, ConstructorsNameTheBadKey) {
   EXPECT_EQ(key_of([&] { UavNavSensor(p, -0.1, 0.5, 1); }), "sensors.uav_nav.attitude_noise_rad");
   EXPECT_EQ(key_of([&] { UavNavSensor(bad, 0.1, 0.5, 1); }), "sensors.gps.rate_hz");
 }
+
+// Pixel noise per corner is drawn y, then x (GCC's former evaluation order of Vec2(n(), n()),
+// now sequenced), so the camera's output does not depend on the compiler either.
+TEST(FeatureCamera, PixelNoiseDrawsYThenXPerCorner) {
+  const auto cam = camera::pinhole_from_hfov(1.79, 2048, 1536);
+  const FeatureCamera exact(cam, R_body_cam_down(), Vec3::Zero(), FeatureCameraParams{10, 0, 0.0, 15, 0});
+  const FeatureCamera noisy(cam, R_body_cam_down(), Vec3::Zero(), FeatureCameraParams{10, 0, 1.0, 15, 0});
+  const pad::PadLayout pad = pad::PadLayout::paper_default();
+  DeckState d;
+  pad::CameraFrame a, b;
+  std::mt19937_64 rng_a(5), rng_b(5), rng_ref(5);
+  ASSERT_TRUE(exact.capture(0.0, pad, d, Vec3(0, 0, -6), Mat3::Identity(), rng_a, a));
+  ASSERT_TRUE(noisy.capture(0.0, pad, d, Vec3(0, 0, -6), Mat3::Identity(), rng_b, b));
+  ASSERT_GT(a.count, 0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double first = n(rng_ref), second = n(rng_ref);
+  EXPECT_LT((b.detections[0].corners_px[0] - a.detections[0].corners_px[0] - Vec2(second, first)).norm(), 1e-9);
+  EXPECT_GT(std::abs(first - second), 1e-3);  // the order is visible
+}
