@@ -4,8 +4,6 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "stack/feed.hpp"
-
 namespace ffibvs::tune {
 
 namespace {
@@ -158,7 +156,7 @@ NoiseSeries gps_series_from_record(const sim::WorldRecord& rec) {
   for (const sim::TickRecord& tk : rec.ticks) {
     NoiseStep st;
     st.t_s = tk.t_s;
-    while (j < rec.ship_nav.size() && stack::is_due(rec.ship_nav[j].t_delivered_s, tk.t_s)) {
+    while (j < rec.ship_nav.size() && rec.ship_nav[j].t_delivered_s <= tk.t_s + 1e-9) {
       const stack::ShipNavSample& m = rec.ship_nav[j].m;
       if (!st.has_measurement || m.t_s > st.t_meas_s) {
         st.has_measurement = true;
