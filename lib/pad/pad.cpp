@@ -123,6 +123,13 @@ PadLayout PadLayout::paper_default() {
   return p;
 }
 
+std::array<Vec2, 4> tag_corners_D_m(const Tag& t, double grow_m) {
+  const double h = 0.5 * t.size_m + grow_m;
+  const Vec2& c = t.centre_D_m;
+  return {Vec2(c.x() + h, c.y() - h), Vec2(c.x() + h, c.y() + h), Vec2(c.x() - h, c.y() + h),
+          Vec2(c.x() - h, c.y() - h)};
+}
+
 Vec2 tag_centre_px(const std::array<Vec2, 4>& c) {
   // Intersection of the lines c0-c2 and c1-c3.
   const Vec2 d1 = c[2] - c[0], d2 = c[3] - c[1], r = c[1] - c[0];

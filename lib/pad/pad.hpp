@@ -74,6 +74,12 @@ struct LevelFeatures {
   std::array<Vec2, 4> points_px{{Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()}};  ///< Raw (distorted) image pixels, slot order.
 };
 
+/// Corners of tag `t` in D [m], in ArUco order TL, TR, BR, BL = (+x,-y), (+x,+y), (-x,+y), (-x,-y)
+/// around its centre (docs/frames.md: a tag is printed with its top toward the bow), grown by
+/// `grow_m` on every side [m]. The one definition of where a tag's corners are: the simulator's
+/// camera, the renderer, the detector and the pose estimator all use it. (z_D = 0: the deck plane.)
+std::array<Vec2, 4> tag_corners_D_m(const Tag& t, double grow_m = 0.0);
+
 /// Centre of a tag's image: the intersection of its diagonals (the exact projection of the centre
 /// under a pinhole camera, unlike the mean of the corners).
 Vec2 tag_centre_px(const std::array<Vec2, 4>& corners_px);

@@ -59,15 +59,14 @@ bool FeatureCamera::capture(double t_s, const pad::PadLayout& pad, const DeckSta
   std::normal_distribution<double> n(0.0, 1.0);
   const Mat3 R_C_W = (R_W_B * R_B_C_).transpose();
   const Vec3 p_W_cam = p_W_uav_m + R_W_B * p_B_cam_;
-  static constexpr double sx[4] = {1, 1, -1, -1}, sy[4] = {-1, 1, 1, -1};  // TL, TR, BR, BL in D
   for (const pad::Tag& tag : pad.tags) {
     pad::Detection det;
     det.id = tag.id;
     bool ok = true;
     double side_px = 1e300;
+    const std::array<Vec2, 4> c_D = pad::tag_corners_D_m(tag);  // TL, TR, BR, BL
     for (int k = 0; k < 4 && ok; ++k) {
-      const Vec3 p_D(tag.centre_D_m.x() + 0.5 * tag.size_m * sx[k],
-                     tag.centre_D_m.y() + 0.5 * tag.size_m * sy[k], 0.0);
+      const Vec3 p_D(c_D[static_cast<std::size_t>(k)].x(), c_D[static_cast<std::size_t>(k)].y(), 0.0);
       const Vec3 p_C = R_C_W * (d.p_W_pad_m + d.R_W_D * p_D - p_W_cam);
       Vec2 px = Vec2::Zero();
       ok = cam_.project(p_C, px) && cam_.in_image(px);

@@ -35,7 +35,7 @@ bool level_in_view(const camera::PinholeCamera& cam, const pad::PadLayout& pad, 
   const double b = p.border_px;
   for (const pad::Tag& t : pad.tags) {
     if (t.level != level) continue;
-    for (const Vec2& c : tag_corners_D_m(t, p.quiet_cells * t.size_m / p.cells)) {
+    for (const Vec2& c : pad::tag_corners_D_m(t, p.quiet_cells * t.size_m / p.cells)) {
       Vec2 px;
       if (!cam.project(v.p_C(c), px)) return false;
       if (px.x() < b || px.y() < b || px.x() > cam.width() - b || px.y() > cam.height() - b)
@@ -51,7 +51,7 @@ bool level_large_enough(const camera::PinholeCamera& cam, const pad::PadLayout& 
   for (const pad::Tag& t : pad.tags) {
     if (t.level != level) continue;
     std::array<Vec2, 4> px;
-    const auto c = tag_corners_D_m(t);
+    const auto c = pad::tag_corners_D_m(t);
     for (std::size_t k = 0; k < 4; ++k)
       if (!cam.project(v.p_C(c[k]), px[k])) return false;
     if (min_side_px(px) < p.min_tag_px) return false;

@@ -131,7 +131,7 @@ bool PadDetector::predict_all(const pad::CameraFrame& frame, pad::CameraFrame& a
     const pad::Detection& d = frame.detections[static_cast<std::size_t>(i)];
     const int k = pad_.find(d.id);
     if (k < 0) continue;
-    const auto c_D = tag_corners_D_m(pad_.tags[static_cast<std::size_t>(k)]);
+    const auto c_D = pad::tag_corners_D_m(pad_.tags[static_cast<std::size_t>(k)]);
     for (std::size_t j = 0; j < 4; ++j) {
       src.push_back(c_D[j]);
       dst.push_back(d.corners_px[j]);
@@ -148,7 +148,7 @@ bool PadDetector::predict_all(const pad::CameraFrame& frame, pad::CameraFrame& a
     pad::Detection d;
     d.id = t.id;
     bool ok = true;
-    const auto c_D = tag_corners_D_m(t);
+    const auto c_D = pad::tag_corners_D_m(t);
     for (std::size_t j = 0; j < 4 && ok; ++j) {
       const Vec3 h = M * c_D[j].homogeneous();
       ok = h.z() * side > 1e-12;

@@ -4,13 +4,6 @@
 
 namespace ffibvs::vision {
 
-std::array<Vec2, 4> tag_corners_D_m(const pad::Tag& t, double grow_m) {
-  const double h = 0.5 * t.size_m + grow_m;
-  const Vec2& c = t.centre_D_m;
-  return {Vec2(c.x() + h, c.y() - h), Vec2(c.x() + h, c.y() + h), Vec2(c.x() - h, c.y() + h),
-          Vec2(c.x() - h, c.y() - h)};
-}
-
 double min_side_px(const std::array<Vec2, 4>& c) {
   double s = (c[1] - c[0]).norm();
   for (std::size_t k = 1; k < 4; ++k) s = std::min(s, (c[(k + 1) % 4] - c[k]).norm());
@@ -30,7 +23,7 @@ pad::CameraFrame project_pad(const camera::PinholeCamera& cam, const pad::PadLay
   for (const pad::Tag& tag : pad.tags) {
     pad::Detection d;
     d.id = tag.id;
-    const auto c_D = tag_corners_D_m(tag);
+    const auto c_D = pad::tag_corners_D_m(tag);
     bool ok = true;
     for (std::size_t k = 0; k < 4 && ok; ++k)
       ok = cam.project(view.p_C(c_D[k]), d.corners_px[k]) && cam.in_image(d.corners_px[k]);

@@ -29,14 +29,10 @@ struct ViewPose {
   double height_above_deck_m() const { return -(R_W_D.transpose() * (p_W_cam_m - p_W_pad_m)).z(); }
 };
 
-/// Corners of tag `t` in D, in ArUco order TL, TR, BR, BL = (+x,-y), (+x,+y), (-x,+y), (-x,-y)
-/// around its centre (docs/frames.md), grown by `grow_m` on every side [m].
-std::array<Vec2, 4> tag_corners_D_m(const pad::Tag& t, double grow_m = 0.0);
-
 /// The exact detections of a view: every tag whose four corners are in front of the camera and
 /// in the image, and whose shortest side is at least min_side_px, with the corners projected by
 /// `cam` (distortion included) in the project's pixel convention (pixel i spans [i, i+1)).
-/// Same rule and corner order as sim::FeatureCamera without noise.
+/// Same rule and corner order (pad::tag_corners_D_m) as sim::FeatureCamera without noise.
 pad::CameraFrame project_pad(const camera::PinholeCamera& cam, const pad::PadLayout& pad,
                              const ViewPose& view, double t_s, double min_side_px = 0.0);
 

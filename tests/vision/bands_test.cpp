@@ -47,7 +47,7 @@ TEST(AltitudeBands, LowestHeightIsWhereTheLevelJustFitsWithDistortion) {
     v.p_W_cam_m = Vec3(0, 0, -h);
     for (const pad::Tag& t : p.tags) {
       if (t.level != level) continue;
-      for (const Vec2& c : tag_corners_D_m(t, t.size_m / 6)) {
+      for (const Vec2& c : pad::tag_corners_D_m(t, t.size_m / 6)) {
         Vec2 px;
         if (!cam.project(v.p_C(c), px)) return false;
         if (px.x() < 3 || px.y() < 3 || px.x() > 2045 || px.y() > 1533) return false;

@@ -185,7 +185,7 @@ TEST(PadDetector, FastPathFindsABigTurnedTagTouchingTheImageTop) {
   auto top_v = [&](double s) {  // smallest v of tag 4's corners, projected whether in the image or not
     const ViewPose v = view_for(s);
     double v_min = 1e9;
-    for (const Vec2& c_D : tag_corners_D_m(p.tags[static_cast<std::size_t>(p.find(4))])) {
+    for (const Vec2& c_D : pad::tag_corners_D_m(p.tags[static_cast<std::size_t>(p.find(4))])) {
       Vec2 px = Vec2::Zero();
       EXPECT_TRUE(cam.project(v.p_C(c_D), px));
       v_min = std::min(v_min, px.y());
