@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <Eigen/SVD>
 #include <opencv2/imgproc.hpp>
 
+#include "pad/pad_pose.hpp"
 #include "vision/aruco.hpp"
 #include "vision/scene.hpp"
 
@@ -92,39 +92,6 @@ void PadDetector::detect_full(const cv::Mat& gray, double t_s, pad::CameraFrame&
   finish(gray, t_s, raw, refine, out);
 }
 
-namespace {
-
-/// Homography taking src to dst (at least 4 points, no three collinear): the normalised direct
-/// linear transform (Hartley), in double precision.
-Mat3 homography_dlt(const std::vector<Vec2>& src, const std::vector<Vec2>& dst) {
-  auto normaliser = [](const std::vector<Vec2>& p) {
-    Vec2 m = Vec2::Zero();
-    for (const Vec2& q : p) m += q;
-    m /= static_cast<double>(p.size());
-    double d = 0;
-    for (const Vec2& q : p) d += (q - m).norm();
-    const double s = std::sqrt(2.0) * static_cast<double>(p.size()) / std::max(d, 1e-300);
-    Mat3 T;
-    T << s, 0, -s * m.x(), 0, s, -s * m.y(), 0, 0, 1;
-    return T;
-  };
-  const Mat3 Ts = normaliser(src), Td = normaliser(dst);
-  Eigen::MatrixXd A(2 * src.size(), 9);
-  for (std::size_t i = 0; i < src.size(); ++i) {
-    const Vec3 a = Ts * src[i].homogeneous(), b = Td * dst[i].homogeneous();
-    const double x = a.x() / a.z(), y = a.y() / a.z(), u = b.x() / b.z(), v = b.y() / b.z();
-    A.row(static_cast<Eigen::Index>(2 * i)) << -x, -y, -1, 0, 0, 0, u * x, u * y, u;
-    A.row(static_cast<Eigen::Index>(2 * i + 1)) << 0, 0, 0, -x, -y, -1, v * x, v * y, v;
-  }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-  const Eigen::VectorXd h = svd.matrixV().col(8);
-  Mat3 Hn;
-  Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
-  return Td.inverse() * Hn * Ts;
-}
-
-}  // namespace
-
 bool PadDetector::predict_all(const pad::CameraFrame& frame, pad::CameraFrame& all) const {
   std::vector<Vec2> src, dst;
   for (int i = 0; i < frame.count; ++i) {
@@ -140,7 +107,7 @@ bool PadDetector::predict_all(const pad::CameraFrame& frame, pad::CameraFrame& a
   all.t_s = frame.t_s;
   all.count = 0;
   if (src.size() < 4) return false;
-  const Mat3 M = homography_dlt(src, dst);
+  const Mat3 M = pad::homography_dlt(src.data(), dst.data(), static_cast<int>(src.size()));
   if (!M.allFinite()) return false;
   // The side of the deck plane the camera sees: the sign of w at the detected corners.
   const double side = (M * src[0].homogeneous()).z() > 0 ? 1.0 : -1.0;
