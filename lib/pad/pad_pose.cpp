@@ -110,8 +110,8 @@ void refine(const Points& P, const camera::PinholeCamera& cam, const PadPoseOpti
     const Vec6 d = A.ldlt().solve(-g);
     if (!d.allFinite()) return;
     // The step's length in standard deviations of the pose (Mahalanobis, under sigma^2 H^-1).
-    const bool small = std::sqrt(std::max(0.0, d.dot(H * d))) < opt.step_tolerance * opt.corner_sigma_px;
-
+    const double step_px = std::sqrt(std::max(0.0, d.dot(H * d)));
+    const bool small = step_px < opt.step_tolerance * opt.corner_sigma_px;
     const Mat3 R_new = c.R * so3_exp(d.head<3>());
     const Vec3 t_new = c.t + d.tail<3>();
     double cost_new = 0.0;
@@ -258,7 +258,9 @@ Mat3 homography_dlt(const Vec2* src, const Vec2* dst, int n) {
   // |Hn|_F = 1: a singular map (a line to a point, a plane seen edge-on) has det ~ 0.
   if (!(std::abs(Hn.determinant()) > 1e-10)) return nan_H;
   Mat3 Td_inv;
-  Td_inv << 1.0 / Td(0, 0), 0, -Td(0, 2) / Td(0, 0), 0, 1.0 / Td(1, 1), -Td(1, 2) / Td(1, 1), 0, 0, 1;
+  Td_inv << 1.0 / Td(0, 0), 0, -Td(0, 2) / Td(0, 0),  //
+      0, 1.0 / Td(1, 1), -Td(1, 2) / Td(1, 1),         //
+      0, 0, 1;
   const Mat3 H = Td_inv * Hn * Ts;
   return H / H.norm();
 }
@@ -276,7 +278,8 @@ PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam
     if (ti < 0) continue;
     bool finite = true, repeated = false;
     for (const Vec2& c : d.corners_px) finite = finite && c.allFinite();
-    for (int j = 0; j < out.tags; ++j) repeated = repeated || used_ids[static_cast<std::size_t>(j)] == d.id;
+    for (int j = 0; j < out.tags; ++j)
+      repeated = repeated || used_ids[static_cast<std::size_t>(j)] == d.id;
     if (!finite || repeated) {
       ++out.tags_skipped;
       continue;
@@ -305,7 +308,7 @@ PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam
   // 3. The homography from the deck plane (about the corners' centroid) to the normalised image,
   //    its two IPPE rotations, a translation for each, then Levenberg-Marquardt from both.
   std::array<Vec2, kMaxPosePoints> rel_D;
-  for (int i = 0; i < P.n; ++i) rel_D[static_cast<std::size_t>(i)] = P.D[static_cast<std::size_t>(i)] - centre_D;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(P.n); ++i) rel_D[i] = P.D[i] - centre_D;
   const Mat3 H = homography_dlt(rel_D.data(), P.xn.data(), P.n);
   std::array<Mat3, 2> R0;
   if (!H.allFinite() || !ippe_rotations(H, R0)) {
@@ -332,8 +335,8 @@ PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam
                           (b.t - other.t).norm() > kSameSolution * b.t.norm();
     if (distinct) {
       out.alt_rms_px = std::sqrt(other.cost / (2.0 * P.n));
-      out.ambiguous = b.converged && other.cost - b.cost <
-                                         opt.ambiguity_chi2 * opt.corner_sigma_px * opt.corner_sigma_px;
+      const double s2 = opt.corner_sigma_px * opt.corner_sigma_px;
+      out.ambiguous = b.converged && other.cost - b.cost < opt.ambiguity_chi2 * s2;
       if (out.ambiguous && z_D_in_C_prior &&
           other.R.col(2).dot(*z_D_in_C_prior) > b.R.col(2).dot(*z_D_in_C_prior)) {
         best = 1 - best;

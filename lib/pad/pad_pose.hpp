@@ -81,7 +81,7 @@ struct PadPose {
   Eigen::Matrix<double, 6, 6> cov_w_p = Eigen::Matrix<double, 6, 6>::Zero();
   int points = 0;          ///< Corners used (4 per tag).
   int tags = 0;            ///< Tags used.
-  int tags_skipped = 0;    ///< Detections of pad tags not used: a non-finite corner or a repeated id.
+  int tags_skipped = 0;    ///< Detections of pad tags not used (a non-finite corner, a repeated id).
   double rms_px = 0.0;     ///< sqrt(sum of squared residuals / (2 points)) [px].
   int iterations = 0;      ///< LM iterations of the chosen candidate.
   bool ambiguous = false;  ///< The other planar solution fits within ambiguity_chi2 sigma^2.
