@@ -45,19 +45,18 @@ namespace ffibvs::ibvs {
 
 /// Parameters of one IBVS level (level 1: four tags 2.2 m apart, level 2: 0.68 m, level 3: the
 /// four corners of the central tag). Defaults are placeholders for level 1: the paper gives
-/// neither lambda, the desired altitudes nor the completion threshold.
+/// neither lambda nor the desired altitudes. (When a level counts as complete is the state
+/// machine's rule: mission::MissionParams::completion_threshold_px.)
 struct LevelParams {
   double lambda = 0.5;                   ///< IBVS gain [1/s] > 0
   double side_m = 2.2;                   ///< physical side of the feature square on the pad [m]
   double desired_altitude_m = 7.0;       ///< camera height above the pad to converge to [m]
-  double completion_threshold_px = 5.0;  ///< |side - desired side| below this = level done [px]
 
   /// All fields > 0 and finite; keys prefix + "." + field name.
   void validate(std::string_view prefix) const {
     check::positive(prefix, "lambda", lambda);
     check::positive(prefix, "side_m", side_m);
     check::positive(prefix, "desired_altitude_m", desired_altitude_m);
-    check::positive(prefix, "completion_threshold_px", completion_threshold_px);
   }
 };
 
@@ -85,9 +84,13 @@ struct IbvsParams {
   double max_vz_mps = 1.0;            ///< limit on |vz| [m/s] > 0
   double max_yaw_rate_radps = 0.5;    ///< limit on |wz| [rad/s] > 0
   double min_singular_ratio = 1e-6;   ///< pseudo-inverse truncation, in (0, 1)
+  /// A square fit whose rms residual exceeds this fraction of its side is not a square (collinear,
+  /// duplicated or mismatched features): the features are rejected (square_fit_plausible). With
+  /// 0.5 px noise a real square's ratio is below 0.01; 0.2 rejects only degenerate sets. In (0, 1].
+  double max_fit_residual_ratio = 0.2;
 
-  /// k_per_px >= 0, c0_px finite, limits > 0, min_singular_ratio in (0, 1); keys
-  /// prefix + "." + field name.
+  /// k_per_px >= 0, c0_px finite, limits > 0, min_singular_ratio in (0, 1),
+  /// max_fit_residual_ratio in (0, 1]; keys prefix + "." + field name.
   void validate(std::string_view prefix) const {
     check::non_negative(prefix, "k_per_px", k_per_px);
     check::finite(prefix, "c0_px", c0_px);
@@ -95,8 +98,30 @@ struct IbvsParams {
     check::positive(prefix, "max_vz_mps", max_vz_mps);
     check::positive(prefix, "max_yaw_rate_radps", max_yaw_rate_radps);
     check::open(prefix, "min_singular_ratio", min_singular_ratio, 0.0, 1.0);
+    if (!(max_fit_residual_ratio > 0.0 && max_fit_residual_ratio <= 1.0))
+      throw InvalidParameter(check::join_key(prefix, "max_fit_residual_ratio"),
+                             check::fmt(max_fit_residual_ratio), "(0, 1]");
   }
 };
+
+/// Square fit of four virtual-image features in isotropic pixels: the features' y offsets are
+/// scaled by fx/fy first, so that a fronto-parallel square stays a square whatever the pixel
+/// aspect; centre, side and corners are in those units (pixels along x). The one fit used by the
+/// control law (ibvs_step) and by the landing stack's camera fix and level completion.
+inline SquareFit fit_square_isotropic(const std::array<Vec2, 4>& s_VC_px, double fx_px, double fy_px) {
+  const double iso = fx_px / fy_px;
+  std::array<Vec2, 4> s_iso;
+  for (int i = 0; i < 4; ++i) s_iso[i] = Vec2(s_VC_px[i].x(), s_VC_px[i].y() * iso);
+  return fit_square(s_iso);
+}
+
+/// True when a fit describes a square: finite, a side > 0, and an rms residual of at most
+/// max_residual_ratio x the side (collinear or duplicated features fit a "square" with a residual
+/// of the order of its side).
+inline bool square_fit_plausible(const SquareFit& fit, double max_residual_ratio) {
+  return std::isfinite(fit.centre_px.x()) && std::isfinite(fit.centre_px.y()) && fit.side_px > 0.0 &&
+         std::isfinite(fit.side_px) && fit.rms_residual_px <= max_residual_ratio * fit.side_px;
+}
 
 /// Result of one ibvs_step().
 struct IbvsOutput {
@@ -112,8 +137,8 @@ struct IbvsOutput {
   double depth_m = 0.0;          ///< depth Z used for every point [m]
   Eigen::Matrix<double, 8, 1> error_px = Eigen::Matrix<double, 8, 1>::Zero();  ///< e = s - s_d [px]
   bool saturated = false;        ///< a limit was active
-  /// False (and v_VC = 0) when the depth is not positive and finite (degenerate square,
-  /// non-positive altitude) or the features are not finite.
+  /// False (and v_VC = 0) when the depth is not positive and finite (non-positive altitude), the
+  /// features are not finite, or their square fit is implausible (square_fit_plausible).
   bool valid = false;
 };
 
@@ -128,18 +153,16 @@ inline IbvsOutput ibvs_step(const IbvsParams& params, const LevelParams& level, 
                             double altitude_m) {
   IbvsOutput out;
   const double iso = fx_px / fy_px;  // y scale to isotropic (fx) pixels
-  std::array<Vec2, 4> s_iso;
-  for (int i = 0; i < 4; ++i) s_iso[i] = Vec2(s_VC_px[i].x(), s_VC_px[i].y() * iso);
-  const SquareFit fit = fit_square(s_iso);
+  const SquareFit fit = fit_square_isotropic(s_VC_px, fx_px, fy_px);
   out.side_px = fit.side_px;
   out.desired_side_px = desired_side_px(level, fx_px);
   out.side_error_px = std::abs(fit.side_px - out.desired_side_px);
   out.centre_offset_px = std::hypot(fit.centre_px.x(), fit.centre_px.y() / iso);
   out.depth_m = params.depth == DepthSource::MarkerGeometry ? fx_px * level.side_m / fit.side_px
                                                             : altitude_m;
-  const bool finite_features = std::isfinite(fit.centre_px.x()) &&
-                               std::isfinite(fit.centre_px.y()) && std::isfinite(fit.side_px);
-  if (!(out.depth_m > 0.0 && std::isfinite(out.depth_m)) || !finite_features) return out;
+  if (!(out.depth_m > 0.0 && std::isfinite(out.depth_m)) ||
+      !square_fit_plausible(fit, params.max_fit_residual_ratio))
+    return out;
 
   std::array<Vec2, 4> s;
   std::array<Vec2, 4> s_d;

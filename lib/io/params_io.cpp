@@ -62,13 +62,17 @@ void read_ibvs(const Config& c, stack::StackParams& s) {
   read(c, "ibvs.max_vz_mps", p.max_vz_mps);
   read(c, "ibvs.max_yaw_rate_radps", p.max_yaw_rate_radps);
   read(c, "ibvs.min_singular_ratio", p.min_singular_ratio);
+  read(c, "ibvs.max_fit_residual_ratio", p.max_fit_residual_ratio);
   c.validated([&] { p.validate("ibvs"); });
   for (int l = 1; l <= 3; ++l) {
     const std::string pre = "ibvs.level" + std::to_string(l);
     ibvs::LevelParams& lp = s.levels[static_cast<std::size_t>(l - 1)];
     read(c, k(pre, "lambda"), lp.lambda);
     read(c, k(pre, "desired_altitude_m"), lp.desired_altitude_m);
-    read(c, k(pre, "completion_threshold_px"), lp.completion_threshold_px);
+    // The state machine's rule, kept in the level's table where users look for it.
+    double& threshold = s.mission.completion_threshold_px[static_cast<std::size_t>(l - 1)];
+    read(c, k(pre, "completion_threshold_px"), threshold);
+    c.validated([&] { check::positive(pre, "completion_threshold_px", threshold); });
     lp.side_m = s.pad.feature_side_m(l);  // one home: the pad layout
     c.validated([&] { lp.validate(pre); });
   }
@@ -84,6 +88,7 @@ void read_mission(const Config& c, mission::MissionParams& m) {
   read(c, "mission.level_complete_s", m.level_complete_s);
   read(c, "mission.rising_speed_mps", m.rising_speed_mps);
   read(c, "mission.landing_descent_rate_mps", m.landing_descent_rate_mps);
+  read(c, "mission.final_ibvs_level", m.final_ibvs_level);
   read(c, "mission.guidance.kp_horizontal_per_s", m.guidance.kp_horizontal_per_s);
   read(c, "mission.guidance.kp_vertical_per_s", m.guidance.kp_vertical_per_s);
   read(c, "mission.guidance.max_horizontal_speed_mps", m.guidance.max_horizontal_speed_mps);
@@ -135,6 +140,92 @@ void read_estimator(const Config& c, estimation::EstimatorParams& e) {
   c.validated([&] { e.validate("estimator"); });
 }
 
+void read_track(const Config& c, const std::string& pre, estimation::RelativeTrackParams& p) {
+  read(c, k(pre, "q_psd"), p.q_psd);
+  read(c, k(pre, "init_pos_var_m2"), p.init_pos_var_m2);
+  read(c, k(pre, "init_vel_var"), p.init_vel_var);
+  read(c, k(pre, "init_higher_var"), p.init_higher_var);
+  read(c, k(pre, "gps.sigma_m"), p.gps.sigma_m);
+  read(c, k(pre, "gps.tau_s"), p.gps.tau_s);
+  read(c, k(pre, "gps.common_fraction"), p.gps.common_fraction);
+  read(c, k(pre, "r_ship_pos_m2"), p.r_ship_pos_m2);
+  read(c, k(pre, "r_ship_vel_m2s2"), p.r_ship_vel_m2s2);
+  read(c, k(pre, "r_uav_pos_m2"), p.r_uav_pos_m2);
+  read(c, k(pre, "q_dead_reckoning_m2_per_s"), p.q_dead_reckoning_m2_per_s);
+  read(c, k(pre, "gate_nis"), p.gate_nis);
+  c.validated([&] { p.validate(pre); });
+}
+
+void read_forecast(const Config& c, const std::string& pre, estimation::ArForecasterParams& p) {
+  read(c, k(pre, "order"), p.order);
+  read(c, k(pre, "sample_period_s"), p.sample_period_s);
+  read(c, k(pre, "window_s"), p.window_s);
+  read(c, k(pre, "refit_period_s"), p.refit_period_s);
+  read(c, k(pre, "horizon_s"), p.horizon_s);
+  read(c, k(pre, "ridge"), p.ridge);
+  read(c, k(pre, "variance_inflation"), p.variance_inflation);
+  c.validated([&] { p.validate(pre); });
+}
+
+// Ours: [estimator] model = "deck" and its tables (docs/deck-motion.md).
+void read_deck(const Config& c, stack::StackParams& s) {
+  s.estimator_model = c.choice("estimator.model", s.estimator_model,
+                               {{"paper", stack::EstimatorModel::Paper}, {"deck", stack::EstimatorModel::Deck}});
+  stack::DeckStackParams& d = s.deck;
+  estimation::DeckEstimatorParams& e = d.estimator;
+  read_track(c, "estimator.deck.horizontal", e.horizontal);
+  read_track(c, "estimator.deck.vertical", e.vertical);
+  read(c, "estimator.deck.attitude.q_psd", e.attitude.q_psd);
+  read(c, "estimator.deck.attitude.r_ins_rad2", e.attitude.r_ins_rad2);
+  read(c, "estimator.deck.attitude.init_var_rad2", e.attitude.init_var_rad2);
+  read(c, "estimator.deck.attitude.init_rate_var", e.attitude.init_rate_var);
+  read(c, "estimator.deck.attitude.gate_nis", e.attitude.gate_nis);
+  read_forecast(c, "estimator.deck.height_forecast", e.height_forecast);
+  read_forecast(c, "estimator.deck.attitude_forecast", e.attitude_forecast);
+  read(c, "estimator.deck.ship_timeout_s", e.ship_timeout_s);
+  read(c, "estimator.deck.camera_timeout_s", e.camera_timeout_s);
+  read(c, "estimator.deck.ins_timeout_s", e.ins_timeout_s);
+  read(c, "estimator.deck.valid_sigma_m", e.valid_sigma_m);
+  read(c, "estimator.deck.uav_attitude_sigma_rad", d.uav_attitude_sigma_rad);
+  read(c, "estimator.camera_pose.corner_sigma_px", d.pose.corner_sigma_px);
+  read(c, "estimator.camera_pose.max_rms_px", d.pose.max_rms_px);
+  read(c, "estimator.camera_pose.max_iterations", d.pose.max_iterations);
+  read(c, "estimator.camera_pose.step_tolerance", d.pose.step_tolerance);
+  read(c, "estimator.camera_pose.ambiguity_chi2", d.pose.ambiguity_chi2);
+  c.validated([&] { d.validate("estimator"); });
+}
+
+// Ours: [stack.terminal] (docs/terminal-phase.md).
+void read_terminal(const Config& c, stack::StackParams& s) {
+  read(c, "stack.terminal.enabled", s.terminal_enabled);
+  mission::TerminalParams& t = s.terminal;
+  const std::string pre = "stack.terminal";
+  read(c, k(pre, "hover_height_m"), t.hover_height_m);
+  read(c, k(pre, "contact_height_m"), t.contact_height_m);
+  read(c, k(pre, "height_gain_per_s"), t.height_gain_per_s);
+  read(c, k(pre, "closing_gain_per_s"), t.closing_gain_per_s);
+  read(c, k(pre, "touchdown_speed_mps"), t.touchdown_speed_mps);
+  read(c, k(pre, "max_closing_speed_mps"), t.max_closing_speed_mps);
+  read(c, k(pre, "lead_s"), t.lead_s);
+  read(c, k(pre, "max_deck_speed_mps"), t.max_deck_speed_mps);
+  read(c, k(pre, "max_deck_accel_mps2"), t.max_deck_accel_mps2);
+  read(c, k(pre, "max_roll_rad"), t.max_roll_rad);
+  read(c, k(pre, "max_pitch_rad"), t.max_pitch_rad);
+  read(c, k(pre, "max_uav_descent_mps"), t.max_uav_descent_mps);
+  read(c, k(pre, "max_uav_climb_mps"), t.max_uav_climb_mps);
+  read(c, k(pre, "confidence_sigmas"), t.confidence_sigmas);
+  read(c, k(pre, "max_horizontal_error_m"), t.max_horizontal_error_m);
+  read(c, k(pre, "min_track_s"), t.min_track_s);
+  read(c, k(pre, "abort_margin"), t.abort_margin);
+  read(c, k(pre, "abort_horizontal_error_m"), t.abort_horizontal_error_m);
+  read(c, k(pre, "camera_timeout_s"), t.camera_timeout_s);
+  read(c, k(pre, "committed_gap_m"), t.committed_gap_m);
+  read(c, k(pre, "horizontal_gain_per_s"), t.horizontal_gain_per_s);
+  read(c, k(pre, "horizontal_lead_s"), t.horizontal_lead_s);
+  read(c, k(pre, "max_horizontal_correction_mps"), t.max_horizontal_correction_mps);
+  c.validated([&] { t.validate(pre); });
+}
+
 }  // namespace
 
 stack::StackParams read_stack_params(const Config& c) {
@@ -154,6 +245,8 @@ stack::StackParams read_stack_params(const Config& c) {
       {"fused", stack::ShipVelocitySource::Fused}, {"gps", stack::ShipVelocitySource::Gps}};
   s.hold_velocity = c.choice("stack.hold_velocity", s.hold_velocity, sources);
   s.landing_velocity = c.choice("stack.landing_velocity", s.landing_velocity, sources);
+  read_deck(c, s);
+  read_terminal(c, s);
   c.validated([&] { s.validate(""); });
   return s;
 }

@@ -173,6 +173,10 @@ sim::WorldParams read_world_params(const Config& c) {
   // Sensors and link.
   read_gps(c, "world.ship_nav", w.ship_nav.gps);
   read(c, "world.ship_nav.heading_noise_rad", w.ship_nav.heading_noise_rad);
+  read(c, "world.ship_nav.ins.enabled", w.ship_nav.ins.enabled);
+  read(c, "world.ship_nav.ins.noise_rad", w.ship_nav.ins.noise_rad);
+  read(c, "world.ship_nav.ins.bias_sigma_rad", w.ship_nav.ins.bias_sigma_rad);
+  read(c, "world.ship_nav.ins.bias_tau_s", w.ship_nav.ins.bias_tau_s);
   w.ship_nav.dropouts = read_windows(c, "world.ship_nav.dropouts");
   w.ship_nav.nan_windows = read_windows(c, "world.ship_nav.nan_windows");
   read(c, "world.link.latency_s", w.link.latency_s);

@@ -3,5 +3,6 @@
 add_library(ffibvs_mission STATIC
   mission_params.cpp
   landing_state_machine.cpp
-  guidance.cpp)
+  guidance.cpp
+  terminal_phase.cpp)
 target_link_libraries(ffibvs_mission PUBLIC ffibvs_core PRIVATE ffibvs_warnings)

@@ -214,8 +214,8 @@ MissionOutput LandingStateMachine::step(const MissionInput& in) {
         } else {
           if (std::isnan(t_complete_start_s_)) t_complete_start_s_ = t;
           if (longer_than(t - t_complete_start_s_, params_.level_complete_s))
-            enter(level_ == 3 ? State::Landing : ibvs_state(level_ + 1), Reason::LevelComplete,
-                  t);
+            enter(level_ >= params_.final_ibvs_level ? State::Landing : ibvs_state(level_ + 1),
+                  Reason::LevelComplete, t);
         }
       }
       break;

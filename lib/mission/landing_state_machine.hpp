@@ -126,7 +126,7 @@ Vec3 rendezvous_point_from_pad_W_m(const MissionParams& params);
 ///    more than rendezvous_dwell_s.  Leaving the zone or losing level 1 restarts the dwell.
 ///  - IbvsN -> Hold (MarkersLost): level N not visible in this step; the loss time is this
 ///    step's t (or the entry step's t if level N was already missing when IbvsN was entered).
-///  - IbvsN -> Ibvs(N+1), Ibvs3 -> Landing (LevelComplete): side_error_px[N-1] <
+///  - IbvsN -> Ibvs(N+1), Ibvs(final_ibvs_level) -> Landing (LevelComplete): side_error_px[N-1] <
 ///    completion_threshold_px[N-1] on every step for more than level_complete_s.
 ///  - Hold -> IbvsN (MarkersReacquired): level N visible again; the level's timers restart.
 ///  - Hold -> Rising (LostTooLongRising): lost for more than hold_to_rising_s since the loss.

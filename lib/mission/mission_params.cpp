@@ -30,6 +30,8 @@ void MissionParams::validate(std::string_view prefix) const {
   for (std::size_t i = 0; i < completion_threshold_px.size(); ++i)
     check::positive(prefix, "completion_threshold_px[" + std::to_string(i) + "]",
                     completion_threshold_px[i]);
+  if (final_ibvs_level < 1 || final_ibvs_level > 3)
+    throw InvalidParameter(check::join_key(prefix, "final_ibvs_level"), std::to_string(final_ibvs_level), "1, 2 or 3");
   guidance.validate(check::join_key(prefix, "guidance"));
 }
 

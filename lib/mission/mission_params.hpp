@@ -52,9 +52,15 @@ struct MissionParams {
   /// of sea state 4 to be met without a hard impact.
   double landing_descent_rate_mps = 0.5;
   /// Per level (index i is IBVS level i+1): the level is complete when |side - desired side| of
-  /// the fitted square stays below this [px].  Not given by the paper: about 5-10 % of a
-  /// ~200 px desired side at 2048 x 1536, tighter at the lower levels where accuracy matters most.
-  std::array<double, 3> completion_threshold_px{20.0, 15.0, 10.0};
+  /// the fitted square (virtual image, isotropic pixels) stays below this [px].  The one home of
+  /// this rule (config keys ibvs.level1..3.completion_threshold_px).  Not given by the paper
+  /// (ours): 30, 25, 30 px are 12 %, 18 % and 28 % of the paper scenario's desired sides (258,
+  /// 139 and 109 px at 2048 x 1536, HFOV 1.79 rad); tighter thresholds are rarely held for 3 s at
+  /// sea state 4, so IBVS 3 would seldom complete.
+  std::array<double, 3> completion_threshold_px{30.0, 25.0, 30.0};
+  /// The machine enters Landing when this IBVS level completes (1..3). Paper: 3 (IBVS 1, 2, 3,
+  /// then Landing). Ours, with the deck-synchronised terminal phase, hands over after IBVS 2.
+  int final_ibvs_level = 3;
   /// Rendezvous guidance gains and limits.
   GuidanceParams guidance{};
 

@@ -78,12 +78,45 @@ ShipNavSensor::ShipNavSensor(const GpsErrorParams& gps, double heading_noise_rad
   check::non_negative("sensors.ship_nav", "heading_noise_rad", heading_noise_rad);
 }
 
+ShipNavSensor::ShipNavSensor(const GpsErrorParams& gps, double heading_noise_rad,
+                             double common_mode_fraction, std::uint64_t seed, const DeckInsParams& ins,
+                             std::uint64_t ins_seed)
+    : ShipNavSensor(gps, heading_noise_rad, common_mode_fraction, seed) {
+  if (ins.enabled) ins_.emplace(ins, 1.0 / gps.rate_hz, ins_seed);
+}
+
 stack::ShipNavSample ShipNavSensor::sample(double t, const DeckState& d, CommonGpsError& common) {
   stack::ShipNavSample s;
   s.t_s = t;
   gps_.measure(t, d.p_W_pad_m, d.v_W_pad_mps, common, s.p_W_m, s.v_W_mps);
   s.heading_rad = wrap_pi(d.attitude_rad.yaw + heading_noise_rad_ * gps_.standard_normal());
+  if (ins_) std::tie(s.roll_rad, s.pitch_rad) = ins_->sample(d.attitude_rad);
   return s;
+}
+
+void DeckInsParams::validate(std::string_view prefix) const {
+  check::non_negative(prefix, "noise_rad", noise_rad);
+  check::non_negative(prefix, "bias_sigma_rad", bias_sigma_rad);
+  check::positive(prefix, "bias_tau_s", bias_tau_s);
+}
+
+DeckInsSensor::DeckInsSensor(const DeckInsParams& p, double sample_period_s, std::uint64_t seed)
+    : p_(p), rng_(seed) {
+  p_.validate("sensors.ship_ins");
+  phi_ = std::exp(-sample_period_s / p_.bias_tau_s);
+  sigma_step_ = p_.bias_sigma_rad * std::sqrt(1.0 - phi_ * phi_);
+  bias_roll_ = p_.bias_sigma_rad * n01_(rng_);  // stationary start
+  bias_pitch_ = p_.bias_sigma_rad * n01_(rng_);
+}
+
+std::pair<double, double> DeckInsSensor::sample(const Euler& deck) {
+  const double br = n01_(rng_);  // one draw per statement: a fixed order
+  const double bp = n01_(rng_);
+  const double nr = n01_(rng_);
+  const double np = n01_(rng_);
+  bias_roll_ = phi_ * bias_roll_ + sigma_step_ * br;
+  bias_pitch_ = phi_ * bias_pitch_ + sigma_step_ * bp;
+  return {deck.roll + bias_roll_ + p_.noise_rad * nr, deck.pitch + bias_pitch_ + p_.noise_rad * np};
 }
 
 UavNavSensor::UavNavSensor(const GpsErrorParams& gps, double attitude_noise_rad,
@@ -188,6 +221,7 @@ void poison(stack::ShipNavSample& s) {
   s.p_W_m.setConstant(nan);
   s.v_W_mps.setConstant(nan);
   s.heading_rad = nan;
+  s.roll_rad = s.pitch_rad = nan;
 }
 
 void poison_first_corner(pad::CameraFrame& f) {

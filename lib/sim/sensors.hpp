@@ -6,7 +6,9 @@
 /// its random stream, seeded explicitly (or is handed one); nothing here reads a clock.
 
 #include <cstdint>
+#include <optional>
 #include <random>
+#include <utility>
 #include <string_view>
 
 #include "camera/pinhole.hpp"
@@ -102,6 +104,38 @@ class GpsReceiver {
   std::normal_distribution<double> n01_{0.0, 1.0};
 };
 
+/// The deck attitude (roll, pitch) an INS/MRU at the pad reports. Error model (ours, documented in
+/// docs/simulator.md): a first-order Gauss-Markov bias per angle (stationary sigma bias_sigma_rad,
+/// correlation time bias_tau_s, started stationary) plus white noise of noise_rad: 0.03 deg white
+/// + 0.08 deg bias (300 s) is a mid-range marine MRU's 0.1 deg RMS (e.g. Kongsberg MRU 3: 0.08 deg;
+/// SBG Ellipse: 0.1 deg). Off (enabled = false): the samples carry NaN, as a GPS without an INS.
+struct DeckInsParams {
+  bool enabled = true;
+  double noise_rad = deg2rad(0.03);       ///< White error std per angle [rad] >= 0.
+  double bias_sigma_rad = deg2rad(0.08);  ///< Stationary std of the bias per angle [rad] >= 0.
+  double bias_tau_s = 300.0;              ///< Bias correlation time [s] > 0.
+  void validate(std::string_view prefix) const;
+};
+
+/// The INS/MRU's roll and pitch at the sample times of the ship receiver. Owns its random stream
+/// (seeded explicitly: the world gives it RandomStream::ShipIns), so it changes no other sensor's
+/// draws. Per sample it draws, in this order: roll bias step, pitch bias step, roll noise, pitch
+/// noise (nothing when disabled).
+class DeckInsSensor {
+ public:
+  DeckInsSensor(const DeckInsParams& p, double sample_period_s, std::uint64_t seed);
+  /// Measured (roll, pitch) of a deck whose true attitude is `deck` [rad]; NaN when disabled.
+  std::pair<double, double> sample(const Euler& deck);
+  const DeckInsParams& params() const { return p_; }
+
+ private:
+  DeckInsParams p_;
+  double phi_ = 1.0, sigma_step_ = 0.0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+  double bias_roll_ = 0.0, bias_pitch_ = 0.0;
+};
+
 /// The ship's GPS/INS at the pad centre (stack::ShipNavSample): a GpsReceiver at the pad plus a
 /// white heading error. The world's closed loop, synth and the kinematic loop all sample the
 /// ship through it. Per sample it draws, in this order: own position error, velocity error,
@@ -112,13 +146,18 @@ class ShipNavSensor {
   /// heading_noise_rad >= 0: white heading error std [rad].
   ShipNavSensor(const GpsErrorParams& gps, double heading_noise_rad, double common_mode_fraction,
                 std::uint64_t seed);
-  /// The sample taken at t_s [s] of a pad in deck state d (heading wrapped to (-pi, pi]).
+  /// With an INS attitude (deck roll and pitch) from `ins` on its own stream `ins_seed`.
+  ShipNavSensor(const GpsErrorParams& gps, double heading_noise_rad, double common_mode_fraction,
+                std::uint64_t seed, const DeckInsParams& ins, std::uint64_t ins_seed);
+  /// The sample taken at t_s [s] of a pad in deck state d (heading wrapped to (-pi, pi]); roll and
+  /// pitch from the INS when there is one, NaN otherwise.
   stack::ShipNavSample sample(double t_s, const DeckState& d, CommonGpsError& common);
   const GpsErrorParams& gps() const { return gps_.params(); }
 
  private:
   GpsReceiver gps_;
   double heading_noise_rad_;
+  std::optional<DeckInsSensor> ins_;
 };
 
 /// The UAV's GPS/INS (stack::UavNavSample): a GpsReceiver plus white roll, pitch and yaw errors.

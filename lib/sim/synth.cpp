@@ -59,7 +59,8 @@ SynthRecord run_synth(const WorldParams& w, const SynthParams& sp, std::uint64_t
   Ship ship(w, seed);
   // The world's sensor, streams and draw order for the ship receiver (ClosedLoop::sample_ship).
   ShipNavSensor gps(w.ship_nav.gps, w.ship_nav.heading_noise_rad, w.gps_common_mode_fraction,
-                    stream_seed(seed, RandomStream::ShipGps));
+                    stream_seed(seed, RandomStream::ShipGps), w.ship_nav.ins,
+                    stream_seed(seed, RandomStream::ShipIns));
   std::mt19937_64 rng_link(stream_seed(seed, RandomStream::Link));
   CommonGpsError common(w.uav_nav.gps, stream_seed(seed, RandomStream::CommonGps));
   std::uniform_real_distribution<double> u01(0.0, 1.0);

@@ -40,6 +40,7 @@ bool in_any(const std::vector<TimeWindow>& w, double t, const StateEntryTimes& e
 void ShipNavParams::validate(std::string_view prefix) const {
   gps.validate(check::join_key(prefix, "gps"));
   check::non_negative(prefix, "heading_noise_rad", heading_noise_rad);
+  ins.validate(check::join_key(prefix, "ins"));
   validate_windows(prefix, "dropouts", dropouts);
   validate_windows(prefix, "nan_windows", nan_windows);
 }
@@ -515,7 +516,8 @@ class ClosedLoop {
         rng_link_(stream_seed(seed, RandomStream::Link)),
         rng_cam_(stream_seed(seed, RandomStream::Camera)),
         ship_gps_(p_.ship_nav.gps, p_.ship_nav.heading_noise_rad, p_.gps_common_mode_fraction,
-                  stream_seed(seed, RandomStream::ShipGps)),
+                  stream_seed(seed, RandomStream::ShipGps), p_.ship_nav.ins,
+                  stream_seed(seed, RandomStream::ShipIns)),
         uav_gps_(p_.uav_nav.gps, p_.uav_nav.attitude_noise_rad, p_.gps_common_mode_fraction,
                  stream_seed(seed, RandomStream::UavGps)),
         common_(p_.uav_nav.gps, stream_seed(seed, RandomStream::CommonGps)),

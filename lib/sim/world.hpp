@@ -87,6 +87,7 @@ struct TagOcclusion {
 struct ShipNavParams {
   GpsErrorParams gps{};                ///< Position/velocity errors, rate, latency.
   double heading_noise_rad = 0.002;    ///< White heading error std [rad].
+  DeckInsParams ins{};                 ///< The INS/MRU's deck roll and pitch ([world.ship_nav.ins]).
   std::vector<TimeWindow> dropouts;    ///< No sample is produced inside these windows.
   /// Fault injection: samples inside these windows carry NaN in every field but the time (a
   /// receiver emitting garbage); the landing stack must reject them.
@@ -211,6 +212,7 @@ struct WorldParams {
 /// Independent random streams of one run (one std::mt19937_64 each).
 enum class RandomStream : std::uint64_t {
   ShipPhases = 1, Waves, ShipGps, UavGps, CommonGps, Link, Camera, Gust,
+  ShipIns,  ///< The ship INS/MRU's deck attitude errors (appended: no other stream moves).
 };
 /// Seed of one stream of the run with seed run_seed (splitmix64 of the pair): a change in one
 /// source's use of its stream (e.g. its rate) never changes another source's draws.

@@ -5,14 +5,18 @@
 /// with add() and call step(t) at the control rate; neither re-implements any part of it.
 
 #include <array>
+#include <limits>
 #include <string_view>
 
 #include "camera/pinhole.hpp"
+#include "estimation/deck/deck_estimator.hpp"
 #include "estimation/ship_estimator.hpp"
 #include "ibvs/ibvs.hpp"
 #include "mission/guidance.hpp"
 #include "mission/landing_state_machine.hpp"
+#include "mission/terminal_phase.hpp"
 #include "pad/pad.hpp"
+#include "pad/pad_pose.hpp"
 #include "stack/measurements.hpp"
 
 namespace ffibvs::stack {
@@ -28,14 +32,30 @@ enum class ShipVelocitySource {
   Gps,    ///< the GPS/INS filter alone
 };
 
-/// Every setting of the landing stack. Level square sides come from the pad layout and the
-/// completion thresholds of the state machine from `levels` (one home for each number).
+/// Which estimator the stack flies by.
+enum class EstimatorModel {
+  Paper,  ///< the paper's GPS and camera filters, fused track to track (ship_estimator.hpp)
+  Deck,   ///< ours: the pad's 6-DOF motion relative to the UAV and its forecast (deck_estimator.hpp)
+};
+
+/// Ours: the deck estimator and what feeds it (selected by estimator = Deck).
+struct DeckStackParams {
+  estimation::DeckEstimatorParams estimator{};
+  pad::PadPoseOptions pose{};        ///< the camera's pad pose from any visible tags
+  /// Standard deviation of the UAV navigation's roll, pitch and yaw [rad] >= 0: turns the camera's
+  /// pose into W, so it enters the fix's covariance (sim: world.uav_nav.attitude_noise_rad).
+  double uav_attitude_sigma_rad = 0.005;
+  void validate(std::string_view prefix) const;
+};
+
+/// Every setting of the landing stack. Level square sides come from the pad layout (one home for
+/// each number; the levels' completion thresholds are the state machine's, in `mission`).
 struct StackParams {
   camera::PinholeParams camera = camera::pinhole_from_hfov(1.79, 2048, 1536);
   CameraMount mount = CameraMount::BodyDown;
   Vec3 p_B_cam_m = Vec3::Zero();  ///< Camera position in the body frame [m].
   ibvs::IbvsParams ibvs;
-  std::array<ibvs::LevelParams, 3> levels = default_levels();
+  std::array<ibvs::LevelParams, pad::kLevels> levels = default_levels();
   estimation::EstimatorParams estimator;
   mission::MissionParams mission;
   pad::PadLayout pad = pad::PadLayout::paper_default();
@@ -45,17 +65,26 @@ struct StackParams {
   double rendezvous_yaw_gain_per_s = 0.5;
   ShipVelocitySource hold_velocity = ShipVelocitySource::Gps;     ///< paper: "estimated by GPS"
   ShipVelocitySource landing_velocity = ShipVelocitySource::Fused;  ///< paper: "feed-forward"
+  /// The paper's estimator (default) or ours (estimator.model = "deck").
+  EstimatorModel estimator_model = EstimatorModel::Paper;
+  DeckStackParams deck{};
+  /// Ours: the deck-synchronised terminal phase in place of the paper's Landing (needs the deck
+  /// estimator). Off: the paper's constant-rate Landing.
+  bool terminal_enabled = false;
+  mission::TerminalParams terminal{};
 
   /// The paper gives no per-level lambda, target altitude or threshold: ours, see configs/.
-  static std::array<ibvs::LevelParams, 3> default_levels();
+  static std::array<ibvs::LevelParams, pad::kLevels> default_levels();
   void validate(std::string_view prefix) const;
 };
 
 /// What the camera showed of one level, moved to the virtual image plane.
 struct LevelObservation {
+  /// All four features seen, finite, and their square fit plausible (ibvs::square_fit_plausible).
   bool complete = false;
   std::array<Vec2, 4> s_VC_px{{Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()}};
-  ibvs::SquareFit fit{};   ///< Square fit of s_VC_px (offsets from the principal point).
+  /// ibvs::fit_square_isotropic of s_VC_px (offsets from the principal point, isotropic pixels).
+  ibvs::SquareFit fit{};
 };
 
 /// Everything one step decided, for logs, scores and plots.
@@ -64,8 +93,8 @@ struct StackStep {
   Vec4 command_W = Vec4::Zero();  ///< (v_north, v_east, v_down) [m/s], yaw rate [rad/s].
   mission::MissionOutput mission{};
   estimation::EstimatorOutput estimate{};
-  std::array<bool, 3> level_visible{false, false, false};
-  std::array<double, 3> side_error_px{};  ///< NaN where the level is not visible.
+  std::array<bool, pad::kLevels> level_visible{false, false, false};
+  std::array<double, pad::kLevels> side_error_px{};  ///< NaN where the level is not visible.
   bool ibvs_active = false;
   ibvs::IbvsOutput ibvs{};                ///< Valid when ibvs_active.
   int camera_measurement_level = 0;       ///< Level whose square gave the camera fix (0: none).
@@ -74,6 +103,15 @@ struct StackStep {
   /// timed out: the stack then holds altitude on the last live ship velocity and the machine
   /// does not step (the estimator's pure prediction is not flown).
   bool estimate_live = false;
+  /// Ours (estimator = Deck): the deck estimate of this step (`estimate` then carries its
+  /// horizontal part in the paper's fields, for the logs).
+  bool deck_active = false;
+  estimation::DeckEstimate deck{};
+  /// The camera's pad pose of the last frame (deck estimator only).
+  bool pose_valid = false;
+  /// Ours: the terminal phase ran at this step (Landing with terminal_enabled).
+  bool terminal_active = false;
+  mission::TerminalOutput terminal{};
 };
 
 /// The online pipeline. Pure: time is an argument, no I/O, no allocation per step.
@@ -99,11 +137,14 @@ class LandingStack {
 
  private:
   void observe(const CameraFrame& f);
+  void observe_pose(const CameraFrame& f, const Mat3& R_W_C);
+  mission::DeckOutlook outlook() const;
+  void step_deck(StackStep& out, double t_s);
 
   StackParams p_;
   camera::PinholeCamera cam_;
   Mat3 R_B_C_;
-  std::array<double, 3> desired_side_px_{};
+  std::array<double, pad::kLevels> desired_side_px_{};
   estimation::ShipEstimator est_;
   mission::LandingStateMachine machine_;
 
@@ -112,8 +153,14 @@ class LandingStack {
   ShipNavSample ship_{};
   double t_frame_s_ = 0.0;
   int frame_measurement_level_ = 0;
-  std::array<LevelObservation, 3> obs_{};
+  std::array<LevelObservation, pad::kLevels> obs_{};
   Vec2 v_live_NE_ = Vec2::Zero();  ///< fused ship velocity at the last step with a live source
+  // Ours.
+  estimation::DeckEstimator deck_;
+  mission::TerminalPhase terminal_;
+  bool in_terminal_ = false;
+  bool pose_valid_ = false;
+  double t_pose_s_ = -std::numeric_limits<double>::infinity();  ///< exposure of the last valid pose
 };
 
 }  // namespace ffibvs::stack

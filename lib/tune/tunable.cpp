@@ -22,7 +22,7 @@ double* field(stack::StackParams& p, std::string_view key) {
     const std::string pre = "ibvs.level" + std::to_string(l + 1) + ".";
     if (key == pre + "lambda") return &p.levels[l].lambda;
     if (key == pre + "desired_altitude_m") return &p.levels[l].desired_altitude_m;
-    if (key == pre + "completion_threshold_px") return &p.levels[l].completion_threshold_px;
+    if (key == pre + "completion_threshold_px") return &p.mission.completion_threshold_px[l];
   }
   for (auto* src : {&p.estimator.gps, &p.estimator.camera}) {
     const std::string pre = src == &p.estimator.gps ? "estimator.gps." : "estimator.camera.";

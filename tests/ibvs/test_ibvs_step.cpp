@@ -29,7 +29,6 @@ LevelParams level1() {
   l.lambda = 0.8;
   l.side_m = 2.2;
   l.desired_altitude_m = 8.0;
-  l.completion_threshold_px = 4.0;
   return l;
 }
 
@@ -228,6 +227,43 @@ TEST(IbvsStep, DegenerateInputGivesInvalidZeroCommand) {
   EXPECT_TRUE(ibvs_step(p, l, kF, kF, good, 3.0).valid);
 }
 
+TEST(IbvsStep, CollinearOrDuplicatedFeaturesAreRejectedByTheResidualGate) {
+  // Four features on a line (or a duplicated pair) "fit" a square whose rms residual is of the
+  // order of its side: the fit must not be trusted, whatever the depth source says.
+  IbvsParams p = plain_params();
+  p.depth = DepthSource::Altitude;
+  const LevelParams l = level1();
+  const std::array<Vec2, 4> line{Vec2(-150, 0), Vec2(-50, 0), Vec2(50, 0), Vec2(150, 0)};
+  const SquareFit f = fit_square(line);
+  EXPECT_GT(f.rms_residual_px, p.max_fit_residual_ratio * f.side_px);
+  EXPECT_FALSE(square_fit_plausible(f, p.max_fit_residual_ratio));
+  IbvsOutput out = ibvs_step(p, l, kF, kF, line, 5.0);
+  EXPECT_FALSE(out.valid);
+  EXPECT_EQ(out.v_VC, Vec4::Zero());
+  std::array<Vec2, 4> dup = square_corners(Vec2(20, -10), 120.0, 0.3);
+  dup[3] = dup[1];  // a corner reported twice
+  out = ibvs_step(p, l, kF, kF, dup, 5.0);
+  EXPECT_FALSE(out.valid);
+  // A noisy but real square passes (0.5 px noise on a 60 px square: ratio ~0.01).
+  std::array<Vec2, 4> noisy = square_corners(Vec2(5, 5), 60.0, -0.2);
+  const double e[4][2] = {{0.5, -0.4}, {-0.3, 0.6}, {0.4, 0.2}, {-0.6, -0.5}};
+  for (int i = 0; i < 4; ++i) noisy[i] += Vec2(e[i][0], e[i][1]);
+  EXPECT_TRUE(ibvs_step(p, l, kF, kF, noisy, 5.0).valid);
+}
+
+TEST(FitSquareIsotropic, SquareThroughAnAnisotropicPixelGridIsFitAsASquare) {
+  // fy = 1.02 fx: a square's image is 2 % taller than wide; in isotropic pixels it is a square
+  // of side fx s / Z exactly, with zero residual.
+  const double fx = 800.0, fy = 816.0, Z = 7.0, side_m = 2.2;
+  std::array<Vec2, 4> s;
+  for (int i = 0; i < 4; ++i)
+    s[i] = Vec2(fx * 0.5 * side_m * kSquareTemplate[i][0] / Z, fy * 0.5 * side_m * kSquareTemplate[i][1] / Z);
+  const SquareFit raw = fit_square(s), iso = fit_square_isotropic(s, fx, fy);
+  EXPECT_NEAR(iso.side_px, fx * side_m / Z, 1e-9);
+  EXPECT_NEAR(iso.rms_residual_px, 0.0, 1e-9);
+  EXPECT_GT(std::abs(raw.side_px - fx * side_m / Z), 2.0);  // the defect this fixes: ~2.5 px
+}
+
 TEST(WorldCommand, DownCameraAxes) {
   const Mat3 R_B_C = R_body_cam_down();
   const Vec2 none = Vec2::Zero();
@@ -295,10 +331,6 @@ TEST(LevelParams, ValidateRules) {
   bad([](LevelParams& l) { l.side_m = -2.2; }, "ibvs.level1.side_m");
   bad([&](LevelParams& l) { l.side_m = inf; }, "ibvs.level1.side_m");
   bad([](LevelParams& l) { l.desired_altitude_m = 0.0; }, "ibvs.level1.desired_altitude_m");
-  bad([](LevelParams& l) { l.completion_threshold_px = 0.0; },
-      "ibvs.level1.completion_threshold_px");
-  bad([](LevelParams& l) { l.completion_threshold_px = -1.0; },
-      "ibvs.level1.completion_threshold_px");
 }
 
 TEST(IbvsParams, ValidateRules) {
@@ -319,6 +351,9 @@ TEST(IbvsParams, ValidateRules) {
   bad([&](IbvsParams& p) { p.max_yaw_rate_radps = nan; }, "ibvs.max_yaw_rate_radps");
   bad([](IbvsParams& p) { p.min_singular_ratio = 0.0; }, "ibvs.min_singular_ratio");
   bad([](IbvsParams& p) { p.min_singular_ratio = 1.0; }, "ibvs.min_singular_ratio");
+  bad([](IbvsParams& p) { p.max_fit_residual_ratio = 0.0; }, "ibvs.max_fit_residual_ratio");
+  bad([](IbvsParams& p) { p.max_fit_residual_ratio = 1.5; }, "ibvs.max_fit_residual_ratio");
+  bad([&](IbvsParams& p) { p.max_fit_residual_ratio = nan; }, "ibvs.max_fit_residual_ratio");
   IbvsParams ok;
   ok.k_per_px = 0.0;  // constant ad_z = 0.5 is allowed
   ok.c0_px = -50.0;

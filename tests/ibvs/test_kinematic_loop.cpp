@@ -50,7 +50,6 @@ LoopConfig default_config() {
   c.level.lambda = 1.0;
   c.level.side_m = 2.2;
   c.level.desired_altitude_m = 8.0;
-  c.level.completion_threshold_px = 2.0;
   return c;
 }
 

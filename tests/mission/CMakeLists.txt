@@ -1,4 +1,4 @@
 ffibvs_add_test(mission_landing_state_machine_test
   SOURCES test_landing_state_machine.cpp LIBS ffibvs_mission)
-ffibvs_add_test(mission_guidance_test SOURCES test_guidance.cpp LIBS ffibvs_mission)
+ffibvs_add_test(mission_guidance_test SOURCES test_guidance.cpp test_terminal_phase.cpp LIBS ffibvs_mission)
 ffibvs_add_test(mission_params_test SOURCES test_mission_params.cpp LIBS ffibvs_mission)

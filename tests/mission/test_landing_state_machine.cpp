@@ -13,6 +13,8 @@
 #include <set>
 #include <string>
 #include <tuple>
+
+#include "core/error.hpp"
 #include <vector>
 
 #include "mission/landing_state_machine.hpp"
@@ -723,6 +725,25 @@ TEST(LandingStateMachine, RandomRunObeysTheDiagram) {
       EXPECT_GT(seen[e], 0) << "edge never seen: " << to_string(std::get<0>(e)) << " -> "
                             << to_string(std::get<1>(e));
     }
+}
+
+TEST(LandingStateMachine, FinalIbvsLevelHandsOverToLandingAfterThatLevel) {
+  // Ours (terminal phase): Landing right after IBVS 2 completes; IBVS 3 is never entered.
+  MissionParams p;
+  p.final_ibvs_level = 2;
+  Sim s;
+  s.sm = LandingStateMachine(p);
+  to_ibvs(s, 2);
+  s.until(State::Landing, s.t + kDt8, kDt8, [](double t) { return servo(t, 2, kSmall); });
+  EXPECT_EQ(s.out.reason, Reason::LevelComplete);
+  MissionParams bad;
+  bad.final_ibvs_level = 4;
+  try {
+    bad.validate("mission");
+    ADD_FAILURE();
+  } catch (const InvalidParameter& e) {
+    EXPECT_EQ(e.key(), "mission.final_ibvs_level");
+  }
 }
 
 }  // namespace

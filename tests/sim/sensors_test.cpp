@@ -225,3 +225,47 @@ TEST(FeatureCamera, PixelNoiseDrawsYThenXPerCorner) {
   EXPECT_LT((b.detections[0].corners_px[0] - a.detections[0].corners_px[0] - Vec2(second, first)).norm(), 1e-9);
   EXPECT_GT(std::abs(first - second), 1e-3);  // the order is visible
 }
+
+TEST(DeckInsSensor, BiasAndNoiseHaveTheirStatisticsAndNoOtherColumnMoves) {
+  // Over many independent sensors the error's variance is bias^2 + noise^2; the lag-1 correlation
+  // of the error at 10 Hz is bias^2 phi / (bias^2 + noise^2).
+  DeckInsParams p;
+  const double dt = 0.1, phi = std::exp(-dt / p.bias_tau_s);
+  double s2 = 0.0, c1 = 0.0;
+  const int sensors = 2000, steps = 50;
+  for (int i = 0; i < sensors; ++i) {
+    DeckInsSensor ins(p, dt, 1000 + i);
+    double prev = 0.0;
+    for (int k = 0; k < steps; ++k) {
+      const double e = ins.sample(Euler{0.1, -0.05, 0.0}).first - 0.1;
+      s2 += e * e;
+      if (k > 0) c1 += e * prev;
+      prev = e;
+    }
+  }
+  const double var = p.bias_sigma_rad * p.bias_sigma_rad + p.noise_rad * p.noise_rad;
+  EXPECT_NEAR(s2 / (sensors * steps), var, 0.05 * var);
+  EXPECT_NEAR(c1 / (sensors * (steps - 1)), p.bias_sigma_rad * p.bias_sigma_rad * phi, 0.05 * var);
+  // The INS draws from its own stream: the GPS part of a ship sample is the same with or without it.
+  GpsErrorParams g;
+  DeckState d;
+  d.attitude_rad = Euler{0.1, 0.02, 0.3};
+  ShipNavSensor with(g, 0.002, 0.95, 7, p, 8), without(g, 0.002, 0.95, 7);
+  CommonGpsError c_a(g, 9), c_b(g, 9);
+  for (int k = 0; k < 20; ++k) {
+    const auto a = with.sample(0.1 * k, d, c_a), b = without.sample(0.1 * k, d, c_b);
+    ASSERT_EQ(a.p_W_m, b.p_W_m);
+    ASSERT_EQ(a.v_W_mps, b.v_W_mps);
+    ASSERT_EQ(a.heading_rad, b.heading_rad);
+    EXPECT_TRUE(std::isfinite(a.roll_rad) && std::isfinite(a.pitch_rad));
+    EXPECT_TRUE(std::isnan(b.roll_rad) && std::isnan(b.pitch_rad));
+  }
+  DeckInsParams bad;
+  bad.bias_tau_s = 0.0;
+  try {
+    bad.validate("world.ship_nav.ins");
+    ADD_FAILURE();
+  } catch (const InvalidParameter& e) {
+    EXPECT_EQ(e.key(), "world.ship_nav.ins.bias_tau_s");
+  }
+}

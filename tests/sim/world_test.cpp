@@ -95,11 +95,11 @@ stack::StackParams stack_params() {
   stack::StackParams p;
   p.ibvs.k_per_px = 0.01;
   p.levels[0].desired_altitude_m = 7.0;
-  p.levels[0].completion_threshold_px = 30.0;
+  p.mission.completion_threshold_px[0] = 30.0;
   p.levels[1].desired_altitude_m = 4.0;
-  p.levels[1].completion_threshold_px = 25.0;
+  p.mission.completion_threshold_px[1] = 25.0;
   p.levels[2].desired_altitude_m = 1.5;
-  p.levels[2].completion_threshold_px = 30.0;
+  p.mission.completion_threshold_px[2] = 30.0;
   p.p_B_cam_m = Vec3(0.0, 0.0, 0.1);
   p.estimator.gps.q_psd = 1.0;
   p.estimator.gps.r_pos_m2 = 25.0;

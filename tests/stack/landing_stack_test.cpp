@@ -22,9 +22,9 @@ sim::KinematicScenario calm_scenario(std::uint64_t seed) {
 }
 StackParams test_params() {
   StackParams p;
-  p.levels[0].completion_threshold_px = 30;
-  p.levels[1].completion_threshold_px = 25;
-  p.levels[2].completion_threshold_px = 30;
+  p.mission.completion_threshold_px[0] = 30;
+  p.mission.completion_threshold_px[1] = 25;
+  p.mission.completion_threshold_px[2] = 30;
   p.levels[2].desired_altitude_m = 1.5;
   return p;
 }
@@ -86,6 +86,34 @@ TEST(LandingStack, CameraFixOfThePadIsExactWithPerfectSensors) {
   ASSERT_TRUE(st.estimate.valid);
   EXPECT_TRUE(st.level_visible[0]);
   EXPECT_GT(st.camera_measurement_level, 0);
+  EXPECT_LT((st.estimate.fused.p_NE_m - deck.p_W_pad_m.head<2>()).norm(), 1e-6);
+}
+
+TEST(LandingStack, NonSquarePixelsGiveZeroSideErrorAndTheTrueDepthAtTheDesiredPose) {
+  // fy = 1.02 fx, level camera at level 1's desired altitude above the pad, 1.4 m to the side: the
+  // side error must be 0 (it read 2.6 px when the stack fitted raw pixels) and the camera fix must
+  // be the pad (its depth read 6.93 m for 7.00 m, which moves the fix by 1 % of the offset).
+  StackParams p = test_params();
+  p.camera.fy_px = 1.02 * p.camera.fx_px;
+  p.mount = CameraMount::GimbalLevel;
+  p.p_B_cam_m = Vec3::Zero();
+  LandingStack stack(p);
+  sim::DeckState deck;
+  deck.p_W_pad_m = Vec3(12, 3, 0.0);
+  UavNavSample nav;
+  nav.p_W_m = deck.p_W_pad_m + Vec3(1.2, -0.7, -p.levels[0].desired_altitude_m);
+  stack.add(nav);
+  sim::FeatureCameraParams cp;
+  cp.pixel_noise_px = 0.0;
+  cp.min_tag_px = 1.0;
+  const sim::FeatureCamera cam(p.camera, R_body_cam_down(), p.p_B_cam_m, cp);
+  std::mt19937_64 rng(1);
+  pad::CameraFrame f;
+  ASSERT_TRUE(cam.capture(0.0, p.pad, deck, nav.p_W_m, Mat3::Identity(), rng, f));
+  stack.add(f);
+  const StackStep st = stack.step(0.0);
+  ASSERT_TRUE(st.level_visible[0]);
+  EXPECT_NEAR(st.side_error_px[0], 0.0, 1e-6);
   EXPECT_LT((st.estimate.fused.p_NE_m - deck.p_W_pad_m.head<2>()).norm(), 1e-6);
 }
 

@@ -34,7 +34,7 @@ Verb check_verb() {
                             "%.1f px, lambda %.3f 1/s, completion < %.1f px\n",
                             l, lp.side_m, lp.desired_altitude_m,
                             ibvs::desired_side_px(lp, s.camera.fx_px), lp.lambda,
-                            lp.completion_threshold_px);
+                            s.mission.completion_threshold_px[static_cast<std::size_t>(l - 1)]);
               }
               return kExitOk;
             };
