@@ -213,6 +213,7 @@ void read_terminal(const Config& c, stack::StackParams& s) {
   read(c, k(pre, "max_pitch_rad"), t.max_pitch_rad);
   read(c, k(pre, "max_uav_descent_mps"), t.max_uav_descent_mps);
   read(c, k(pre, "max_uav_climb_mps"), t.max_uav_climb_mps);
+  read(c, k(pre, "vehicle_check_s"), t.vehicle_check_s);
   read(c, k(pre, "confidence_sigmas"), t.confidence_sigmas);
   read(c, k(pre, "max_horizontal_error_m"), t.max_horizontal_error_m);
   read(c, k(pre, "min_track_s"), t.min_track_s);

@@ -1,6 +1,7 @@
 #include "mission/terminal_phase.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -34,6 +35,7 @@ void TerminalParams::validate(std::string_view prefix) const {
   check::positive(prefix, "max_pitch_rad", max_pitch_rad);
   check::positive(prefix, "max_uav_descent_mps", max_uav_descent_mps);
   check::positive(prefix, "max_uav_climb_mps", max_uav_climb_mps);
+  check::non_negative(prefix, "vehicle_check_s", vehicle_check_s);
   check::non_negative(prefix, "confidence_sigmas", confidence_sigmas);
   check::positive(prefix, "max_horizontal_error_m", max_horizontal_error_m);
   check::non_negative(prefix, "min_track_s", min_track_s);
@@ -82,14 +84,15 @@ CommitCheck evaluate_commit(const TerminalParams& p, const TerminalInput& in, do
   const double k = p.confidence_sigmas;
   double g = in.height_m - p.contact_height_m, tau = 0.0;
   constexpr double kDt = 0.05;
-  bool within_vehicle = true;
-  while (g > 0.0) {
+  // The plan's vehicle speed vd + v_close (down +) at 50 ms steps, for the limit check below.
+  std::array<double, 128> need_down{}, need_up{};
+  int n = 0;
+  while (g > 0.0 && tau <= o.horizon_s() && n < static_cast<int>(need_down.size())) {
     const double v_close = closing_speed_mps(p, g);
-    if (tau > o.horizon_s()) break;
     const double vd = at(o, o.vd_mps, tau), s = at(o, o.sigma_vd_mps, tau);
-    // The vehicle must descend at vd + v_close (down +) and never beyond its limits.
-    if (vd + k * s + v_close > margin * p.max_uav_descent_mps || vd - k * s + v_close < -margin * p.max_uav_climb_mps)
-      within_vehicle = false;
+    need_down[static_cast<std::size_t>(n)] = vd + k * s + v_close;
+    need_up[static_cast<std::size_t>(n)] = vd - k * s + v_close;
+    ++n;
     g -= v_close * kDt;
     tau += kDt;
   }
@@ -98,7 +101,16 @@ CommitCheck evaluate_commit(const TerminalParams& p, const TerminalInput& in, do
     return c;
   }
   c.t_contact_s = tau;
-  if (!within_vehicle) c.violations |= kVehicleLimit;
+  // The vehicle must be able to fly the plan: a deck rising faster than it can climb closes the
+  // gap faster than planned, at any time; a deck falling faster than it can descend only opens the
+  // gap (the safe side: the closing law catches up), which matters in the last
+  // vehicle_check_s before the contact, where the plan must hold.
+  for (int i = 0; i < n; ++i) {
+    const double t_i = i * kDt;
+    if (need_up[static_cast<std::size_t>(i)] < -margin * p.max_uav_climb_mps ||
+        (t_i >= tau - p.vehicle_check_s && need_down[static_cast<std::size_t>(i)] > margin * p.max_uav_descent_mps))
+      c.violations |= kVehicleLimit;
+  }
   c.deck_speed_mps = at(o, o.vd_mps, tau);
   const double s_vd = at(o, o.sigma_vd_mps, tau);
   if (std::abs(c.deck_speed_mps) + k * s_vd > margin * p.max_deck_speed_mps) c.violations |= kDeckSpeed;
@@ -160,7 +172,7 @@ TerminalOutput TerminalPhase::step(const TerminalInput& in) {
   }
   // Vertical: follow the deck (led by lead_s) plus the closing term of the state.
   const DeckOutlook& o = in.outlook;
-  const double vd_deck = o.valid ? at(o, o.vd_mps, p_.lead_s) : 0.0;
+  const double vd_deck = o.valid ? at(o, o.vd_mps, p_.lead_s) : in.vd_pad_mps;
   const double v_close = state_ == TerminalState::Descend ? closing_speed_mps(p_, gap)
                                                           : p_.height_gain_per_s * (in.height_m - p_.hover_height_m);
   const double v_down = std::clamp(vd_deck + v_close, -p_.max_uav_climb_mps, p_.max_uav_descent_mps);

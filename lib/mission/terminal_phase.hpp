@@ -27,8 +27,8 @@
 ///   |deck vertical speed at t_c| <= max_deck_speed_mps,
 ///   |deck vertical acceleration at t_c| <= max_deck_accel_mps2,
 ///   |deck roll|, |deck pitch| at t_c <= max_roll_rad, max_pitch_rad,
-///   the UAV's down speed v_deck + v_close within [-max_uav_climb_mps, max_uav_descent_mps] on the
-///   whole descent (the vehicle can follow the plan),
+///   the UAV's down speed v_deck + v_close >= -max_uav_climb_mps on the whole descent and
+///   <= max_uav_descent_mps over its last vehicle_check_s (the vehicle can follow the plan),
 /// and now: horizontal error <= max_horizontal_error_m, the camera live, Track held >= min_track_s.
 /// During Descend the same rule is re-evaluated every step with the limits widened by
 /// abort_margin (hysteresis); a failure, the camera lost for more than camera_timeout_s or a
@@ -63,6 +63,7 @@ struct TerminalInput {
   Vec2 pad_from_uav_NE_m = Vec2::Zero();  ///< pad relative to the UAV, north-east [m]
   Vec2 v_pad_NE_mps = Vec2::Zero();       ///< pad velocity over ground [m/s]
   Vec2 a_pad_NE_mps2 = Vec2::Zero();      ///< pad acceleration [m/s^2]
+  double vd_pad_mps = 0.0;        ///< the pad's down velocity now (the feed-forward without a forecast) [m/s]
   bool camera_live = false;       ///< a camera fix of the pad within camera_timeout_s
   DeckOutlook outlook{};
 };
@@ -93,12 +94,14 @@ struct TerminalParams {
   double touchdown_speed_mps = 0.3;     ///< closing speed at contact [m/s] > 0
   double max_closing_speed_mps = 1.0;   ///< closing speed limit [m/s] >= touchdown_speed_mps
   double lead_s = 0.3;                  ///< vertical feed-forward lead (vehicle lag) [s] in [0, 2]
-  double max_deck_speed_mps = 0.8;      ///< commit: |deck vertical speed| at contact [m/s] > 0
+  double max_deck_speed_mps = 1.0;      ///< commit: |deck vertical speed| at contact [m/s] > 0
   double max_deck_accel_mps2 = 2.0;     ///< commit: |deck vertical acceleration| at contact [m/s^2] > 0
-  double max_roll_rad = deg2rad(8.0);   ///< commit: |deck roll| at contact [rad] > 0
-  double max_pitch_rad = deg2rad(4.0);  ///< commit: |deck pitch| at contact [rad] > 0
+  double max_roll_rad = deg2rad(10.0);  ///< commit: |deck roll| at contact [rad] > 0
+  double max_pitch_rad = deg2rad(5.0);  ///< commit: |deck pitch| at contact [rad] > 0
   double max_uav_descent_mps = 1.4;     ///< the vehicle's descent-speed limit, minus a margin [m/s] > 0
   double max_uav_climb_mps = 2.8;       ///< its climb-speed limit, minus a margin [m/s] > 0
+  /// The descent-speed limit is checked over this last part of the descent only [s] >= 0.
+  double vehicle_check_s = 1.0;
   double confidence_sigmas = 1.5;       ///< forecast bounds: mean +- this many sigma [-] >= 0
   double max_horizontal_error_m = 0.15; ///< commit: horizontal distance to the pad [m] > 0
   double min_track_s = 1.0;             ///< commit: Track held at least this long [s] >= 0
@@ -107,7 +110,7 @@ struct TerminalParams {
   double camera_timeout_s = 0.5;        ///< Descend: wave off when the camera is lost this long [s] > 0
   double committed_gap_m = 0.3;         ///< no wave-off once the gap is below this [m] >= 0
   double horizontal_gain_per_s = 1.0;   ///< horizontal position gain [1/s] > 0
-  double horizontal_lead_s = 0.5;       ///< pad-acceleration feed-forward lead [s] in [0, 2]
+  double horizontal_lead_s = 0.7;       ///< pad-acceleration feed-forward lead [s] in [0, 2]
   double max_horizontal_correction_mps = 2.0;  ///< norm limit of the position correction [m/s] > 0
 
   void validate(std::string_view prefix) const;

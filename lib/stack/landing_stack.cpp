@@ -314,6 +314,7 @@ StackStep LandingStack::step(double t_s) {
         in.pad_from_uav_NE_m = out.deck.pad_from_uav_NE_m;
         in.v_pad_NE_mps = out.deck.v_pad_NE_mps;
         in.a_pad_NE_mps2 = out.deck.a_pad_NE_mps2;
+        in.vd_pad_mps = out.deck.vd_pad_mps;
         in.camera_live = have_frame_ && t_s - t_pose_s_ <= p_.terminal.camera_timeout_s;
         in.outlook = outlook();
         out.terminal = terminal_.step(in);

@@ -96,20 +96,25 @@ TEST(EvaluateCommit, EachLimitRefusesACommit) {
   e.outlook.valid = false;
   EXPECT_TRUE(evaluate_commit(p, e, 1.0, false).violations & kNoForecast);
   e = in;
-  e.outlook.roll_rad.fill(deg2rad(9.0));
+  e.outlook.roll_rad.fill(p.max_roll_rad + deg2rad(1.0));
   EXPECT_TRUE(evaluate_commit(p, e, 1.0, false).violations & kRoll);
   e = in;
-  e.outlook.pitch_rad.fill(deg2rad(-5.0));
+  e.outlook.pitch_rad.fill(-(p.max_pitch_rad + deg2rad(1.0)));
   EXPECT_TRUE(evaluate_commit(p, e, 1.0, false).violations & kPitch);
   e = in;
-  e.outlook = outlook_of([](double) { return 0.0; }, 0.0, 0.6);  // uncertain: 0 + 1.5 x 0.6 > 0.8
+  // uncertain: 0 + confidence_sigmas x sigma > the limit
+  const double sigma = 1.1 * p.max_deck_speed_mps / p.confidence_sigmas;
+  e.outlook = outlook_of([](double) { return 0.0; }, 0.0, sigma);
   EXPECT_TRUE(evaluate_commit(p, e, 1.0, false).violations & kDeckSpeed);
   e = in;
   const double T = evaluate_commit(p, in, 1.0, false).t_contact_s;
   e.outlook = outlook_of([T](double t) { return 3.0 * (t - T); }, 0.0);  // 3 m/s^2, at rest at the contact
   EXPECT_TRUE(evaluate_commit(p, e, 1.0, false).violations & kDeckAccel);
   e = in;
-  e.outlook = outlook_of([](double t) { return t < 1.0 ? 1.2 : 0.0; }, 0.0);  // 1.2 + closing > 1.4 m/s
+  // the deck falls fast just before the contact: deck speed + closing > the descent limit there
+  // (the deck is slow again exactly at the contact, so only the vehicle limit refuses)
+  const double fast = p.max_uav_descent_mps;
+  e.outlook = outlook_of([T, fast](double t) { return (t > T - 0.6 && t < T - 0.1) ? fast : 0.0; }, 0.0);
   EXPECT_TRUE(evaluate_commit(p, e, 1.0, false).violations & kVehicleLimit);
   e = in;
   e.height_m = 30.0;  // contact beyond the 5 s outlook

@@ -14,7 +14,8 @@ int ArForecasterParams::window_samples() const {
 }
 
 int ArForecasterParams::horizon_steps() const {
-  return static_cast<int>(std::ceil(horizon_s / sample_period_s - 1e-9)) + 2;
+  // + 1 for a query up to a grid step after the newest sample, + 2 for the interpolation's slopes.
+  return static_cast<int>(std::ceil(horizon_s / sample_period_s - 1e-9)) + 3;
 }
 
 void ArForecasterParams::validate(std::string_view prefix) const {
@@ -34,7 +35,7 @@ void ArForecasterParams::validate(std::string_view prefix) const {
   check::positive(prefix, "horizon_s", horizon_s);
   if (horizon_steps() > kMaxSteps)
     throw InvalidParameter(check::join_key(prefix, "horizon_s"), check::fmt(horizon_s),
-                           "at most " + std::to_string(kMaxSteps - 2) + " samples of sample_period_s");
+                           "at most " + std::to_string(kMaxSteps - 3) + " samples of sample_period_s");
   check::non_negative(prefix, "ridge", ridge);
   check::positive(prefix, "variance_inflation", variance_inflation);
 }

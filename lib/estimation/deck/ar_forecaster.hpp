@@ -50,7 +50,7 @@ struct ArForecasterParams {
   double sample_period_s = 0.5;   ///< grid step [s] > 0
   double window_s = 90.0;         ///< fit window [s]; window_s / sample_period_s in [3 (p + 1), kMaxSamples]
   double refit_period_s = 1.0;    ///< the coefficients are re-solved this often [s] >= sample_period_s
-  double horizon_s = 5.0;         ///< longest forecast [s]; horizon_s / sample_period_s <= kMaxSteps - 2
+  double horizon_s = 5.0;         ///< longest forecast [s]; horizon_s / sample_period_s <= kMaxSteps - 3
   /// Ridge term: lambda x mean(diagonal) added to the lag part of the normal equations [-], >= 0.
   double ridge = 1e-6;
   /// Multiplies the forecast variance (1: as measured/modelled), > 0.
@@ -58,7 +58,8 @@ struct ArForecasterParams {
 
   /// Number of grid samples in the window.
   int window_samples() const;
-  /// Number of grid steps of the longest forecast (rounded up, + 2 for the interpolation).
+  /// Grid steps forecast: the longest horizon rounded up, + 1 (a query up to a step after the
+  /// newest sample), + 2 (the interpolation's slopes).
   int horizon_steps() const;
   /// Checks every field and their combinations (keys prefix + "." + field).
   void validate(std::string_view prefix) const;
