@@ -173,8 +173,11 @@ TerminalOutput TerminalPhase::step(const TerminalInput& in) {
   // Vertical: follow the deck (led by lead_s) plus the closing term of the state.
   const DeckOutlook& o = in.outlook;
   const double vd_deck = o.valid ? at(o, o.vd_mps, p_.lead_s) : in.vd_pad_mps;
-  const double v_close = state_ == TerminalState::Descend ? closing_speed_mps(p_, gap)
-                                                          : p_.height_gain_per_s * (in.height_m - p_.hover_height_m);
+  // Descend: the closing speed of the gap lead_s ahead (the vehicle's lag), so the vehicle is
+  // already decelerating when the law asks for it and meets the deck at the touchdown speed.
+  const double v_close = state_ == TerminalState::Descend
+                             ? closing_speed_mps(p_, std::max(0.0, gap - p_.lead_s * closing_speed_mps(p_, gap)))
+                             : p_.height_gain_per_s * (in.height_m - p_.hover_height_m);
   const double v_down = std::clamp(vd_deck + v_close, -p_.max_uav_climb_mps, p_.max_uav_descent_mps);
   // Horizontal: the pad's velocity, led by its acceleration, plus the camera-pinned correction.
   Vec2 corr = p_.horizontal_gain_per_s * in.pad_from_uav_NE_m;

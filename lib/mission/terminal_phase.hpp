@@ -91,7 +91,7 @@ struct TerminalParams {
   double contact_height_m = 0.2;        ///< centre-of-mass height at leg contact on a level deck [m] > 0
   double height_gain_per_s = 1.0;       ///< Track: height hold gain [1/s] > 0
   double closing_gain_per_s = 0.8;      ///< Descend: closing-law gain [1/s] > 0
-  double touchdown_speed_mps = 0.3;     ///< closing speed at contact [m/s] > 0
+  double touchdown_speed_mps = 0.25;    ///< closing speed at contact [m/s] > 0
   double max_closing_speed_mps = 1.0;   ///< closing speed limit [m/s] >= touchdown_speed_mps
   double lead_s = 0.3;                  ///< vertical feed-forward lead (vehicle lag) [s] in [0, 2]
   double max_deck_speed_mps = 1.0;      ///< commit: |deck vertical speed| at contact [m/s] > 0
@@ -109,8 +109,8 @@ struct TerminalParams {
   double abort_horizontal_error_m = 0.4;///< Descend: wave off above this horizontal error [m] > 0
   double camera_timeout_s = 0.5;        ///< Descend: wave off when the camera is lost this long [s] > 0
   double committed_gap_m = 0.3;         ///< no wave-off once the gap is below this [m] >= 0
-  double horizontal_gain_per_s = 1.0;   ///< horizontal position gain [1/s] > 0
-  double horizontal_lead_s = 0.7;       ///< pad-acceleration feed-forward lead [s] in [0, 2]
+  double horizontal_gain_per_s = 0.7;   ///< horizontal position gain [1/s] > 0
+  double horizontal_lead_s = 0.6;       ///< pad-acceleration feed-forward lead [s] in [0, 2]
   double max_horizontal_correction_mps = 2.0;  ///< norm limit of the position correction [m/s] > 0
 
   void validate(std::string_view prefix) const;
