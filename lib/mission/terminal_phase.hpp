@@ -87,14 +87,14 @@ enum CommitViolation : unsigned {
 /// Settings of the terminal phase.  Config keys stack.terminal.<field>; defaults and reasons in
 /// docs/terminal-phase.md.
 struct TerminalParams {
-  double hover_height_m = 2.0;          ///< waiting height of the centre of mass above the pad [m] > contact
+  double hover_height_m = 1.5;          ///< waiting height of the centre of mass above the pad [m] > contact
   double contact_height_m = 0.2;        ///< centre-of-mass height at leg contact on a level deck [m] > 0
   double height_gain_per_s = 1.0;       ///< Track: height hold gain [1/s] > 0
   double closing_gain_per_s = 0.8;      ///< Descend: closing-law gain [1/s] > 0
   double touchdown_speed_mps = 0.25;    ///< closing speed at contact [m/s] > 0
   double max_closing_speed_mps = 1.0;   ///< closing speed limit [m/s] >= touchdown_speed_mps
   double lead_s = 0.3;                  ///< vertical feed-forward lead (vehicle lag) [s] in [0, 2]
-  double max_deck_speed_mps = 1.0;      ///< commit: |deck vertical speed| at contact [m/s] > 0
+  double max_deck_speed_mps = 1.5;      ///< commit: |deck vertical speed| at contact [m/s] > 0
   double max_deck_accel_mps2 = 2.0;     ///< commit: |deck vertical acceleration| at contact [m/s^2] > 0
   double max_roll_rad = deg2rad(10.0);  ///< commit: |deck roll| at contact [rad] > 0
   double max_pitch_rad = deg2rad(5.0);  ///< commit: |deck pitch| at contact [rad] > 0
@@ -102,7 +102,7 @@ struct TerminalParams {
   double max_uav_climb_mps = 2.8;       ///< its climb-speed limit, minus a margin [m/s] > 0
   /// The descent-speed limit is checked over this last part of the descent only [s] >= 0.
   double vehicle_check_s = 1.0;
-  double confidence_sigmas = 1.5;       ///< forecast bounds: mean +- this many sigma [-] >= 0
+  double confidence_sigmas = 1.0;       ///< forecast bounds: mean +- this many sigma [-] >= 0
   double max_horizontal_error_m = 0.15; ///< commit: horizontal distance to the pad [m] > 0
   double min_track_s = 1.0;             ///< commit: Track held at least this long [s] >= 0
   double abort_margin = 1.3;            ///< Descend: limits x this before a wave-off [-] >= 1
