@@ -1,7 +1,10 @@
 // ffibvs: the command-line front door. Each verb lives in tools/verbs/; this file only dispatches
-// and turns errors into messages and exit codes.
+// and turns errors into messages and exit codes (docs/verbs.md, "Exit codes"): bad usage, input
+// or output path 2; any other failure 1.
 
+#include <filesystem>
 #include <iostream>
+#include <stdexcept>
 
 #include "core/error.hpp"
 #include "verbs/verb.hpp"
@@ -28,7 +31,10 @@ int main(int argc, char** argv) {
   } catch (const ffibvs::InputError& e) {
     std::cerr << "ffibvs: error: " << e.what() << "\n";
     return kExitBadInput;
-  } catch (const ffibvs::InvalidParameter& e) {
+  } catch (const std::invalid_argument& e) {  // InvalidParameter: an option or a value out of range
+    std::cerr << "ffibvs: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {  // a path that cannot be read or written
     std::cerr << "ffibvs: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {

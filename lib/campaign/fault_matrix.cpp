@@ -8,8 +8,6 @@
 
 #include "core/error.hpp"
 #include "io/monte_carlo_io.hpp"
-#include "io/params_io.hpp"
-#include "io/world_io.hpp"
 
 namespace ffibvs::campaign {
 
@@ -19,18 +17,6 @@ using mission::State;
 
 // Slack of the count-versus-fraction comparisons (a fraction times a run count is not exact).
 constexpr double kCountSlack = 1e-9;
-
-std::vector<State> read_states(const io::Config& c, const std::string& key) {
-  std::vector<State> out;
-  if (!c.has(key)) return out;
-  for (std::size_t i = 0, n = c.array_size(key); i < n; ++i) {
-    const std::string s = c.string(key + "[" + std::to_string(i) + "]", "");
-    const auto st = mission::parse_state(s);
-    if (!st) c.fail(key, "\"" + s + "\": allowed Rendezvous, Ibvs1, Ibvs2, Ibvs3, Hold, Rising, Landing");
-    out.push_back(*st);
-  }
-  return out;
-}
 
 std::string pct(double x) {
   char b[32];
@@ -97,50 +83,18 @@ bool same_criteria(const sim::SuccessCriteria& a, const sim::SuccessCriteria& b)
 
 }  // namespace
 
-void FaultExpectations::validate(std::string_view prefix) const {
-  check::closed(prefix, "min_success_rate", min_success_rate, 0.0, 1.0);
-  check::closed(prefix, "min_touchdown_rate", min_touchdown_rate, 0.0, 1.0);
-  check::closed(prefix, "max_timeout_rate", max_timeout_rate, 0.0, 1.0);
-  if (!(max_error_mean_m > 0.0))
-    throw InvalidParameter(check::join_key(prefix, "max_error_mean_m"), check::fmt(max_error_mean_m), "> 0");
-  check::closed(prefix, "min_armed_fraction", min_armed_fraction, 0.0, 1.0);
-  check::closed(prefix, "must_visit_fraction", must_visit_fraction, 0.0, 1.0);
-  check::closed(prefix, "min_reset_fraction", min_reset_fraction, 0.0, 1.0);
-  check::closed(prefix, "max_reset_fraction", max_reset_fraction, 0.0, 1.0);
-}
-
-FaultExpectations read_fault_expectations(const io::Config& c) {
-  FaultExpectations e;
-  const std::string x = "fault.expect.";
-  e.min_success_rate = c.number(x + "min_success_rate", e.min_success_rate);
-  e.min_touchdown_rate = c.number(x + "min_touchdown_rate", e.min_touchdown_rate);
-  e.max_timeout_rate = c.number(x + "max_timeout_rate", e.max_timeout_rate);
-  e.max_error_mean_m = c.number(x + "max_error_mean_m", e.max_error_mean_m);
-  e.min_armed_fraction = c.number(x + "min_armed_fraction", e.min_armed_fraction);
-  e.must_visit = read_states(c, x + "must_visit");
-  e.must_not_visit = read_states(c, x + "must_not_visit");
-  e.must_visit_fraction = c.number(x + "must_visit_fraction", e.must_visit_fraction);
-  e.min_reset_fraction = c.number(x + "min_reset_fraction", e.min_reset_fraction);
-  e.max_reset_fraction = c.number(x + "max_reset_fraction", e.max_reset_fraction);
-  e.no_nan_commands = c.boolean(x + "no_nan_commands", e.no_nan_commands);
-  c.validated([&] { e.validate("fault.expect"); });
-  return e;
-}
-
 FaultConfig read_fault_config(const io::Config& c, const std::string& file) {
+  io::ScenarioConfig s = io::read_scenario_config(c);
+  if (!s.fault) s.fault.emplace();  // a scenario without [fault]: no description, default expectations
   FaultConfig f;
   f.file = file;
-  f.stack = io::read_stack_params(c);
-  f.world = io::read_world_params(c);
-  f.name = c.string("fault.name", std::filesystem::path(file).stem().string());
-  f.description = c.string("fault.description", "");
-  f.behaviour = c.string("fault.behaviour", "");
-  f.limitation = c.string("fault.limitation", "");
-  f.expect = read_fault_expectations(c);
-  c.touch("vision");
-  c.touch("demo");
-  c.touch("scenario");
-  c.reject_unknown();
+  f.stack = std::move(s.stack);
+  f.world = std::move(s.world);
+  f.name = s.fault->name.empty() ? std::filesystem::path(file).stem().string() : s.fault->name;
+  f.description = s.fault->description;
+  f.behaviour = s.fault->behaviour;
+  f.limitation = s.fault->limitation;
+  f.expect = s.fault->expect;
   return f;
 }
 

@@ -15,32 +15,16 @@
 #include <vector>
 
 #include "io/config.hpp"
+#include "io/scenario_io.hpp"
 #include "mission/landing_state_machine.hpp"
 #include "sim/monte_carlo.hpp"
 #include "stack/landing_stack.hpp"
 
 namespace ffibvs::campaign {
 
-/// [fault.expect]: what must hold over a fault's Monte Carlo. Every field is optional in the
-/// config; the defaults check nothing, except no_nan_commands. Rates are over all runs,
-/// fractions of states and resets over the armed runs (fault_armed).
-struct FaultExpectations {
-  double min_success_rate = 0.0;    ///< successes / runs >= this, in [0, 1]
-  double min_touchdown_rate = 0.0;  ///< touchdowns / runs >= this, in [0, 1]
-  double max_timeout_rate = 1.0;    ///< timeouts / runs <= this, in [0, 1]
-  /// Mean touchdown error over the touchdowns <= this [m], > 0 (+inf: no check).
-  double max_error_mean_m = std::numeric_limits<double>::infinity();
-  double min_armed_fraction = 0.0;  ///< armed runs / runs >= this, in [0, 1]
-  std::vector<mission::State> must_visit;      ///< each entered in >= must_visit_fraction of the armed runs
-  std::vector<mission::State> must_not_visit;  ///< entered by no armed run
-  double must_visit_fraction = 1.0;            ///< in [0, 1]
-  double min_reset_fraction = 0.0;  ///< armed runs with a reset to Rendezvous >= this, in [0, 1]
-  double max_reset_fraction = 1.0;  ///< ... <= this, in [0, 1]
-  bool no_nan_commands = true;      ///< no tick of any run commands a NaN/Inf
-
-  /// Throws InvalidParameter naming prefix + "." + field for a value outside its range.
-  void validate(std::string_view prefix) const;
-};
+/// [fault.expect] (its schema, rules and reader live with the scenario schema, io/scenario_io.hpp).
+using io::FaultExpectations;
+using io::read_fault_expectations;
 
 /// One fault config: its [fault] description, the scenario it runs, its expectations.
 struct FaultConfig {
@@ -54,12 +38,9 @@ struct FaultConfig {
   FaultExpectations expect;
 };
 
-/// Reads [fault.expect] of c (every key optional). Throws io::ConfigError naming file, line, key.
-FaultExpectations read_fault_expectations(const io::Config& c);
-
-/// Reads a whole fault config: the stack and world as `ffibvs sim` does, the [fault] table, and
-/// rejects unknown keys ([vision], [demo], [scenario] are allowed and ignored). `file` names the
-/// config in the reports; the name defaults to its stem. Throws io::ConfigError.
+/// Reads a whole fault config with the scenario schema (io::read_scenario_config: unknown keys
+/// refused); without a [fault] table the expectations are the defaults. `file` names the config in the reports; the name
+/// defaults to its stem. Throws io::ConfigError.
 FaultConfig read_fault_config(const io::Config& c, const std::string& file);
 
 /// Every fault window of the world (ship-nav dropouts and NaN windows, UAV-nav dropouts, camera

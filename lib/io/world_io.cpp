@@ -97,7 +97,7 @@ const char* ship_model_name(sim::ShipModel m) {
   return "?";
 }
 
-sim::WorldParams read_world_params(const Config& c) {
+sim::WorldParams read_world_params(const Config& c, bool load_ship_track) {
   sim::WorldParams w;
   using sim::ShipModel;
   w.ship_model = c.choice("world.ship_model", w.ship_model,
@@ -108,15 +108,17 @@ sim::WorldParams read_world_params(const Config& c) {
   if (c.has("world.ship_c.file") || w.ship_model == sim::ShipModel::RecordedC) {
     const std::string f = c.string("world.ship_c.file", "");
     if (f.empty()) c.fail("world.ship_c.file", "missing: world.ship_model = \"recorded\" needs a track file");
-    std::filesystem::path path(f);
-    if (path.is_relative()) path = std::filesystem::path(c.source_name()).parent_path() / path;
-    std::vector<sim::ShipTrackSample> track;
-    try {
-      track = read_ship_track_csv(path);
-    } catch (const InputError& e) {
-      c.fail("world.ship_c.file", e.what());
+    if (load_ship_track) {
+      std::filesystem::path path(f);
+      if (path.is_relative()) path = std::filesystem::path(c.source_name()).parent_path() / path;
+      std::vector<sim::ShipTrackSample> track;
+      try {
+        track = read_ship_track_csv(path);
+      } catch (const InputError& e) {
+        c.fail("world.ship_c.file", e.what());
+      }
+      c.validated([&] { w.ship_c = std::make_shared<const sim::RecordedShipMotion>(std::move(track)); });
     }
-    c.validated([&] { w.ship_c = std::make_shared<const sim::RecordedShipMotion>(std::move(track)); });
   }
   // Model A.
   read(c, "world.ship_a.speed_mps", w.ship_a.speed_mps);
@@ -211,7 +213,13 @@ sim::WorldParams read_world_params(const Config& c) {
   read(c, "world.success.max_error_m", w.success.max_error_m);
   read(c, "world.success.max_vz_rel_mps", w.success.max_vz_rel_mps);
   read(c, "world.success.require_landing_state", w.success.require_landing_state);
-  c.validated([&] { w.validate("world"); });
+  if (w.ship_model == sim::ShipModel::RecordedC && !w.ship_c) {
+    sim::WorldParams rest = w;  // no track loaded: every other rule still applies
+    rest.ship_model = sim::ShipModel::TableA;
+    c.validated([&] { rest.validate("world"); });
+  } else {
+    c.validated([&] { w.validate("world"); });
+  }
   return w;
 }
 

@@ -13,8 +13,10 @@ namespace ffibvs::io {
 /// [world], [world.ship_a], [world.ship_b], [world.ship_c], [world.uav], [world.wind],
 /// [world.ship_nav], [world.link], [world.uav_nav], [world.camera], [world.cvode], [world.success].
 /// world.ship_model = "recorded" reads the track world.ship_c.file (a path relative to the config
-/// file's directory unless absolute) with read_ship_track_csv.
-sim::WorldParams read_world_params(const Config& c);
+/// file's directory unless absolute) with read_ship_track_csv. With load_ship_track = false the
+/// track is not read (only the key's presence and type are checked) and the world returned has
+/// no model-C motion: for a config read away from its track (a dataset's meta.json).
+sim::WorldParams read_world_params(const Config& c, bool load_ship_track = true);
 
 /// The name of a ship model in world.ship_model and in a synth dataset's meta.json:
 /// "table" (A), "waves" (B), "recorded" (C).

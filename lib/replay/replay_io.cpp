@@ -1,5 +1,6 @@
 #include "replay/replay_io.hpp"
 
+#include <set>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -221,6 +222,29 @@ std::string scores_table(const std::vector<Scores>& all) {
     s += buf;
   }
   return s;
+}
+
+std::vector<std::string> batch_dir_names(const std::vector<std::string>& names) {
+  const auto or_log = [](const std::string& n) { return n.empty() ? std::string("log") : n; };
+  std::set<std::string> taken;
+  for (const auto& n : names) taken.insert(or_log(n));
+  std::set<std::string> chosen;
+  std::vector<std::string> out;
+  for (const auto& raw : names) {
+    std::string n = or_log(raw);
+    if (chosen.count(n)) {
+      for (int k = 2;; ++k) {
+        const std::string c = n + "_" + std::to_string(k);
+        if (!taken.count(c) && !chosen.count(c)) {
+          n = c;
+          break;
+        }
+      }
+    }
+    chosen.insert(n);
+    out.push_back(n);
+  }
+  return out;
 }
 
 }  // namespace ffibvs::replay

@@ -24,6 +24,12 @@ std::string batch_csv(const std::vector<Scores>& s);
 /// A fixed-width console table, one line per log.
 std::string scores_table(const std::vector<Scores>& s);
 
+/// The sub-directory names of a batch replay's outputs, one per log, all distinct: the first log
+/// of a name keeps it; a later one gets the first NAME_k (k = 2, 3, ...) that no log's own name
+/// and no earlier choice uses (so A/run, B/run, C/run_2 give run, run_3, run_2). An empty name
+/// counts as "log".
+std::vector<std::string> batch_dir_names(const std::vector<std::string>& names);
+
 /// Column names of batch.csv, in order.
 const std::vector<std::string>& batch_columns();
 

@@ -10,7 +10,7 @@
 
 #include "core/error.hpp"
 #include "io/config.hpp"
-#include "io/dataset_writer.hpp"
+#include "io/output_dir.hpp"
 #include "io/log_format.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
@@ -155,7 +155,7 @@ bool is_paper_scenario(const sim::WorldParams& w) {
   return true;
 }
 
-void write_pad_csv(const fs::path& file, const pad::PadLayout& pad) {
+std::string pad_csv_text(const pad::PadLayout& pad) {
   std::string s = "id,level,slot,x_D_m,y_D_m,size_m\n";
   char b[160];
   for (const auto& t : pad.tags) {
@@ -163,7 +163,7 @@ void write_pad_csv(const fs::path& file, const pad::PadLayout& pad) {
                   t.centre_D_m.y(), t.size_m);
     s += b;
   }
-  io::write_file_atomic(file, s);
+  return s;
 }
 
 std::string quote_cmd(const std::vector<std::string>& argv) {
@@ -382,8 +382,8 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
   const fs::path run_dir = fs::absolute(o.run_dir).lexically_normal();
   const fs::path out_dir = fs::absolute(o.out_dir.empty() ? o.run_dir / "report" : o.out_dir).lexically_normal();
   const fs::path plots_dir = o.plots_dir.empty() ? default_plots_dir() : o.plots_dir;
-  fs::create_directories(out_dir / "data");
-  fs::remove(out_dir / "figures.json", ec);
+  if (out_dir == run_dir) throw InputError(out_dir.string() + ": the report directory must not be the run directory");
+  io::OutputDir out = io::OutputDir::open(out_dir, {"report", "report.md", o.force});
 
   Prepared p;
   json summary;
@@ -409,8 +409,10 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
   res.paper_scenario = p.paper && res.kind == RunKind::Sim;
 
   // Inputs of the plot script.
+  out.begin();  // the earlier report.md goes first
+  out.add("figures.json");  // the plot script's manifest, and the figures it lists (below)
   const fs::path pad_csv = out_dir / "data" / "pad.csv";
-  write_pad_csv(pad_csv, p.pad);
+  out.write("data/pad.csv", pad_csv_text(p.pad));
   std::string label = run_dir.filename().string();
   if (dataset) {
     const json meta = read_json(*dataset / io::logfmt::kMetaFile);
@@ -430,9 +432,10 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
                             {"max_m", PaperNumbers::kTouchdownMax_m}}
                      : json(nullptr);
   const fs::path ctx_file = out_dir / "data" / "context.json";
-  io::write_file_atomic(ctx_file, ctx.dump(2) + "\n");
+  out.write("data/context.json", ctx.dump(2) + "\n");
 
   res.figures = run_plots(python, plots_dir, ctx_file, out_dir);
+  for (const ReportFigure& f : res.figures) out.note(f.file);
 
   // The Markdown.
   std::string md = "# ffibvs report: " + run_dir.filename().string() + "\n\n";
@@ -478,7 +481,7 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
   md += "\n---\nWritten by `ffibvs report` with " + python.version + " (" + python.path +
         "); figures by scripts/plots/" + kPlotScript + ".\n";
   res.markdown = out_dir / "report.md";
-  io::write_file_atomic(res.markdown, md);
+  out.commit(md);  // last: marks completion
   return res;
 }
 

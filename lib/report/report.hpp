@@ -45,6 +45,7 @@ struct ReportOptions {
   std::filesystem::path out_dir;    ///< where report.md goes; empty = run_dir/report
   std::filesystem::path plots_dir;  ///< the plot scripts; empty = default_plots_dir()
   std::string dataset;              ///< sim: recorded run to detail (e.g. "run_0002"); empty = first
+  bool force = false;               ///< replace what an earlier report wrote in out_dir (io::OutputDir)
 };
 
 /// One figure of the report, as listed by the plot script's manifest.
@@ -68,7 +69,9 @@ struct ReportResult {
 /// The repository's scripts/plots directory (compiled in from the source tree).
 std::filesystem::path default_plots_dir();
 
-/// Writes the report of `o.run_dir` with the interpreter `python`. Throws InputError for a
+/// Writes the report of `o.run_dir` with the interpreter `python` into out_dir under the output
+/// policy of every verb (io::OutputDir "report", marker report.md; docs/verbs.md): a non-empty
+/// out_dir is refused unless o.force. Throws InputError for a
 /// directory that is not a run (or a replay batch: report one log's directory), std::runtime_error (with the
 /// script's name, exit status and stderr) when a plot script fails.
 ReportResult write_report(const ReportOptions& o, const PythonFound& python);

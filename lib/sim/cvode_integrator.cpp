@@ -21,9 +21,11 @@ void CvodeOptions::validate(std::string_view prefix) const {
   if (method != Adams && method != Bdf)
     throw InvalidParameter(check::join_key(prefix, "method"), std::to_string(static_cast<int>(method)),
                            "Adams or Bdf");
-  check::positive(prefix, "rtol", rtol);
+  // Bounds CVODE can work with: a tolerance below double precision or a step so short that a
+  // control period needs more than max_steps steps would fail inside CVODE, naming no key.
+  check::closed(prefix, "rtol", rtol, 1e-15, 1.0);
   check::positive(prefix, "atol", atol);
-  check::positive(prefix, "max_step_s", max_step_s);
+  check::closed(prefix, "max_step_s", max_step_s, 1e-6, 10.0);
   if (max_steps < 1)
     throw InvalidParameter(check::join_key(prefix, "max_steps"), std::to_string(max_steps),
                            "an integer >= 1");

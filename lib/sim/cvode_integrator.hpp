@@ -44,8 +44,8 @@ struct CvodeOptions {
   /// false: SUNDIALS' own, e.g. as a benchmark baseline.
   bool fast_vector_ops = true;
 
-  /// Throws InvalidParameter (key prefix.field) unless method is Adams/Bdf, rtol, atol and
-  /// max_step_s are positive and finite, and max_steps >= 1.
+  /// Throws InvalidParameter (key prefix.field) unless method is Adams/Bdf, rtol is in
+  /// [1e-15, 1], atol is positive and finite, max_step_s is in [1e-6, 10] s, and max_steps >= 1.
   void validate(std::string_view prefix) const;
 };
 

@@ -7,8 +7,7 @@
 #include <stdexcept>
 
 #include "io/monte_carlo_io.hpp"
-#include "io/params_io.hpp"
-#include "io/world_io.hpp"
+#include "io/scenario_io.hpp"
 
 namespace ffibvs::tune {
 
@@ -18,19 +17,6 @@ namespace fs = std::filesystem;
 
 bool overlap(std::uint64_t a, int na, std::uint64_t b, int nb) {
   return na > 0 && nb > 0 && a < b + static_cast<std::uint64_t>(nb) && b < a + static_cast<std::uint64_t>(na);
-}
-
-/// The stack and world of a scenario config, validated whole as `ffibvs sim` reads it.
-struct ScenarioConfig {
-  stack::StackParams stack;
-  sim::WorldParams world;
-};
-ScenarioConfig read_scenario_config(const io::Config& c) {
-  ScenarioConfig s{io::read_stack_params(c), io::read_world_params(c)};
-  c.touch("demo");
-  c.touch("scenario");
-  c.reject_unknown();
-  return s;
 }
 
 /// printf into a string (progress lines).
@@ -98,11 +84,11 @@ TuneSetup load_tune_setup(const fs::path& file) {
   const TuneConfig& t = s.config;
   const io::Config bc = io::Config::load(t.base_config);
   s.base_text = bc.text();
-  ScenarioConfig base = read_scenario_config(bc);
+  io::ScenarioConfig base = io::read_scenario_config(bc);
   s.defaults = base.stack;
   s.base_world = std::move(base.world);
   for (const fs::path& p : t.scenarios)
-    s.scenarios.push_back(Scenario{p.string(), read_scenario_config(io::Config::load(p)).world});
+    s.scenarios.push_back(Scenario{p.string(), io::read_scenario_config(io::Config::load(p)).world});
   if (t.closed_loop && overlap(t.heldout_seed, t.heldout_runs, t.cl.train_seed, t.cl.train_runs))
     tc.fail("tune.closed_loop.heldout_seed",
             std::to_string(t.heldout_seed) + ": held-out seeds overlap the training seeds");
@@ -276,7 +262,7 @@ TuneOutputs run_tuning(const TuneSetup& setup, const std::string& tool_version, 
   for (const auto& [k, v] : tuned_values) header += " " + k + "=" + check::fmt(v);
   out.tuned_toml = tuned_config_text(setup.base_text, t.base_config.string(), tuned_values, header);
   {
-    const stack::StackParams back = read_scenario_config(io::Config::parse(out.tuned_toml, tuned_name)).stack;
+    const stack::StackParams back = io::read_scenario_config(io::Config::parse(out.tuned_toml, tuned_name)).stack;
     for (const auto& [k, v] : tuned_values)
       if (stack_value(back, k) != v) throw std::runtime_error("tuned.toml does not read back " + k + " = " + check::fmt(v));
   }

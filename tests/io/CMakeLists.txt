@@ -1,4 +1,4 @@
-ffibvs_add_test(test_io SOURCES config_test.cpp params_io_test.cpp LIBS ffibvs_io)
+ffibvs_add_test(test_io SOURCES config_test.cpp params_io_test.cpp output_dir_test.cpp scenario_io_test.cpp LIBS ffibvs_io)
 target_compile_definitions(test_io PRIVATE FFIBVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The simulator's files: configs, ship tracks (model C), datasets, synth (docs/log-format.md).
 find_package(nlohmann_json REQUIRED)

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "io/output_dir.hpp"
 #include "verbs/verb.hpp"
 #include "verbs/vision_config.hpp"
 #include "vision/detection_curve.hpp"
@@ -26,7 +27,8 @@ Verb bands_verb() {
               std::string detector = "full";
               double min_tag_px = 0;
               int views = 40;
-              long long seed = 1;
+              std::uint64_t seed = 1;
+              bool force = false;
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("--config,-c", o->config, "TOML config file")->capture_default_str();
@@ -37,27 +39,30 @@ Verb bands_verb() {
             cmd->add_option("--heights", o->heights, "heights for --curve: a:b:n (log-spaced) or a comma list [m]")
                 ->capture_default_str();
             cmd->add_option("--views", o->views, "random views per height")->capture_default_str()->check(CLI::Range(1, 100000));
-            cmd->add_option("--seed", o->seed, "seed of the views and the image noise")->capture_default_str()->check(CLI::NonNegativeNumber);
+            add_seed_option(cmd, "--seed", o->seed, "seed of the views and the image noise (default 1)");
+            cmd->add_flag("--force", o->force, "replace existing --curve / --accuracy files");
             cmd->add_option("--detector", o->detector, "full (OpenCV defaults, full frame), fast (ROI path, predicted "
                                                        "from the true corners shifted by ~10 px) or both (same views)")
                 ->capture_default_str()->check(CLI::IsMember({"full", "fast", "both"}));
             return [o, min_opt] {
-              const io::Config c = io::Config::load(o->config);
-              VisionConfig v = read_vision_config(c);
-              c.reject_unknown();
-              if (min_opt->count() > 0) v.bands.min_tag_px = o->min_tag_px;
-              v.bands.validate("--min-tag-px");
+              const io::ScenarioConfig v = io::read_scenario_config(io::Config::load(o->config));
+              vision::BandParams bp = v.vision.bands;
+              if (min_opt->count() > 0) bp.min_tag_px = o->min_tag_px;
+              bp.validate("--min-tag-px");
+              if (o->curve.empty() && !o->accuracy.empty())
+                throw InvalidParameter("--accuracy", o->accuracy, "only with --curve");
+              std::vector<std::filesystem::path> outs;
+              if (!o->curve.empty()) outs.emplace_back(o->curve);
+              if (!o->accuracy.empty()) outs.emplace_back(o->accuracy);
+              const io::OutputFiles files = io::OutputFiles::open(outs, {"--curve", "--accuracy"}, o->force);
               std::printf("config %s: %s, %zu tags\n", o->config.c_str(), v.stack.pad.dictionary.c_str(),
                           v.stack.pad.tags.size());
-              std::fputs(bands_text(v, v.bands).c_str(), stdout);
-              if (o->curve.empty()) {
-                if (!o->accuracy.empty()) throw InvalidParameter("--accuracy", o->accuracy, "only with --curve");
-                return kExitOk;
-              }
+              std::fputs(bands_text(v, bp).c_str(), stdout);
+              if (o->curve.empty()) return kExitOk;
               vision::DetectionCurveOptions opt;
               opt.heights_m = vision::parse_heights(o->heights, "--heights");
               opt.views = o->views;
-              opt.seed = static_cast<std::uint64_t>(o->seed);
+              opt.seed = o->seed;
               opt.detector = o->detector == "both"   ? vision::CurveDetector::Both
                              : o->detector == "fast" ? vision::CurveDetector::Fast
                                                      : vision::CurveDetector::Full;
@@ -66,13 +71,13 @@ Verb bands_verb() {
                     .count();
               };
               const vision::DetectionCurve curve =
-                  vision::measure_detection_curve(v.stack.pad, v.stack.camera, v.render, v.detector, opt, now_ms);
+                  vision::measure_detection_curve(v.stack.pad, v.stack.camera, v.vision.render, v.vision.detector, opt, now_ms);
               std::fputs(vision::detection_curve_text(curve).c_str(), stdout);
-              vision::write_file_atomic(o->curve, vision::detection_curve_csv(curve));
+              files.write(o->curve, vision::detection_curve_csv(curve));
               std::printf("curve: %s\n", o->curve.c_str());
               std::fputs(vision::accuracy_text(curve).c_str(), stdout);
               if (!o->accuracy.empty()) {
-                vision::write_file_atomic(o->accuracy, vision::accuracy_csv(curve));
+                files.write(o->accuracy, vision::accuracy_csv(curve));
                 std::printf("accuracy: %s\n", o->accuracy.c_str());
               }
               std::fputs(vision::timing_text(curve).c_str(), stdout);

@@ -2,8 +2,8 @@
 
 #include <cstdio>
 
-#include "io/params_io.hpp"
-#include "io/world_io.hpp"
+#include "io/scenario_io.hpp"
+#include "tune/tuning.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {
@@ -11,19 +11,19 @@ namespace ffibvs::tools {
 Verb check_verb() {
   return {"check", [](CLI::App& app) -> std::function<int()> {
             auto* cmd = app.add_subcommand(
-                "check", "Validate a config: every key known, every value in range; print the "
-                         "derived camera and IBVS numbers");
+                "check", "Validate a config (a scenario config, every table any verb reads, or a tune config): "
+                         "every key known, every value in range; print the derived camera and IBVS numbers");
             auto file = std::make_shared<std::string>();
             cmd->add_option("--config,-c", *file, "TOML config file")->required();
             return [file] {
               const io::Config c = io::Config::load(*file);
-              const stack::StackParams s = io::read_stack_params(c);
-              (void)io::read_kinematic_scenario(c);
-              (void)io::read_world_params(c);  // [world] (ffibvs sim): validated too
-              c.touch("vision");               // read by the image-level camera (docs/vision.md)
-              c.touch("demo");
-              c.touch("fault");  // a fault config's own table (ffibvs faults, docs/faults.md)
-              c.reject_unknown();
+              if (c.has("tune")) {  // a tune config: validated as ffibvs tune reads it, every scenario with it
+                const tune::TuneSetup t = tune::load_tune_setup(*file);
+                std::printf("%s: ok (a tune config: %zu scenario configs, base %s)\n", file->c_str(),
+                            t.scenarios.size(), t.config.base_config.string().c_str());
+                return kExitOk;
+              }
+              const stack::StackParams s = io::read_scenario_config(c).stack;  // every table any verb reads
               std::printf("%s: ok\n", file->c_str());
               std::printf("camera: %dx%d px, fx %.2f fy %.2f px, principal point (%.1f, %.1f)\n",
                           s.camera.width_px, s.camera.height_px, s.camera.fx_px, s.camera.fy_px,

@@ -5,7 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "io/params_io.hpp"
+#include "io/output_dir.hpp"
+#include "io/scenario_io.hpp"
 #include "io/trace_io.hpp"
 #include "verbs/verb.hpp"
 
@@ -19,44 +20,45 @@ Verb demo_verb() {
             struct Opts {
               std::string config = "configs/default.toml";
               int runs = -1;
-              long long seed = -1;
-              bool verbose = false;
+              std::uint64_t seed = 0;
+              bool verbose = false, force = false;
               std::string trace;
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("--config,-c", o->config, "TOML config file")->capture_default_str();
             cmd->add_option("--runs,-n", o->runs, "number of landings (default: [demo] runs)")
                 ->check(CLI::Range(1, 100000));
-            cmd->add_option("--seed,-s", o->seed, "seed of run 1; run i uses seed+i-1 (default: [demo] seed)")
-                ->check(CLI::NonNegativeNumber);
+            auto* seed_opt = add_seed_option(cmd, "--seed,-s", o->seed,
+                                             "seed of run 1; run i uses seed+i-1 (default: [demo] seed)");
             cmd->add_flag("--verbose,-v", o->verbose, "print every state transition");
             cmd->add_option("--trace", o->trace,
                             "write the control ticks of the first run to this CSV (docs/log-format.md)");
-            return [o] {
-              const io::Config c = io::Config::load(o->config);
-              const stack::StackParams sp = io::read_stack_params(c);
-              sim::KinematicScenario sc = io::read_kinematic_scenario(c);
-              const int cfg_runs = c.integer("demo.runs", 10);
-              const long long cfg_seed = c.integer("demo.seed", 1);
-              const int runs = o->runs > 0 ? o->runs : cfg_runs;
-              const long long seed0 = o->seed >= 0 ? o->seed : cfg_seed;
-              if (runs < 1) c.fail("demo.runs", std::to_string(runs) + ": allowed [1, 100000]");
-              if (seed0 < 0) c.fail("demo.seed", std::to_string(seed0) + ": allowed [0, 2^31)");
-              c.reject_unknown();
+            cmd->add_flag("--force", o->force, "replace an existing --trace file");
+            return [o, seed_opt] {
+              const io::ScenarioConfig cfg = io::read_scenario_config(io::Config::load(o->config));
+              const stack::StackParams& sp = cfg.stack;
+              sim::KinematicScenario sc = cfg.kinematic;
+              const int runs = o->runs > 0 ? o->runs : cfg.demo.runs;
+              const std::uint64_t seed0 = seed_opt->count() > 0 ? o->seed : static_cast<std::uint64_t>(cfg.demo.seed);
+              check_seed_range(seed0, runs);
+              std::vector<std::filesystem::path> outs;
+              if (!o->trace.empty()) outs.emplace_back(o->trace);
+              (void)io::OutputFiles::open(outs, {"--trace"}, o->force);  // checked before any run
 
-              std::printf("ffibvs demo: %d kinematic landings, seeds %lld..%lld, config %s\n", runs,
-                          seed0, seed0 + runs - 1, o->config.c_str());
+              std::printf("ffibvs demo: %d kinematic landings, seeds %llu..%llu, config %s\n", runs,
+                          static_cast<unsigned long long>(seed0),
+                          static_cast<unsigned long long>(seed0 + static_cast<std::uint64_t>(runs) - 1), o->config.c_str());
               std::printf("%6s %7s %9s %10s %10s  %s\n", "seed", "landed", "t_td [s]", "error [m]",
                           "vz_rel", "states");
               const auto t0 = std::chrono::steady_clock::now();
               int landed = 0, in_landing = 0;
               double sum = 0, sum2 = 0, worst = 0, sim_s = 0;
               for (int i = 0; i < runs; ++i) {
-                sc.seed = static_cast<std::uint64_t>(seed0 + i);
+                sc.seed = seed0 + static_cast<std::uint64_t>(i);
                 std::vector<sim::KinematicSample> trace;
                 const bool tracing = i == 0 && !o->trace.empty();
                 const sim::LandingResult r = sim::run_kinematic_landing(sp, sc, tracing ? &trace : nullptr);
-                if (tracing) io::write_kinematic_trace(o->trace, trace);
+                if (tracing) io::write_kinematic_trace(o->trace, trace);  // checked by files (atomic)
                 std::string states;
                 for (const auto& tr : r.transitions) {
                   if (!states.empty()) states += " > ";

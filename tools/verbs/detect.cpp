@@ -4,7 +4,8 @@
 #include <chrono>
 #include <cstdio>
 
-#include "verbs/vision_config.hpp"
+#include "io/output_dir.hpp"
+#include "io/scenario_io.hpp"
 #include "verbs/verb.hpp"
 #include "vision/vision_io.hpp"
 
@@ -19,7 +20,7 @@ Verb detect_verb() {
               std::string config = "configs/default.toml";
               std::string images, times, out;
               double latency_s = 0.0;
-              bool full = false, verbose = false;
+              bool full = false, verbose = false, force = false;
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("--config,-c", o->config, "TOML config file ([pad], [camera], [vision.detector])")
@@ -29,19 +30,19 @@ Verb detect_verb() {
             cmd->add_option("--out,-o", o->out, "detections CSV to write")->required();
             cmd->add_option("--latency-s", o->latency_s,
                             "t_rx_s = t_s + this [s] when times.csv has no t_rx_s column")
-                ->capture_default_str()->check(CLI::Range(0.0, 10.0));
+                ->capture_default_str()->check(finite_in(0.0, kMaxImageLatency_s));
             cmd->add_flag("--full", o->full, "full-frame detection of every image (default: the fast ROI path)");
             cmd->add_flag("--verbose,-v", o->verbose, "print every frame");
+            cmd->add_flag("--force", o->force, "replace an existing --out file");
             return [o] {
-              const io::Config c = io::Config::load(o->config);
-              const VisionConfig v = read_vision_config(c);
-              c.reject_unknown();
+              const io::ScenarioConfig v = io::read_scenario_config(io::Config::load(o->config));
+              const io::OutputFiles out = io::OutputFiles::open({o->out}, {"--out"}, o->force);
               vision::ImageSequence seq(o->images, o->times, v.stack.camera.width_px, v.stack.camera.height_px);
               std::array<int, 3> complete{};
               int fallbacks = 0, regions = 0;
               const auto t0 = std::chrono::steady_clock::now();
               const auto frames = vision::detect_sequence(
-                  seq, v.stack.pad, v.detector, o->full, o->latency_s,
+                  seq, v.stack.pad, v.vision.detector, o->full, o->latency_s,
                   [&](const std::string& name, const vision::LoggedFrame& lf, const vision::DetectStats& st) {
                     const pad::CameraFrame& f = lf.frame;
                     const auto lv = pad::extract_features(v.stack.pad, f);
@@ -54,7 +55,7 @@ Verb detect_verb() {
                                   st.fell_back ? "  (full-frame fallback)" : "");
                   });
               const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-              vision::write_detections_csv(o->out, frames);
+              out.write(o->out, vision::detections_csv(frames));
               const double n = std::max<std::size_t>(frames.size(), 1);
               std::printf("detect: %zu frames from %s -> %s (%s)\n", frames.size(), o->images.c_str(), o->out.c_str(),
                           o->full ? "full frame" : "fast path");

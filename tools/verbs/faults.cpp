@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "campaign/fault_matrix.hpp"
-#include "io/dataset_writer.hpp"
+#include "io/output_dir.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {
@@ -25,21 +25,25 @@ Verb faults_verb() {
               std::string dir, out;
               std::vector<std::string> configs;
               int runs = 50, threads = 0;
-              unsigned long long seed = 1;
-              bool skip_rates = false, per_run = false;
+              std::uint64_t seed = 1;
+              double min_success = 0.0;
+              bool skip_rates = false, per_run = false, force = false;
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("--dir,-d", o->dir, "directory of fault configs (every *.toml, in name order)");
             cmd->add_option("--config,-c", o->configs, "a fault config (repeatable; with or instead of --dir)");
-            cmd->add_option("--out,-o", o->out, "output directory: faults.md, faults.json (created)")->required();
+            cmd->add_option("--out,-o", o->out, "output directory: faults.md, faults.json (created; docs/verbs.md, \"Outputs\")")->required();
             cmd->add_option("--runs,-n", o->runs, "landings per fault")->capture_default_str()->check(CLI::Range(1, 100000));
-            cmd->add_option("--seed,-s", o->seed, "seed of run 0; run i uses seed+i")->capture_default_str();
+            add_seed_option(cmd, "--seed,-s", o->seed, "seed of run 0; run i uses seed+i (default 1)");
             cmd->add_option("--threads,-j", o->threads, "worker threads (0 = all cores); results do not depend on it")
                 ->capture_default_str()->check(CLI::Range(0, 256));
             cmd->add_flag("--skip-rate-checks", o->skip_rates,
                           "check only the behavioural expectations (states, resets, NaN, crashes), not the rates "
                           "(meaningful only with many seeds)");
             cmd->add_flag("--per-run", o->per_run, "add every run's outcome to faults.json");
+            cmd->add_flag("--force", o->force, "replace the faults.md and faults.json of an earlier ffibvs faults in --out");
+            add_min_success_option(cmd, o->min_success)->description(
+                "exit 1 when a fault's success rate is below this, in [0, 1] (besides its [fault.expect])");
             return [o] {
               namespace fs = std::filesystem;
               std::vector<fs::path> files;
@@ -53,6 +57,9 @@ Verb faults_verb() {
               if (files.empty()) throw InputError("no fault configs: give --dir or --config");
               std::vector<campaign::FaultConfig> faults;  // all validated before any run
               for (const auto& f : files) faults.push_back(campaign::read_fault_config(io::Config::load(f), f.string()));
+              check_seed_range(o->seed, o->runs);
+              io::OutputDir out = io::OutputDir::open(
+                  o->out, {"faults", "faults.md", o->force, io::OutputDir::Sharing::Shared, {"faults.json", "faults.md"}});
 
               campaign::FaultMatrixOptions opt;
               opt.runs = o->runs;
@@ -64,6 +71,7 @@ Verb faults_verb() {
               if (!o->dir.empty()) opt.command += " --dir " + o->dir;
               for (const auto& c : o->configs) opt.command += " --config " + c;
               opt.command += " --runs " + std::to_string(o->runs) + " --seed " + std::to_string(o->seed);
+              if (o->min_success > 0.0) opt.command += " --min-success " + check::fmt(o->min_success);
               if (o->skip_rates) opt.command += " --skip-rate-checks";
 
               const auto t0 = std::chrono::steady_clock::now();
@@ -77,13 +85,20 @@ Verb faults_verb() {
                 for (const auto& c : r.crashes) std::fprintf(stderr, "  crash: %s\n", c.c_str());
               });
               const bool all_ok = campaign::all_met(results);
-              const fs::path out(o->out);
-              fs::create_directories(out);
-              io::write_file_atomic(out / "faults.json", campaign::fault_matrix_json(results, opt));
-              io::write_file_atomic(out / "faults.md", campaign::fault_matrix_markdown(results, opt));
+              out.write("faults.json", campaign::fault_matrix_json(results, opt));
+              out.commit(campaign::fault_matrix_markdown(results, opt));  // last: marks completion
               std::printf("%zu faults, %s; report %s\n", results.size(),
-                          all_ok ? "every expectation met" : "EXPECTATIONS VIOLATED", (out / "faults.md").c_str());
-              return all_ok ? kExitOk : kExitFailure;
+                          all_ok ? "every expectation met" : "EXPECTATIONS VIOLATED", (out.path() / "faults.md").c_str());
+              int below = 0;
+              for (const auto& r : results) {
+                const double rate = r.runs() > 0 ? r.summary.successes / static_cast<double>(r.runs()) : 0.0;
+                if (rate < o->min_success) {
+                  std::printf("%s: success rate %.1f %% is below --min-success %.1f %%\n", r.fault.name.c_str(),
+                              100.0 * rate, 100.0 * o->min_success);
+                  ++below;
+                }
+              }
+              return all_ok && below == 0 ? kExitOk : kExitFailure;
             };
           }};
 }

@@ -13,6 +13,7 @@
 #include "io/importers.hpp"
 #include "io/json_number.hpp"
 #include "io/log_format.hpp"
+#include "io/output_dir.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {
@@ -21,6 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr const char* kImportFile = "import.json";  // the dataset's shared origin and clock
+
 struct Common {
   std::string out;
   bool force = false;
@@ -28,18 +31,13 @@ struct Common {
 
 void add_common(CLI::App* c, Common& o) {
   c->add_option("--out,-o", o.out, "dataset directory (created; other streams in it are kept)")->required();
-  c->add_flag("--force", o.force, "replace streams this import writes if they exist");
+  c->add_flag("--force", o.force, "replace the streams an earlier import of this kind wrote (docs/verbs.md)");
 }
 
-fs::path prepare(const Common& o, std::initializer_list<std::string_view> files) {
-  const fs::path dir(o.out);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) throw InputError(dir.string() + ": cannot create: " + ec.message());
-  if (!o.force)
-    for (std::string_view f : files)
-      if (fs::exists(dir / f)) throw InputError((dir / f).string() + ": exists (use --force)");
-  return dir;
+/// The dataset directory of an import: shared with the other imports and streams of the dataset
+/// (docs/verbs.md, "Outputs"); `files` are the streams this import writes.
+io::OutputDir prepare(const Common& o, const std::string& verb, std::vector<std::string> files) {
+  return io::OutputDir::open(o.out, {verb, "", o.force, io::OutputDir::Sharing::Shared, std::move(files)});
 }
 
 void print_stats(const char* what, const io::ImportStats& s) {
@@ -119,10 +117,10 @@ Verb import_verb() {
 
             return [which, px4, nmea, det] {
               if (*which == "px4") {
-                const fs::path dir = prepare(*px4, {io::logfmt::kUavNavFile});
-                if (!px4->ship.empty() && !px4->force && fs::exists(dir / io::logfmt::kShipNavFile))
-                  throw InputError((dir / io::logfmt::kShipNavFile).string() + ": exists (use --force)");
-                io::ImportFrame frame = io::read_import_frame(dir);
+                std::vector<std::string> files{std::string(io::logfmt::kUavNavFile), std::string(io::logfmt::kTouchdownFile)};
+                if (!px4->ship.empty()) files.emplace_back(io::logfmt::kShipNavFile);
+                io::OutputDir out = prepare(*px4, "import px4", files);
+                io::ImportFrame frame = io::read_import_frame(out.path());
                 io::Px4Options opt;
                 opt.uav_prefix = px4->uav;
                 if (!px4->ship.empty()) opt.ship_prefix = px4->ship;
@@ -130,31 +128,30 @@ Verb import_verb() {
                 if (!std::isnan(px4->ship_clock_offset_s)) opt.ship_clock_offset_s = px4->ship_clock_offset_s;
                 opt.link_latency_s = px4->link_latency_s;
                 const io::Px4Import r = io::import_px4(opt, frame);
-                io::write_file_atomic(dir / io::logfmt::kUavNavFile, io::uav_nav_csv(r.uav_nav));
-                if (opt.ship_prefix)
-                  io::write_file_atomic(dir / io::logfmt::kShipNavFile, io::ship_nav_csv(r.ship_nav, "px4"));
-                if (r.touchdown) io::write_file_atomic(dir / io::logfmt::kTouchdownFile, touchdown_json(*r.touchdown));
-                io::write_file_atomic(dir / "import.json", io::import_frame_json(frame));
+                out.write(io::logfmt::kUavNavFile, io::uav_nav_csv(r.uav_nav));
+                if (opt.ship_prefix) out.write(io::logfmt::kShipNavFile, io::ship_nav_csv(r.ship_nav, "px4"));
+                if (r.touchdown) out.write(io::logfmt::kTouchdownFile, touchdown_json(*r.touchdown));
+                out.update(kImportFile, io::import_frame_json(frame));
                 print_stats("px4 uav", r.uav_stats);
                 if (opt.ship_prefix) print_stats("px4 ship", r.ship_stats);
               } else if (*which == "nmea") {
-                const fs::path dir = prepare(*nmea, {io::logfmt::kShipNavFile});
-                io::ImportFrame frame = io::read_import_frame(dir);
+                io::OutputDir out = prepare(*nmea, "import nmea", {std::string(io::logfmt::kShipNavFile)});
+                io::ImportFrame frame = io::read_import_frame(out.path());
                 std::ifstream in(nmea->file, std::ios::binary);
                 if (!in) throw InputError(nmea->file + ": cannot open");
                 io::ImportStats st;
                 const auto v = io::import_nmea(in, frame, io::NmeaOptions{nmea->rx_latency_s}, st);
                 if (v.empty()) throw InputError(nmea->file + ": no usable epoch (fix + velocity)");
-                io::write_file_atomic(dir / io::logfmt::kShipNavFile, io::ship_nav_csv(v, "nmea"));
-                io::write_file_atomic(dir / "import.json", io::import_frame_json(frame));
+                out.write(io::logfmt::kShipNavFile, io::ship_nav_csv(v, "nmea"));
+                out.update(kImportFile, io::import_frame_json(frame));
                 print_stats("nmea", st);
               } else {
-                const fs::path dir = prepare(*det, {io::logfmt::kDetectionsFile});
-                io::ImportFrame frame = io::read_import_frame(dir);
+                io::OutputDir out = prepare(*det, "import detections", {std::string(io::logfmt::kDetectionsFile)});
+                io::ImportFrame frame = io::read_import_frame(out.path());
                 io::ImportStats st;
                 const auto v = io::import_detections(det->file, frame, det->rx_latency_s, st);
-                io::write_file_atomic(dir / io::logfmt::kDetectionsFile, io::detections_csv(v));
-                io::write_file_atomic(dir / "import.json", io::import_frame_json(frame));
+                out.write(io::logfmt::kDetectionsFile, io::detections_csv(v));
+                out.update(kImportFile, io::import_frame_json(frame));
                 print_stats("detections", st);
               }
               return kExitOk;

@@ -17,14 +17,16 @@ Verb report_verb() {
                           "velocity with 2 sigma, NIS, Monte-Carlo histograms) of a run directory");
             struct Opts {
               std::string run_dir, out, python, plots, dataset;
+              bool force = false;
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("run_dir", o->run_dir, "run directory: `ffibvs sim` output or one dataset")->required();
-            cmd->add_option("--out,-o", o->out, "report directory (default RUN_DIR/report)");
+            cmd->add_option("--out,-o", o->out, "report directory (default RUN_DIR/report; docs/verbs.md, \"Outputs\")");
             cmd->add_option("--python", o->python,
                             "Python interpreter with matplotlib and numpy (default: $FFIBVS_PYTHON, else "
                             "python3 on PATH, else /usr/bin/python3, the first that imports both)");
             cmd->add_option("--dataset", o->dataset, "sim output: the recorded run to detail (default: the first)");
+            cmd->add_flag("--force", o->force, "replace what an earlier ffibvs report wrote in the report directory");
             cmd->add_option("--plots", o->plots, "directory of the plot scripts (default: the repository's scripts/plots)");
             return [o] {
               const auto env = [](const char* name) {
@@ -38,6 +40,7 @@ Verb report_verb() {
               ro.out_dir = o->out;
               ro.plots_dir = o->plots;
               ro.dataset = o->dataset;
+              ro.force = o->force;
               const report::ReportResult r = report::write_report(ro, py);
               std::fprintf(stderr, "ffibvs report: %s run, %zu figures, with %s (%s)\n", report::to_string(r.kind),
                            r.figures.size(), py.path.c_str(), py.origin.c_str());

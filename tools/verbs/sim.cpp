@@ -9,8 +9,8 @@
 
 #include "io/dataset_writer.hpp"
 #include "io/monte_carlo_io.hpp"
-#include "io/params_io.hpp"
-#include "io/world_io.hpp"
+#include "io/output_dir.hpp"
+#include "io/scenario_io.hpp"
 #include "sim/monte_carlo.hpp"
 #include "verbs/verb.hpp"
 #include "verbs/vision_config.hpp"
@@ -25,50 +25,42 @@ Verb sim_verb() {
             struct Opts {
               std::string config, out;
               int runs = 10, threads = 0, record = 1;
-              unsigned long long seed = 1;
+              std::uint64_t seed = 1;
+              double min_success = 0.0;
               std::string camera = "features";
               bool force = false;
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("--config,-c", o->config, "TOML config file")->required();
-            cmd->add_option("--out,-o", o->out, "output directory (created)")->required();
+            cmd->add_option("--out,-o", o->out, "output directory (created; docs/verbs.md, \"Outputs\")")->required();
             cmd->add_option("--runs,-n", o->runs, "number of landings")->capture_default_str()->check(CLI::Range(1, 1000000));
-            cmd->add_option("--seed,-s", o->seed, "seed of run 0; run i uses seed+i")->capture_default_str();
+            add_seed_option(cmd, "--seed,-s", o->seed, "seed of run 0; run i uses seed+i (default 1)");
             cmd->add_option("--threads,-j", o->threads, "worker threads (0 = all cores); results do not depend on it")
                 ->capture_default_str()->check(CLI::Range(0, 256));
             cmd->add_option("--record", o->record, "write a full dataset for the first N runs")
                 ->capture_default_str()->check(CLI::Range(0, 1000000));
-            cmd->add_flag("--force", o->force, "replace an existing output directory's files");
+            cmd->add_flag("--force", o->force, "replace what an earlier ffibvs sim wrote in --out");
+            add_min_success_option(cmd, o->min_success);
             cmd->add_option("--camera", o->camera, "features (ideal detections + pixel noise) or images (each frame "
                                                    "rendered and its tags detected, docs/vision.md: slow, 1 thread)")
                 ->capture_default_str()->check(CLI::IsMember({"features", "images"}));
             return [o] {
+              check_seed_range(o->seed, o->runs);
               const io::Config c = io::Config::load(o->config);
-              const stack::StackParams sp = io::read_stack_params(c);
-              sim::WorldParams wp = io::read_world_params(c);
+              const io::ScenarioConfig sc = io::read_scenario_config(c);
+              const stack::StackParams& sp = sc.stack;
+              sim::WorldParams wp = sc.world;
               if (o->camera == "images")  // the image-level loop: render + detect in place of the features
-                wp.camera.frame_hook = image_camera_hook(read_vision_config(c));
-              else
-                c.touch("vision");
-              c.touch("demo");
-              c.touch("fault");  // a fault config's own table (ffibvs faults, docs/faults.md)
-              c.touch("scenario");
-              c.reject_unknown();
-              namespace fs = std::filesystem;
-              const fs::path out(o->out);
-              if (fs::exists(out / "summary.json") && !o->force)
-                throw InputError(out.string() + ": holds a previous run (summary.json); use --force or another --out");
-              fs::create_directories(out);
-              // summary.json marks a complete run: with --force, drop the old one before anything
-              // is replaced, so an interrupted rerun never looks complete with mixed files.
-              fs::remove(out / "summary.json");
+                wp.camera.frame_hook = image_camera_hook(sc);
+              io::OutputDir out = io::OutputDir::open(o->out, {"sim", "summary.json", o->force});
               const int threads = o->camera == "images" ? 1 : worker_threads(o->threads);  // images: one renderer
               const auto t0 = std::chrono::steady_clock::now();
               const auto now = [t0] {
                 return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
               };
-              std::fprintf(stderr, "ffibvs sim: %d runs, seeds %llu..%llu, %d threads\n", o->runs, o->seed,
-                           o->seed + static_cast<unsigned long long>(o->runs) - 1, threads);
+              std::fprintf(stderr, "ffibvs sim: %d runs, seeds %llu..%llu, %d threads\n", o->runs,
+                           static_cast<unsigned long long>(o->seed),
+                           static_cast<unsigned long long>(o->seed + static_cast<std::uint64_t>(o->runs) - 1), threads);
               const auto progress = [&](int done, int total) {
                 if (done == total || done % std::max(1, total / 20) == 0)
                   std::fprintf(stderr, "\r  %d/%d runs (%.1f s)", done, total, now());
@@ -77,7 +69,7 @@ Verb sim_verb() {
               const sim::MonteCarloResult mc =
                   sim::run_monte_carlo(sp, wp, o->runs, o->seed, threads, progress, now);
 
-              io::write_file_atomic(out / "runs.csv", io::runs_csv(mc.outcomes));
+              out.write("runs.csv", io::runs_csv(mc.outcomes));
 
               // Datasets of the first runs (re-run with recording: same seed, same result).
               const std::string& config_text = c.text();  // merged with its base, if any
@@ -87,9 +79,8 @@ Verb sim_verb() {
                 const sim::WorldOutcome r = sim::run_world(sp, wp, seed, &rec);
                 char name[32];
                 std::snprintf(name, sizeof name, "run_%04d", i);
-                const fs::path dir = out / name;
-                if (o->force) fs::remove_all(dir);
-                io::write_world_dataset(dir, rec, r, io::DatasetMeta{"sim", FFIBVS_VERSION, seed, o->config, config_text});
+                io::write_world_dataset(out.add(name), rec, r,
+                                        io::DatasetMeta{"sim", FFIBVS_VERSION, seed, o->config, config_text});
               }
 
               nlohmann::json j = io::summary_json(mc.summary);
@@ -97,7 +88,7 @@ Verb sim_verb() {
               j["threads"] = threads;
               j["config_file"] = o->config;
               j["tool_version"] = FFIBVS_VERSION;
-              io::write_file_atomic(out / "summary.json", j.dump(2) + "\n");  // last: marks completion
+              out.commit(j.dump(2) + "\n");  // last: marks completion
 
               const auto& m = mc.summary;
               std::printf("runs %d, successes %d (%.1f %%), touchdowns %d (%d in Landing), sea %d, timeouts %d\n",
@@ -108,7 +99,12 @@ Verb sim_verb() {
                           m.touchdown_error_mean_m, m.touchdown_error_std_m, m.touchdown_error_max_m,
                           m.touchdown_vz_rel_max_mps, m.mean_time_to_land_s);
               std::printf("simulated %.0f s in %.2f s wall (%.0fx realtime); results in %s\n", m.sim_seconds,
-                          m.wall_seconds, m.realtime_factor, out.string().c_str());
+                          m.wall_seconds, m.realtime_factor, out.path().string().c_str());
+              if (m.success_rate < o->min_success) {
+                std::printf("success rate %.1f %% is below --min-success %.1f %%\n", 100.0 * m.success_rate,
+                            100.0 * o->min_success);
+                return kExitFailure;
+              }
               return kExitOk;
             };
           }};

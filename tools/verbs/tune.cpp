@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "io/dataset_writer.hpp"
+#include "io/output_dir.hpp"
 #include "tune/tuning.hpp"
 #include "verbs/verb.hpp"
 
@@ -26,8 +26,8 @@ Verb tune_verb() {
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("--config,-c", o->config, "tune config (TOML with [tune]; docs/tune.md)")->required();
-            cmd->add_option("--out,-o", o->out, "output directory (created)")->required();
-            cmd->add_flag("--force", o->force, "replace an existing output directory's files");
+            cmd->add_option("--out,-o", o->out, "output directory (created; docs/verbs.md, \"Outputs\")")->required();
+            cmd->add_flag("--force", o->force, "replace what an earlier ffibvs tune wrote in --out");
             return [o] {
               namespace fs = std::filesystem;
               const auto t0 = std::chrono::steady_clock::now();
@@ -35,21 +35,20 @@ Verb tune_verb() {
                 return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
               };
               const tune::TuneSetup setup = tune::load_tune_setup(o->config);  // every input, before any run
-              const fs::path out(o->out);
-              if (fs::exists(out / "report.json") && !o->force)
-                throw InputError(out.string() + ": holds a previous tuning (report.json); use --force or another --out");
-              fs::create_directories(out);
+              io::OutputDir out = io::OutputDir::open(o->out, {"tune", "report.json", o->force});
+              out.begin();  // the earlier report.json goes first: a killed rerun never looks complete
               tune::TuneHooks hooks;
               hooks.log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
               hooks.tuned = [&](const tune::TuneOutputs& t) {
-                io::write_file_atomic(out / "tuned.toml", t.tuned_toml);
-                io::write_file_atomic(out / "trace.csv", t.trace_csv);
+                out.write("tuned.toml", t.tuned_toml);
+                out.write("trace.csv", t.trace_csv);
               };
               hooks.now = now;
-              const tune::TuneOutputs res = tune::run_tuning(setup, FFIBVS_VERSION, (out / "tuned.toml").string(), hooks);
-              io::write_file_atomic(out / "report.json", res.report_json);  // last: marks completion
-              std::printf("tuned config %s, report %s, trace %s (%.1f s)\n", (out / "tuned.toml").string().c_str(),
-                          (out / "report.json").string().c_str(), (out / "trace.csv").string().c_str(), now());
+              const fs::path dir = out.path();
+              const tune::TuneOutputs res = tune::run_tuning(setup, FFIBVS_VERSION, (dir / "tuned.toml").string(), hooks);
+              out.commit(res.report_json);  // last: marks completion
+              std::printf("tuned config %s, report %s, trace %s (%.1f s)\n", (dir / "tuned.toml").string().c_str(),
+                          (dir / "report.json").string().c_str(), (dir / "trace.csv").string().c_str(), now());
               return kExitOk;
             };
           }};
