@@ -118,6 +118,12 @@ void OutputDir::begin() {
     for (const std::string& e : previous_) {
       remove_entry(dir_ / e);
       remove_entry(partial_of(dir_ / e));
+      // The sub-directories it made ("log/replay.csv"), once empty.
+      for (fs::path p = fs::path(e).parent_path(); !p.empty(); p = p.parent_path()) {
+        std::error_code ec;
+        if (!fs::is_directory(dir_ / p) || !fs::is_empty(dir_ / p, ec)) break;
+        fs::remove(dir_ / p, ec);
+      }
     }
     // Shared: the declared entries are replaced (an earlier output without a manifest).
     for (const std::string& f : spec_.files) remove_entry(partial_of(dir_ / f));

@@ -1,6 +1,8 @@
 // Scores checked by hand on a small hand-made replay (score_steps) and the chi-square bands.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "replay/replay.hpp"
 #include "replay/replay_io.hpp"
 
@@ -8,6 +10,17 @@ namespace ffibvs::replay {
 namespace {
 
 using mission::State;
+
+TEST(BatchDirNames, DistinctAndStableWhateverTheLogsAreCalled) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(batch_dir_names({"run", "run", "run_2"}), (V{"run", "run_3", "run_2"}));  // issue 17 item 8
+  EXPECT_EQ(batch_dir_names({"a", "b"}), (V{"a", "b"}));
+  EXPECT_EQ(batch_dir_names({"x", "x", "x"}), (V{"x", "x_2", "x_3"}));
+  EXPECT_EQ(batch_dir_names({"", ""}), (V{"log", "log_2"}));
+  EXPECT_EQ(batch_dir_names({"r_2", "r", "r"}), (V{"r_2", "r", "r_3"}));
+  const V many = batch_dir_names({"a", "a_2", "a", "a_2", "a", "a_3"});
+  EXPECT_EQ(std::set<std::string>(many.begin(), many.end()).size(), many.size());
+}
 
 TEST(ChiSquareBand, MatchesTables) {
   const auto b2 = chi_square_band(2, 0.95);

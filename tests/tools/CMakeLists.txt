@@ -56,3 +56,12 @@ add_test(NAME Cli.Sim.ThreadCountDoesNotChangeTheOutputs
                  ${CMAKE_CURRENT_BINARY_DIR}/sim_threads)
 set_tests_properties(Cli.Sim.ThreadCountDoesNotChangeTheOutputs PROPERTIES
                      PASS_REGULAR_EXPRESSION "identical results for 1 and 2 threads")
+# The contract of every verb (docs/verbs.md, issue 17): one test per numbered reproducer of the
+# issue and per rule (tests/tools/contract_test.sh CASE).
+foreach(case item02_unknown_keys item04_image_latency item05_meta item07_seeds item08_batch_names item09_no_mixing
+        item10_force_everywhere item11_force_exact config_schema exit_codes messages)
+  add_test(NAME Cli.Contract.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/contract_test.sh ${case} ${_ff} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/contract)
+  set_tests_properties(Cli.Contract.${case} PROPERTIES PASS_REGULAR_EXPRESSION "${case}: ok" TIMEOUT 120)
+endforeach()

@@ -1,0 +1,225 @@
+#!/usr/bin/env bash
+# The contract of every verb (docs/verbs.md; issue 17): each case is one numbered reproducer of
+# the issue or one rule of the contract, run against the real ffibvs. A case prints
+# "CASE: ok" when every probe in it behaved; the first probe that did not fails it, naming the
+# probe, its exit code and its output.
+# Usage: contract_test.sh CASE FFIBVS SOURCE_DIR WORKDIR
+set -uo pipefail
+case_name=$1 ff=$2 src=$3 work=$4/$1
+rm -rf "$work"; mkdir -p "$work"
+cfg=$src/configs/paper_ss4.toml
+data=$src/tests/data
+fail() { echo "FAIL ($case_name): $*" >&2; exit 1; }
+digest() { (cd "$1" && find . -type f -print0 | sort -z | xargs -0 sha1sum); }
+
+# expect CODE REGEX CMD...: CMD exits with CODE and its stdout+stderr matches REGEX (grep -E).
+expect() {
+  local code=$1 re=$2; shift 2
+  "$@" >"$work/out.txt" 2>&1
+  local rc=$?
+  [ "$rc" -eq "$code" ] || fail "exit $rc (expected $code): $*"$'\n'"$(head -c 3000 "$work/out.txt")"
+  [ -z "$re" ] || grep -Eq -- "$re" "$work/out.txt" ||
+    fail "output does not match /$re/: $*"$'\n'"$(head -c 3000 "$work/out.txt")"
+}
+# refuses REGEX CMD...: exit 2 with the message.
+refuses() { local re=$1; shift; expect 2 "$re" "$@"; }
+
+# A recorded run to replay (2 datasets, a few ms each).
+sim_run() { "$ff" sim --config "$cfg" --runs 2 --seed 1 --record 2 --threads 1 --out "$1" >/dev/null 2>&1 || fail "sim $1"; }
+
+case "$case_name" in
+
+item02_unknown_keys)  # replay --config and meta.json's config refuse unknown keys like sim does
+  sim_run "$work/s"
+  refuses "bad_unknown_key.toml:[0-9]+: unknown key ibvs.lamda" \
+    "$ff" replay --log "$work/s/run_0000" --config "$data/bad_unknown_key.toml" --out "$work/r1"
+  [ ! -e "$work/r1" ] || fail "a refused replay left $work/r1"
+  python3 - "$work/s/run_0001/meta.json" <<'EOF' || fail "edit meta.json"
+import json, sys
+p = sys.argv[1]; j = json.load(open(p))
+j["config"] = j["config"].replace("[ibvs]", "[ibvs]\nlamda = 3", 1)
+json.dump(j, open(p, "w"))
+EOF
+  refuses "meta.json\[config\]:[0-9]+: unknown key ibvs.lamda" "$ff" replay --log "$work/s/run_0001" --out "$work/r2"
+  refuses "unknown key ibvs.lamda" "$ff" sim --config "$data/bad_unknown_key.toml" --runs 1 --out "$work/s2"
+  refuses "unknown key ibvs.lamda" "$ff" check --config "$data/bad_unknown_key.toml"
+  expect 0 "" "$ff" replay --log "$work/s/run_0000" --out "$work/r3" --quiet
+  ;;
+
+item04_image_latency)  # replay --image-latency-s has detect's limits
+  sim_run "$work/s"
+  for v in nan -5 inf 11; do
+    refuses "--image-latency-s" "$ff" replay --log "$work/s/run_0000" --image-latency-s "$v" --out "$work/r"
+    refuses "--latency-s" "$ff" detect --images "$work" --times "$work/t.csv" --latency-s "$v" --out "$work/d.csv"
+  done
+  ;;
+
+item05_meta)  # meta.json: format_version exactly 1, a config that is not a string is an error
+  sim_run "$work/s"
+  for v in 2 0 '"1"' 1.5 missing '{"config": 5}' '[]'; do
+    rm -rf "$work/d"; cp -r "$work/s/run_0000" "$work/d"
+    python3 - "$work/d/meta.json" "$v" <<'EOF' || fail "edit meta.json"
+import json, sys
+p, v = sys.argv[1], sys.argv[2]; j = json.load(open(p))
+if v == "missing": del j["format_version"]
+elif v.startswith("{"): j.update(json.loads(v))
+elif v == "[]": j = []
+else: j["format_version"] = json.loads(v)
+json.dump(j, open(p, "w"))
+EOF
+    refuses "meta.json: (format_version|config = 5|not a JSON object)" "$ff" replay --log "$work/d" --out "$work/r_$RANDOM"
+  done
+  printf '{"format_version": 1, "config": ' >"$work/d/meta.json"
+  refuses "meta.json: not valid JSON" "$ff" replay --log "$work/d" --out "$work/r"
+  ;;
+
+item07_seeds)  # one seed rule: digits only, [0, 2^64 - 1], never wrapped or clamped
+  for s in -5 18446744073709551616 1.5 1e3 +3 "" 0x10 "7 "; do
+    refuses "seed is an integer in \[0, 2\^64 - 1\]" "$ff" sim --config "$cfg" --runs 1 --seed "$s" --out "$work/s"
+  done
+  [ ! -e "$work/s" ] || fail "a refused seed left output"
+  refuses "seed is an integer" "$ff" synth --config "$cfg" --seed -5 --out "$work/y"
+  refuses "seed is an integer" "$ff" faults --config "$src/configs/faults/nominal.toml" --seed -5 --out "$work/f"
+  refuses "seed is an integer" "$ff" bands --config "$cfg" --seed -5
+  refuses "seed is an integer" "$ff" demo --config "$data/calm.toml" --seed -5
+  refuses "seed \+ 1, is <= 2\^64 - 1" "$ff" sim --config "$cfg" --runs 2 --seed 18446744073709551615 --out "$work/s"
+  expect 0 "seeds 18446744073709551615\.\.18446744073709551615" \
+    "$ff" sim --config "$cfg" --runs 1 --record 0 --seed 18446744073709551615 --out "$work/s"
+  grep -q '"seed": 18446744073709551615' "$work/s/summary.json" || fail "summary.json does not record the seed"
+  ;;
+
+item08_batch_names)  # batch replay of A/run, B/run, C/run_2: three outputs, none lost
+  sim_run "$work/s"
+  mkdir -p "$work/A" "$work/B" "$work/C"
+  cp -r "$work/s/run_0000" "$work/A/run"; cp -r "$work/s/run_0001" "$work/B/run"; cp -r "$work/s/run_0000" "$work/C/run_2"
+  expect 0 "" "$ff" replay --log "$work/A/run" "$work/B/run" "$work/C/run_2" --out "$work/r" --quiet
+  for n in run run_3 run_2; do [ -f "$work/r/$n/replay.csv" ] || fail "no $n/replay.csv"; done
+  [ "$(($(wc -l <"$work/r/batch.csv") - 1))" -eq 3 ] || fail "batch.csv has not 3 rows"
+  cmp -s "$work/r/run/replay.csv" "$work/r/run_2/replay.csv" || fail "A/run and C/run_2 (same data) differ"
+  ;;
+
+item09_no_mixing)  # sim into a directory holding anything: refused before it writes (also after SIGINT)
+  mkdir -p "$work/s"; echo "run,seed" >"$work/s/runs.csv"; mkdir "$work/s/run_0000"
+  before=$(digest "$work/s")
+  refuses "not empty; use --force" "$ff" sim --config "$cfg" --runs 2 --seed 9 --out "$work/s"
+  [ "$(digest "$work/s")" = "$before" ] || fail "a refused sim changed the directory"
+  # A run stopped by SIGINT: no marker, and the next run is refused until --force cleans it.
+  # (A background job of a script ignores SIGINT: restore its default before exec.)
+  python3 -c 'import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); os.execv(sys.argv[1], sys.argv[1:])' \
+    "$ff" sim --config "$cfg" --runs 400 --seed 1 --record 3 --threads 1 --out "$work/i" >/dev/null 2>&1 &
+  pid=$!; sleep 1; kill -INT "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  [ ! -f "$work/i/summary.json" ] || fail "an interrupted sim left summary.json"
+  # Stopped in the Monte Carlo, it wrote nothing; stopped while writing, a rerun is refused.
+  [ ! -e "$work/i" ] || refuses "not empty" "$ff" sim --config "$cfg" --runs 2 --seed 9 --out "$work/i"
+  expect 0 "" "$ff" sim --config "$cfg" --runs 2 --seed 9 --record 1 --out "$work/i" --force
+  [ "$(ls "$work/i" | tr '\n' ' ')" = "run_0000 runs.csv summary.json " ] || fail "forced rerun: $(ls "$work/i")"
+  grep -q '^0,9,' "$work/i/runs.csv" || fail "runs.csv is not the new run's"
+  ;;
+
+item10_force_everywhere)  # detect, pad, faults refuse to overwrite; pad writes nothing before refusing
+  echo "old" >"$work/d.csv"
+  refuses "d.csv: exists; use --force" "$ff" detect --images "$work" --times "$work/t.csv" --out "$work/d.csv"
+  [ "$(cat "$work/d.csv")" = "old" ] || fail "detect changed its earlier output"
+  mkdir "$work/pad"
+  expect 0 "" "$ff" pad --config "$cfg" --out "$work/pad/p.png"
+  before=$(digest "$work/pad")
+  refuses "p.png: exists; use --force" "$ff" pad --config "$cfg" --out "$work/pad/p.png"
+  refuses "dpi" "$ff" pad --config "$cfg" --out "$work/pad/q.png" --dpi 0
+  refuses "same file" "$ff" pad --config "$cfg" --out "$work/pad/q.png" --layout "$work/pad/q.png"
+  refuses "--layout .*p.toml: exists" "$ff" pad --config "$cfg" --out "$work/pad/q.png" --layout "$work/pad/p.toml"
+  [ ! -e "$work/pad/q.png" ] || fail "pad wrote q.png before refusing"
+  [ "$(digest "$work/pad")" = "$before" ] || fail "a refused pad changed a file"
+  expect 0 "" "$ff" pad --config "$cfg" --out "$work/pad/p.png" --force
+  f="$src/configs/faults/nominal.toml"
+  expect 0 "" "$ff" faults --config "$f" --runs 1 --skip-rate-checks --threads 1 --out "$work/f"
+  echo "mine" >"$work/f/notes.md"
+  refuses "faults.(json|md): exists; use --force" "$ff" faults --config "$f" --runs 1 --skip-rate-checks --out "$work/f"
+  expect 0 "" "$ff" faults --config "$f" --runs 1 --skip-rate-checks --threads 1 --out "$work/f" --force
+  [ "$(cat "$work/f/notes.md")" = "mine" ] || fail "faults --force removed another file"
+  refuses "trace.csv: exists" sh -c "echo x >'$work/trace.csv'; '$ff' demo --config '$data/calm.toml' --runs 1 --trace '$work/trace.csv'"
+  ;;
+
+item11_force_exact)  # --force removes exactly the earlier output: no stale datasets, batch.csv, report.json
+  "$ff" sim --config "$cfg" --runs 6 --record 6 --threads 1 --out "$work/s" >/dev/null 2>&1 || fail "sim"
+  expect 0 "" "$ff" sim --config "$cfg" --runs 2 --record 2 --threads 1 --out "$work/s" --force
+  [ "$(ls -d "$work"/s/run_* | wc -l)" -eq 2 ] || fail "stale datasets kept: $(ls "$work/s")"
+  expect 0 "" "$ff" replay --log "$work/s/run_0000" "$work/s/run_0001" --out "$work/r" --quiet
+  [ -f "$work/r/batch.csv" ] || fail "no batch.csv"
+  expect 0 "" "$ff" replay --log "$work/s/run_0000" --out "$work/r" --quiet --force
+  [ ! -e "$work/r/batch.csv" ] && [ ! -e "$work/r/run_0000" ] || fail "replay --force kept the old batch: $(ls "$work/r")"
+  [ -f "$work/r/replay.csv" ] && [ -f "$work/r/scores.json" ] || fail "replay --force: $(ls "$work/r")"
+  # tune --force killed early: the old report.json is gone before anything new is written.
+  mkdir -p "$work/t"
+  (cd "$work/t" && echo '{"old": true}' >report.json && echo old >trace.csv &&
+    printf '# ffibvs tune\nreport.json\ntrace.csv\n' >.ffibvs-tune.manifest)
+  "$ff" tune --config "$src/configs/tune_demo.toml" --out "$work/t" --force >/dev/null 2>&1 &
+  pid=$!; sleep 1.5; kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  [ ! -e "$work/t/report.json" ] || fail "tune --force killed early left the old report.json"
+  [ ! -e "$work/t/trace.csv" ] || [ "$(cat "$work/t/trace.csv")" != old ] || fail "the old trace.csv survived"
+  ;;
+
+config_schema)  # every verb accepts every valid scenario config; check validates what verbs read
+  for c in "$cfg" "$src/configs/faults/camera_lost_6s.toml" "$src/configs/default.toml"; do
+    expect 0 "" "$ff" check --config "$c"
+    expect 0 "" "$ff" pad --config "$c" --out "$work/p_$(basename "$c" .toml).pdf"
+    expect 0 "" "$ff" bands --config "$c"
+    refuses "t.csv" "$ff" detect --config "$c" --images "$work" --times "$work/t.csv" --out "$work/d.csv"
+  done
+  expect 0 "touched down 1/1" "$ff" demo --config "$data/calm.toml" --runs 1
+  expect 0 "a tune config" "$ff" check --config "$src/configs/tune_demo.toml"
+  refuses "this is a tune config" "$ff" sim --config "$src/configs/tune_demo.toml" --out "$work/s"
+  printf 'base = "%s"\n[demo]\nruns = -3\n' "$cfg" >"$work/runs.toml"
+  refuses "runs.toml:3: demo.runs = -3" "$ff" check --config "$work/runs.toml"
+  refuses "runs.toml:3: demo.runs = -3" "$ff" sim --config "$work/runs.toml" --out "$work/s"
+  printf 'base = "%s"\n[pad]\ndictionary = "DICT_BOGUS"\n' "$cfg" >"$work/dict.toml"
+  refuses "dict.toml:3: pad.dictionary" "$ff" check --config "$work/dict.toml"
+  printf 'base = "%s"\n[world.cvode]\nmax_step_s = 1e-300\n' "$cfg" >"$work/cvode.toml"
+  refuses "cvode.toml:3: world.cvode.max_step_s = 1e-300" "$ff" check --config "$work/cvode.toml"
+  refuses "cvode.toml:3: world.cvode.max_step_s" "$ff" sim --config "$work/cvode.toml" --runs 1 --out "$work/s"
+  printf 'base = "%s"\n[vision.detector]\nroi_margin = 1\n' "$cfg" >"$work/vis.toml"
+  for v in "sim --runs 1 --out $work/s" "synth --out $work/y" "bands --views 1" "demo --runs 1" "pad --out $work/v.png"; do
+    # shellcheck disable=SC2086
+    refuses "vis.toml:3: unknown key vision.detector.roi_margin" "$ff" ${v%% *} --config "$work/vis.toml" ${v#* }
+  done
+  [ ! -e "$work/s" ] && [ ! -e "$work/y" ] || fail "a refused config left output"
+  ;;
+
+exit_codes)  # 0/1/2 the same everywhere: an unusable output path is 2 in every verb
+  sim_run "$work/s"
+  echo x >"$work/file"
+  bad="$work/file/sub"  # a path under a file: no directory can be made there
+  refuses "" "$ff" sim --config "$cfg" --runs 1 --out "$bad"
+  refuses "" "$ff" synth --config "$cfg" --duration 5 --out "$bad"
+  refuses "" "$ff" replay --log "$work/s/run_0000" --out "$bad"
+  refuses "" "$ff" import nmea "$data/import/ship.nmea" --out "$bad"
+  refuses "" "$ff" import detections "$data/import/detections_mc.csv" --out "$bad"
+  refuses "" "$ff" faults --config "$src/configs/faults/nominal.toml" --runs 1 --out "$bad"
+  refuses "" "$ff" pad --config "$cfg" --out "$bad/p.png"
+  refuses "" "$ff" bands --config "$cfg" --curve "$bad/c.csv" --heights 1,2 --views 1
+  refuses "" "$ff" demo --config "$data/calm.toml" --runs 1 --trace "$bad/t.csv"
+  refuses "" "$ff" report "$work/s" --out "$bad"
+  refuses "is a file, not a directory" "$ff" sim --config "$cfg" --runs 1 --out "$work/file"
+  refuses "--heights" "$ff" bands --config "$cfg" --curve "$work/c.csv" --heights 5,abc
+  # A Monte Carlo with failed landings is a result (0); --min-success makes it a test (1).
+  printf 'base = "%s"\n[world]\ntimeout_s = 5.0\n' "$cfg" >"$work/short.toml"
+  expect 0 "successes 0" "$ff" sim --config "$work/short.toml" --runs 2 --record 0 --out "$work/m0"
+  expect 1 "below --min-success" "$ff" sim --config "$work/short.toml" --runs 2 --record 0 --out "$work/m1" --min-success 0.5
+  [ -f "$work/m1/summary.json" ] || fail "--min-success: the run's outputs are still complete"
+  expect 0 "" "$ff" sim --config "$cfg" --runs 1 --record 0 --out "$work/m2" --min-success 0
+  for v in nan -0.1 1.5 abc; do refuses "--min-success" "$ff" sim --config "$cfg" --runs 1 --out "$work/m3" --min-success "$v"; done
+  expect 1 "below --min-success" "$ff" faults --config "$src/configs/faults/nominal.toml" --config "$work/short.toml" \
+    --runs 1 --skip-rate-checks --threads 1 --out "$work/f" --min-success 0.5
+  ;;
+
+messages)  # a directory, FIFO or device named as such; a BOM reported as a BOM
+  mkdir "$work/dir.toml"; mkfifo "$work/fifo.toml"
+  refuses "dir.toml: is a directory, not a config file" "$ff" check --config "$work/dir.toml"
+  refuses "fifo.toml: is a FIFO \(named pipe\), not a config file" timeout 10 "$ff" check --config "$work/fifo.toml"
+  refuses "/dev/zero: is a character device, not a config file" timeout 10 "$ff" sim --config /dev/zero --out "$work/s"
+  printf '\xEF\xBB\xBF[ibvs]\nk_per_px = 0.1\n' >"$work/bom.toml"
+  refuses "bom.toml:1: starts with a UTF-8 byte order mark \(BOM\)" "$ff" check --config "$work/bom.toml"
+  ;;
+
+*) fail "no such case" ;;
+esac
+echo "$case_name: ok"
