@@ -5,3 +5,5 @@ add_library(ffibvs_io STATIC config.cpp params_io.cpp trace_io.cpp dataset_write
             output_dir.cpp scenario_io.cpp)
 target_link_libraries(ffibvs_io PUBLIC ffibvs_core ffibvs_stack ffibvs_sim ffibvs_vision
                       PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+# The native ULog reader (docs/ulog.md): self-contained, core and the standard library only.
+target_sources(ffibvs_io PRIVATE ulog.cpp)

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/error.hpp"
+
 namespace ffibvs::sim {
 
 void GpsErrorParams::validate(std::string_view prefix) const {
@@ -35,6 +37,72 @@ const Vec3& GaussMarkov3::next(std::mt19937_64& rng) {
   return v_;
 }
 
+namespace {
+
+const GpsErrorParams& validated(const GpsErrorParams& p, double common_mode_fraction) {
+  p.validate("sensors.gps");
+  check::closed("sensors", "gps_common_mode_fraction", common_mode_fraction, 0.0, 1.0);
+  return p;
+}
+
+}  // namespace
+
+GpsReceiver::GpsReceiver(const GpsErrorParams& p, double common_mode_fraction, std::uint64_t seed)
+    : p_(validated(p, common_mode_fraction)),
+      w_own_(std::sqrt(1.0 - common_mode_fraction)),
+      w_common_(std::sqrt(common_mode_fraction)),
+      rng_(seed),
+      own_(p_, 1.0 / p_.rate_hz, rng_) {}
+
+Vec3 GpsReceiver::standard_normal3() {
+  // Sequenced z, y, x: the order in which GCC evaluated the arguments of the former
+  // Vec3(n(), n(), n()) (unspecified in C++), kept so that the simulator's outputs did not move
+  // and are now the same under any compiler.
+  const double z = n01_(rng_);
+  const double y = n01_(rng_);
+  const double x = n01_(rng_);
+  return Vec3(x, y, z);
+}
+
+void GpsReceiver::measure(double t, const Vec3& p_W_m, const Vec3& v_W_mps, CommonGpsError& common,
+                          Vec3& p_meas_W_m, Vec3& v_meas_W_mps) {
+  const Vec3 own = own_.next(rng_);
+  const Vec3 dv = standard_normal3();
+  p_meas_W_m = p_W_m + w_own_ * own + w_common_ * common.at(t);
+  v_meas_W_mps = v_W_mps + p_.sigma_vel_mps * dv;
+}
+
+ShipNavSensor::ShipNavSensor(const GpsErrorParams& gps, double heading_noise_rad,
+                             double common_mode_fraction, std::uint64_t seed)
+    : gps_(gps, common_mode_fraction, seed), heading_noise_rad_(heading_noise_rad) {
+  check::non_negative("sensors.ship_nav", "heading_noise_rad", heading_noise_rad);
+}
+
+stack::ShipNavSample ShipNavSensor::sample(double t, const DeckState& d, CommonGpsError& common) {
+  stack::ShipNavSample s;
+  s.t_s = t;
+  gps_.measure(t, d.p_W_pad_m, d.v_W_pad_mps, common, s.p_W_m, s.v_W_mps);
+  s.heading_rad = wrap_pi(d.attitude_rad.yaw + heading_noise_rad_ * gps_.standard_normal());
+  return s;
+}
+
+UavNavSensor::UavNavSensor(const GpsErrorParams& gps, double attitude_noise_rad,
+                           double common_mode_fraction, std::uint64_t seed)
+    : gps_(gps, common_mode_fraction, seed), attitude_noise_rad_(attitude_noise_rad) {
+  check::non_negative("sensors.uav_nav", "attitude_noise_rad", attitude_noise_rad);
+}
+
+stack::UavNavSample UavNavSensor::sample(double t, const Vec3& p_W_m, const Vec3& v_W_mps,
+                                         const Euler& a, CommonGpsError& common) {
+  stack::UavNavSample u;
+  u.t_s = t;
+  gps_.measure(t, p_W_m, v_W_mps, common, u.p_W_m, u.v_W_mps);
+  const Vec3 da = gps_.standard_normal3();
+  const double s = attitude_noise_rad_;
+  u.attitude_rad = Euler{a.roll + s * da.x(), a.pitch + s * da.y(), wrap_pi(a.yaw + s * da.z())};
+  return u;
+}
+
 void FeatureCameraParams::validate(std::string_view prefix) const {
   check::open(prefix, "rate_hz", rate_hz, 0.0, 1000.0);
   check::closed(prefix, "latency_s", latency_s, 0.0, 10.0);
@@ -59,15 +127,14 @@ bool FeatureCamera::capture(double t_s, const pad::PadLayout& pad, const DeckSta
   std::normal_distribution<double> n(0.0, 1.0);
   const Mat3 R_C_W = (R_W_B * R_B_C_).transpose();
   const Vec3 p_W_cam = p_W_uav_m + R_W_B * p_B_cam_;
-  static constexpr double sx[4] = {1, 1, -1, -1}, sy[4] = {-1, 1, 1, -1};  // TL, TR, BR, BL in D
   for (const pad::Tag& tag : pad.tags) {
     pad::Detection det;
     det.id = tag.id;
     bool ok = true;
     double side_px = 1e300;
+    const std::array<Vec2, 4> c_D = pad::tag_corners_D_m(tag);  // TL, TR, BR, BL
     for (int k = 0; k < 4 && ok; ++k) {
-      const Vec3 p_D(tag.centre_D_m.x() + 0.5 * tag.size_m * sx[k],
-                     tag.centre_D_m.y() + 0.5 * tag.size_m * sy[k], 0.0);
+      const Vec3 p_D(c_D[static_cast<std::size_t>(k)].x(), c_D[static_cast<std::size_t>(k)].y(), 0.0);
       const Vec3 p_C = R_C_W * (d.p_W_pad_m + d.R_W_D * p_D - p_W_cam);
       Vec2 px = Vec2::Zero();
       ok = cam_.project(p_C, px) && cam_.in_image(px);
@@ -79,7 +146,13 @@ bool FeatureCamera::capture(double t_s, const pad::PadLayout& pad, const DeckSta
                                    det.corners_px[static_cast<std::size_t>(k)]).norm());
     if (side_px < p_.min_tag_px) continue;
     if (p_.pixel_noise_px > 0.0)
-      for (auto& c : det.corners_px) c += p_.pixel_noise_px * Vec2(n(rng), n(rng));
+      for (auto& c : det.corners_px) {
+        // Sequenced y, x: GCC's evaluation order of the former Vec2(n(), n()) (unspecified in
+        // C++), so the outputs did not move and no longer depend on the compiler.
+        const double dy = n(rng);
+        const double dx = n(rng);
+        c += p_.pixel_noise_px * Vec2(dx, dy);
+      }
     out.add(det);
   }
   return true;
