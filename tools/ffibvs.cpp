@@ -2,6 +2,7 @@
 // and turns errors into messages and exit codes (docs/verbs.md, "Exit codes"): bad usage, input
 // or output path 2; any other failure 1.
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <stdexcept>
@@ -11,6 +12,11 @@
 
 int main(int argc, char** argv) {
   using namespace ffibvs::tools;
+  // Video files are read by OpenCV's FFmpeg backend, quietly: a file that is not a video gives
+  // our one-line error, not FFmpeg's log and GStreamer's exceptions (docs/verbs.md, "Messages").
+  // A value the user set is kept.
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);  // AV_LOG_QUIET
+  setenv("OPENCV_VIDEOIO_PRIORITY_GSTREAMER", "0", 0);
   CLI::App app{"ffibvs " FFIBVS_VERSION
                ": vision-based autonomous landing of multirotors on a moving ship deck "
                "(FF-IBVS, constant-crackle Kalman filters, landing state machine)"};

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "core/file_kind.hpp"
+
 namespace ffibvs::io {
 
 struct Config::Impl {
@@ -64,8 +66,7 @@ std::string slurp(const std::filesystem::path& file) {
 }
 
 toml::table parse_toml(const std::string& text, const std::string& source) {
-  if (text.rfind("\xEF\xBB\xBF", 0) == 0)
-    throw ConfigError(source + ":1: starts with a UTF-8 byte order mark (BOM); save the file as UTF-8 without a BOM");
+  if (file_kind::starts_with_bom(text)) throw ConfigError(source + ":1: " + file_kind::kBomProblem);
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
@@ -94,15 +95,7 @@ constexpr int kMaxBaseDepth = 8;
 toml::table load_merged(const std::filesystem::path& file, std::vector<std::filesystem::path>& chain,
                         std::string* own_text = nullptr, bool* had_base = nullptr) {
   std::error_code ec;
-  const auto st = std::filesystem::status(file, ec);
-  if (!std::filesystem::is_regular_file(st)) {
-    // A directory, a FIFO or a device is named as such (a FIFO would block a read, /dev/zero never end).
-    const std::string what = !std::filesystem::exists(st)           ? "no such config file"
-                             : std::filesystem::is_directory(st)    ? "is a directory, not a config file"
-                             : std::filesystem::is_fifo(st)         ? "is a FIFO (named pipe), not a config file"
-                             : std::filesystem::is_character_file(st) ? "is a character device, not a config file"
-                             : std::filesystem::is_block_file(st)   ? "is a block device, not a config file"
-                                                                    : "is not a regular file, not a config file";
+  if (const std::string what = file_kind::problem(file, "config file"); !what.empty()) {
     if (chain.empty()) throw ConfigError(file.string() + ": " + what);
     throw ConfigError(chain.back().string() + ": base = \"" + file.string() + "\": " + what);
   }

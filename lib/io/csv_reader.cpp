@@ -1,5 +1,7 @@
 #include "io/csv_reader.hpp"
 
+#include "core/file_kind.hpp"
+
 // csv.h copies file names into fixed 256-byte buffers with strncpy (its own error messages, which
 // we replace): GCC's truncation warning fires where that code is inlined into this file.
 #pragma GCC diagnostic ignored "-Wstringop-truncation"
@@ -154,6 +156,8 @@ CsvCore::CsvCore(const std::filesystem::path& file, const std::string_view* colu
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.file = file.string();
+  if (const std::string what = file_kind::problem(file, "CSV file"); !what.empty())
+    throw CsvError(m.file, 0, "", what + (what.rfind("no such", 0) == 0 ? " (missing stream?)" : ""));
   {
     std::ifstream f(file, std::ios::binary | std::ios::ate);
     if (!f) throw CsvError(m.file, 0, "", "cannot open file (missing stream?)");
@@ -180,6 +184,8 @@ CsvCore::CsvCore(const std::filesystem::path& file, const std::string_view* colu
   }
   m.line = 1;
   if (!header) throw CsvError(m.file, 1, "", "header missing");
+  if (file_kind::starts_with_bom(header))
+    throw CsvError(m.file, 1, "", file_kind::kBomProblem);
   std::vector<std::string> file_cols;
   {
     std::string_view h(header);

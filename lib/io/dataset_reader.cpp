@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/plausible.hpp"
 #include "io/csv_reader.hpp"
 #include "io/log_format.hpp"
 
@@ -41,17 +43,35 @@ struct TimeCheck {
   }
 };
 
+/// Cell col as a finite number within the plausibility bound (core/plausible.hpp), else CsvError.
+template <class R>
+double bounded(const R& r, std::size_t col, double limit, const char* unit) {
+  const double v = r.number(col);
+  if (const std::string why = plausible::why_not(v, limit, unit); !why.empty()) r.fail(col, why);
+  return v;
+}
+template <class R> double time_cell(const R& r, std::size_t c) { return bounded(r, c, plausible::kTime_s, "s"); }
+template <class R> Vec3 position(const R& r, std::size_t c) {
+  return Vec3(bounded(r, c, plausible::kPosition_m, "m"), bounded(r, c + 1, plausible::kPosition_m, "m"),
+              bounded(r, c + 2, plausible::kDown_m, "m"));
+}
+template <class R> Vec3 velocity(const R& r, std::size_t c) {
+  return Vec3(bounded(r, c, plausible::kSpeed_mps, "m/s"), bounded(r, c + 1, plausible::kSpeed_mps, "m/s"),
+              bounded(r, c + 2, plausible::kSpeed_mps, "m/s"));
+}
+template <class R> double angle(const R& r, std::size_t c) { return bounded(r, c, plausible::kAngle_rad, "rad"); }
+
 void read_ship_nav(const fs::path& file, Dataset& d) {
   CsvReader<logfmt::kShipNavColumns.size()> r(file, logfmt::kShipNavColumns);
   TimeCheck tc;
   while (r.next_row()) {
     stack::Received<stack::ShipNavSample> x;
-    x.m.t_s = r.number(0);
-    x.t_rx_s = r.number(1);
+    x.m.t_s = time_cell(r, 0);
+    x.t_rx_s = time_cell(r, 1);
     tc(r, 0, 1, x.m.t_s, x.t_rx_s);
-    x.m.p_W_m = Vec3(r.number(2), r.number(3), r.number(4));
-    x.m.v_W_mps = Vec3(r.number(5), r.number(6), r.number(7));
-    x.m.heading_rad = r.number(8);
+    x.m.p_W_m = position(r, 2);
+    x.m.v_W_mps = velocity(r, 5);
+    x.m.heading_rad = angle(r, 8);
     d.ship_nav.push_back(x);
   }
 }
@@ -61,12 +81,12 @@ void read_uav_nav(const fs::path& file, Dataset& d) {
   TimeCheck tc;
   while (r.next_row()) {
     stack::Received<stack::UavNavSample> x;
-    x.m.t_s = r.number(0);
-    x.t_rx_s = r.number(1);
+    x.m.t_s = time_cell(r, 0);
+    x.t_rx_s = time_cell(r, 1);
     tc(r, 0, 1, x.m.t_s, x.t_rx_s);
-    x.m.p_W_m = Vec3(r.number(2), r.number(3), r.number(4));
-    x.m.v_W_mps = Vec3(r.number(5), r.number(6), r.number(7));
-    x.m.attitude_rad = Euler{r.number(8), r.number(9), r.number(10)};
+    x.m.p_W_m = position(r, 2);
+    x.m.v_W_mps = velocity(r, 5);
+    x.m.attitude_rad = Euler{angle(r, 8), angle(r, 9), angle(r, 10)};
     d.uav_nav.push_back(x);
   }
 }
@@ -77,7 +97,7 @@ void read_detections(const fs::path& file, Dataset& d) {
   bool open = false;  // a frame is being filled
   bool empty_frame = false;
   while (r.next_row()) {
-    const double t = r.number(0), rx = r.number(1);
+    const double t = time_cell(r, 0), rx = time_cell(r, 1);
     const long long id = r.integer(2);
     if (open && t == d.camera.back().m.t_s) {  // another row of the same frame
       if (rx != d.camera.back().t_rx_s) r.fail(1, "rows of one frame differ in reception time");
@@ -106,7 +126,9 @@ void read_detections(const fs::path& file, Dataset& d) {
       r.fail(2, "more than " + std::to_string(pad::kMaxTags) + " tags in one frame");
     pad::Detection det;
     det.id = static_cast<int>(id);
-    for (std::size_t k = 0; k < 4; ++k) det.corners_px[k] = Vec2(r.number(3 + 2 * k), r.number(4 + 2 * k));
+    for (std::size_t k = 0; k < 4; ++k)
+      det.corners_px[k] = Vec2(bounded(r, 3 + 2 * k, plausible::kPixel_px, "px"),
+                               bounded(r, 4 + 2 * k, plausible::kPixel_px, "px"));
     frame.add(det);
   }
 }
@@ -174,22 +196,28 @@ void read_touchdown(const fs::path& file, Dataset& d) {
   } catch (const std::exception& e) {
     throw InputError(file.string() + ": not valid JSON: " + e.what());
   }
-  const auto num = [&](const char* key) {
+  if (!j.is_object()) throw InputError(file.string() + ": not a JSON object");
+  // A number within its plausible range; `min` the smallest it may be (a distance is >= 0).
+  const auto num = [&](const char* key, double limit, const char* unit, double min) {
     if (!j.contains(key)) return std::nan("");
     if (!j[key].is_number()) throw InputError(file.string() + ": '" + key + "' is not a number");
     const double v = j[key].get<double>();
-    if (!std::isfinite(v)) throw InputError(file.string() + ": '" + key + "' is not finite");
+    if (const std::string why = plausible::why_not(v, limit, unit); !why.empty())
+      throw InputError(file.string() + ": '" + key + "' = " + why);
+    if (v < min) throw InputError(file.string() + ": '" + key + "' = " + check::fmt(v) + ": allowed >= " + check::fmt(min));
     return v;
   };
+  const double any = -std::numeric_limits<double>::infinity();
   TouchdownLog td;
   if (!j.contains("touchdown") || !j["touchdown"].is_boolean())
     throw InputError(file.string() + ": 'touchdown' (true/false) missing");
   td.touchdown = j["touchdown"].get<bool>();
   if (td.touchdown) {
-    td.t_s = num("t_touchdown_s");
-    td.p_D_m = Vec2(num("touchdown_x_D_m"), num("touchdown_y_D_m"));
-    td.error_m = num("touchdown_error_m");
-    td.vz_rel_mps = num("vz_rel_mps");
+    td.t_s = num("t_touchdown_s", plausible::kTime_s, "s", any);
+    td.p_D_m = Vec2(num("touchdown_x_D_m", plausible::kPosition_m, "m", any),
+                    num("touchdown_y_D_m", plausible::kPosition_m, "m", any));
+    td.error_m = num("touchdown_error_m", plausible::kPosition_m, "m", 0.0);
+    td.vz_rel_mps = num("vz_rel_mps", plausible::kSpeed_mps, "m/s", any);
   }
   d.touchdown = td;
 }

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/plausible.hpp"
 #include "io/csv_reader.hpp"
 #include "io/log_format.hpp"
 
@@ -60,6 +61,19 @@ long long add_us(long long a, long long b, const std::string& file) {
                      " us overflows)");
   return d;
 }
+/// "" for a position on Earth, else what is wrong: latitude outside [-90, 90] deg, longitude outside
+/// [-180, 180] deg, an altitude beyond plausible::kDown_m, or a non-finite value.
+std::string geodetic_problem(const Geodetic& g) {
+  if (!(std::abs(g.lat_deg) <= 90.0)) return "latitude " + check::fmt(g.lat_deg) + " deg outside [-90, 90]";
+  if (!(std::abs(g.lon_deg) <= 180.0)) return "longitude " + check::fmt(g.lon_deg) + " deg outside [-180, 180]";
+  if (const std::string w = plausible::why_not(g.alt_m, plausible::kDown_m, "m"); !w.empty()) return "altitude " + w;
+  return {};
+}
+/// A time [s] relative to the import's clock origin within plausible::kTime_s, else "" -> reason.
+std::string time_problem(double t_s) {
+  const std::string w = plausible::why_not(t_s, plausible::kTime_s, "s");
+  return w.empty() ? w : "time " + w + " (a timestamp far from the log's first one)";
+}
 /// A JSON integer that fits long long (get<long long>() of a float or of a larger unsigned
 /// would be undefined behaviour or a silent wrap).
 long long json_integer(const nlohmann::json& v, const char* key) {
@@ -83,6 +97,7 @@ ImportFrame read_import_frame(const fs::path& dir) {
     if (j.contains("origin")) {
       const auto& o = j["origin"];
       f.origin = Geodetic{o.at("lat_deg").get<double>(), o.at("lon_deg").get<double>(), o.at("alt_m").get<double>()};
+      if (const std::string w = geodetic_problem(*f.origin); !w.empty()) throw std::invalid_argument("origin: " + w);
     }
     if (j.contains("t0_us")) f.t0_us = json_integer(j["t0_us"], "t0_us");
     if (j.contains("utc_minus_clock_us")) f.utc_minus_clock_us = json_integer(j["utc_minus_clock_us"], "utc_minus_clock_us");
@@ -208,6 +223,7 @@ NmeaCheck check_nmea(std::string_view line, NmeaSentence& out) {
 
 std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in, ImportFrame& frame,
                                                                const NmeaOptions& options, ImportStats& st) {
+  plausible::latency("rx_latency_s", options.rx_latency_s);
   std::vector<Epoch> epochs;
   std::optional<Epoch> cur;
   const auto timed = [&](double sod) -> Epoch& {
@@ -349,8 +365,8 @@ std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in,
       if (!have_first) t_first = abs_s, have_first = true;
       t = abs_s - t_first;
     }
-    if (!out.empty() && !(t > out.back().m.t_s)) {
-      ++st.malformed;  // time not increasing: never guessed
+    if ((!out.empty() && !(t > out.back().m.t_s)) || !time_problem(t).empty()) {
+      ++st.malformed;  // time not increasing, or implausibly far from the clock origin: never guessed
       continue;
     }
     if (!ltp) {
@@ -416,7 +432,12 @@ std::vector<Attitude> read_attitude(const fs::path& file) {
   while (r.next_row()) {
     const long long t = r.integer(0);
     if (!v.empty() && t < v.back().t_us) r.fail(0, "timestamp goes backwards");
-    v.push_back({t, euler_from_q(r.number(1), r.number(2), r.number(3), r.number(4))});
+    const double w = r.number(1), x = r.number(2), y = r.number(3), z = r.number(4);
+    const double n = std::sqrt(w * w + x * x + y * y + z * z);
+    if (!(std::abs(n - 1.0) <= 0.01))
+      r.fail(1, "quaternion (" + check::fmt(w) + ", " + check::fmt(x) + ", " + check::fmt(y) + ", " + check::fmt(z) +
+                    ") of norm " + check::fmt(n) + ": not a rotation (norm 1)");
+    v.push_back({t, euler_from_q(w, x, y, z)});
   }
   if (v.empty()) throw CsvError(file.string(), 0, "", "no attitude rows");
   return v;
@@ -456,6 +477,7 @@ std::vector<GpsRow> read_gps(const fs::path& file, ImportStats* st) {
     if (new_fields) g.g = Geodetic{r.number(4), r.number(5), r.number(6)};
     else g.g = Geodetic{static_cast<double>(r.integer(1)) * 1e-7, static_cast<double>(r.integer(2)) * 1e-7,
                         static_cast<double>(r.integer(3)) * 1e-3};
+    if (const std::string w = geodetic_problem(g.g); !w.empty()) r.fail(new_fields ? 4 : 1, w);
     g.v_ned = Vec3(r.number(7), r.number(8), r.number(9));
     g.utc_us = r.has_column(11) && !r.empty(11) ? r.integer(11) : 0;
     v.push_back(g);
@@ -477,6 +499,8 @@ std::optional<long long> utc_offset(const std::vector<GpsRow>& g, const fs::path
 }  // namespace
 
 Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
+  plausible::latency("link_latency_s", o.link_latency_s);
+  if (o.ship_clock_offset_s) check::closed("", "ship_clock_offset_s", *o.ship_clock_offset_s, -1e9, 1e9);
   Px4Import res;
   const std::vector<Attitude> att = read_attitude(require_topic(o.uav_prefix, "vehicle_attitude", o.instance));
   {
@@ -495,7 +519,11 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
         ++res.uav_stats.invalid_rows;
         continue;
       }
-      if (!frame.origin) frame.origin = Geodetic{r.number(10), r.number(11), r.number(12)};
+      if (!frame.origin) {
+        const Geodetic ref{r.number(10), r.number(11), r.number(12)};
+        if (const std::string w = geodetic_problem(ref); !w.empty()) r.fail(10, "reference (ref_lat, ref_lon, ref_alt): " + w);
+        frame.origin = ref;
+      }
       if (!frame.t0_us) frame.t0_us = t_us;
       if (!res.uav_nav.empty()) {
         if (t_us < last_sample) r.fail(1, "sample time goes backwards");
@@ -508,6 +536,8 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
       stack::Received<stack::UavNavSample> x;
       x.m.t_s = static_cast<double>(sub_us(t_us, *frame.t0_us, r.file(), r.line())) * 1e-6;
       x.t_rx_s = std::max(x.m.t_s, static_cast<double>(sub_us(t_rx_us, *frame.t0_us, r.file(), r.line())) * 1e-6);
+      if (const std::string w = time_problem(x.m.t_s); !w.empty()) r.fail(1, w);
+      if (const std::string w = time_problem(x.t_rx_s); !w.empty()) r.fail(0, w);
       x.m.p_W_m = Vec3(r.number(2), r.number(3), r.number(4));
       x.m.v_W_mps = Vec3(r.number(5), r.number(6), r.number(7));
       x.m.attitude_rad = attitude_at(att, t_us, ia);
@@ -548,6 +578,8 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
       x.m.t_s = static_cast<double>(sub_us(add_us(r.t_us, ship_to_uav_us, gfile->string()), *frame.t0_us,
                                            gfile->string())) * 1e-6;
       x.t_rx_s = x.m.t_s + o.link_latency_s;
+      if (const std::string w = time_problem(x.m.t_s); !w.empty())
+        throw InputError(gfile->string() + ": timestamp " + std::to_string(r.t_us) + " us: " + w);
       x.m.p_W_m = ltp.ned_m(r.g);
       x.m.v_W_mps = r.v_ned;
       x.m.heading_rad = attitude_at(ship_att, r.t_us, ia).yaw;
@@ -603,6 +635,7 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
 
 std::vector<stack::Received<stack::CameraFrame>> import_detections(const fs::path& file, ImportFrame& frame,
                                                                    double rx_latency_s, ImportStats& st) {
+  plausible::latency("rx_latency_s", rx_latency_s);
   const auto& cols = kMissionDetectionsColumns;
   CsvReader<11> r(file, cols, false, true);
   for (std::size_t i = 0; i < 10; ++i)
@@ -620,6 +653,8 @@ std::vector<stack::Received<stack::CameraFrame>> import_detections(const fs::pat
     const double rx =
         has_rx ? static_cast<double>(sub_us(r.integer(10), *frame.t0_us, r.file(), r.line())) * 1e-6 : t + rx_latency_s;
     if (out.empty() || t_us != t_prev) {
+      if (const std::string w = time_problem(t); !w.empty()) r.fail(0, w);
+      if (const std::string w = time_problem(rx); !w.empty()) r.fail(10, w);
       if (!out.empty() && t_us < t_prev) r.fail(0, "time goes backwards");
       if (rx < t) r.fail(10, "reception before exposure");
       if (!out.empty() && rx < out.back().t_rx_s) r.fail(10, "reception time goes backwards");

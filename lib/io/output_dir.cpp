@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/file_kind.hpp"
 #include "io/dataset_writer.hpp"
 
 namespace ffibvs::io {
@@ -16,20 +17,6 @@ namespace {
 constexpr std::string_view kManifestHead = "# ffibvs ";
 
 std::string partial_of(const fs::path& p) { return p.string() + ".partial"; }
-
-/// What a path that exists is, for messages ("a directory", "a FIFO", ...).
-std::string kind_of(const fs::file_status& st) {
-  switch (st.type()) {
-    case fs::file_type::regular: return "a file";
-    case fs::file_type::directory: return "a directory";
-    case fs::file_type::fifo: return "a FIFO";
-    case fs::file_type::character: return "a character device";
-    case fs::file_type::block: return "a block device";
-    case fs::file_type::socket: return "a socket";
-    case fs::file_type::symlink: return "a symbolic link";
-    default: return "not a regular file";
-  }
-}
 
 /// A manifest entry must stay inside the directory: relative, no "..", not the manifest itself.
 bool plain_relative(const std::string& e) {
@@ -70,7 +57,7 @@ OutputDir OutputDir::open(const fs::path& dir, Spec spec) {
   const fs::file_status st = fs::status(dir, ec);
   if (!fs::exists(st)) return o;
   if (!fs::is_directory(st))
-    throw InputError(d + ": is " + kind_of(st) + ", not a directory (the output must be a directory)");
+    throw InputError(d + ": is " + file_kind::name(st) + ", not a directory (the output must be a directory)");
   const fs::path manifest = dir / manifest_name(o.spec_.verb);
   // Earlier entries of this verb: only whole lines, each a plain path inside the directory.
   if (fs::exists(manifest)) {
@@ -211,7 +198,7 @@ OutputFiles OutputFiles::open(std::vector<fs::path> files, std::vector<std::stri
     std::error_code ec;
     const fs::file_status st = fs::status(f, ec);
     if (fs::is_directory(st)) throw InputError(name + ": is a directory, not a file");
-    if (fs::exists(st) && !fs::is_regular_file(st)) throw InputError(name + ": is " + kind_of(st) + ", not a file");
+    if (fs::exists(st) && !fs::is_regular_file(st)) throw InputError(name + ": is " + file_kind::name(st) + ", not a file");
     if (fs::exists(st) && !force) throw InputError(name + ": exists; use --force to replace it");
     const fs::path parent = f.parent_path();
     if (!parent.empty() && fs::exists(parent) && !fs::is_directory(parent))

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "core/plausible.hpp"
 #include "io/csv_reader.hpp"
 #include "io/internal/config_read.hpp"
 #include "io/log_format.hpp"
@@ -73,7 +74,16 @@ std::vector<sim::ShipTrackSample> read_ship_track_csv(const std::filesystem::pat
   std::vector<sim::ShipTrackSample> out;
   while (in.next_row()) {
     double v[10];
-    for (std::size_t i = 0; i < 10; ++i) v[i] = finite_cell(in, i);
+    // Finite, and plausible (core/plausible.hpp): t; n, e, d; vn, ve, vd; roll, pitch, yaw.
+    static constexpr double kLimit[10] = {plausible::kTime_s,   plausible::kPosition_m, plausible::kPosition_m,
+                                          plausible::kDown_m,   plausible::kSpeed_mps,  plausible::kSpeed_mps,
+                                          plausible::kSpeed_mps, plausible::kAngle_rad, plausible::kAngle_rad,
+                                          plausible::kAngle_rad};
+    static constexpr const char* kUnit[10] = {"s", "m", "m", "m", "m/s", "m/s", "m/s", "rad", "rad", "rad"};
+    for (std::size_t i = 0; i < 10; ++i) {
+      v[i] = finite_cell(in, i);
+      if (const std::string why = plausible::why_not(v[i], kLimit[i], kUnit[i]); !why.empty()) in.fail(i, why);
+    }
     sim::ShipTrackSample s;
     s.t_s = v[0];
     s.p_W_m = Vec3(v[1], v[2], v[3]);

@@ -171,11 +171,45 @@ void replay_loop(const stack::StackParams& params, const Dataset& d, const Repla
   }
 }
 
+/// The bounds of a grid replay (ReplayOptions::max_span_s, max_gap_s): every reception time in
+/// order, each named by its stream and row; the first violation is an InputError.
+void check_grid_bounds(const Dataset& d, const ReplayOptions& o, double t_end) {
+  struct Rx {
+    double t;
+    const char* file;
+    std::size_t row;  // 1-based data row (ship/UAV nav: line row + 1; detections: the frame's index)
+  };
+  std::vector<Rx> rx;
+  rx.reserve(d.ship_nav.size() + d.uav_nav.size() + d.camera.size());
+  for (std::size_t i = 0; i < d.ship_nav.size(); ++i) rx.push_back({d.ship_nav[i].t_rx_s, "ship_nav.csv row", i + 1});
+  for (std::size_t i = 0; i < d.uav_nav.size(); ++i) rx.push_back({d.uav_nav[i].t_rx_s, "uav_nav.csv row", i + 1});
+  for (std::size_t i = 0; i < d.camera.size(); ++i) rx.push_back({d.camera[i].t_rx_s, "detections.csv frame", i + 1});
+  std::stable_sort(rx.begin(), rx.end(), [](const Rx& a, const Rx& b) { return a.t < b.t; });
+  const std::string log = "replay of '" + d.name + "': ";
+  const auto name = [](const Rx& r) { return std::string(r.file) + " " + std::to_string(r.row); };
+  if (!(t_end <= o.max_span_s)) {
+    const std::string who = !rx.empty() && rx.back().t == t_end ? name(rx.back()) + " (t_rx_s = " + check::fmt(t_end) + ")"
+                                                                : "the end time " + check::fmt(t_end) + " s";
+    throw InputError(log + who + ": the log spans " + check::fmt(t_end) + " s from t = 0, more than max_span_s = " +
+                     check::fmt(o.max_span_s) + " s (replay --max-span-s)");
+  }
+  for (std::size_t i = 0; i < rx.size(); ++i) {
+    const double prev = i > 0 ? rx[i - 1].t : 0.0;
+    if (!(rx[i].t - prev <= o.max_gap_s))
+      throw InputError(log + name(rx[i]) + " (t_rx_s = " + check::fmt(rx[i].t) + "): " + check::fmt(rx[i].t - prev) +
+                       " s without any measurement since " +
+                       (i > 0 ? name(rx[i - 1]) + " (t_rx_s = " + check::fmt(prev) + ")" : std::string("t = 0")) +
+                       ", more than max_gap_s = " + check::fmt(o.max_gap_s) + " s (replay --max-gap-s)");
+  }
+}
+
 }  // namespace
 
 void ReplayOptions::validate(std::string_view prefix) const {
   check::positive(prefix, "control_rate_hz", control_rate_hz);
   if (!std::isnan(t_end_s)) check::finite(prefix, "t_end_s", t_end_s);
+  check::positive(prefix, "max_span_s", max_span_s);
+  check::positive(prefix, "max_gap_s", max_gap_s);
   if (!(band_probability > 0.0 && band_probability < 1.0))
     throw InvalidParameter(check::join_key(prefix, "band_probability"), check::fmt(band_probability), "(0, 1)");
 }
@@ -201,6 +235,7 @@ std::vector<double> replay_ticks(const Dataset& d, const ReplayOptions& o) {
   // measurement is given to the stack (reception times fall between ticks).
   const bool to_last_rx = std::isnan(o.t_end_s);
   const double t_end = to_last_rx ? d.last_rx_s() : o.t_end_s;
+  check_grid_bounds(d, o, t_end);
   for (long k = 0;; ++k) {
     const double tk = static_cast<double>(k) / o.control_rate_hz;  // as run_world
     if (tk > t_end + stack::kFeedTolerance_s) {

@@ -41,6 +41,11 @@ struct ReplayOptions {
   double t_end_s = std::nan("");
   /// State to start in; nullopt: the log's start state (events.csv), else Rendezvous.
   std::optional<mission::State> start_state;
+  /// Grid ticks: the longest span of a log replayed, from t = 0 to its last tick [s] (4 h).
+  double max_span_s = 14400.0;
+  /// Grid ticks: the longest time without any measurement, from t = 0 to the first one or
+  /// between two receptions [s]. A log beyond either bound is refused (InputError naming the row).
+  double max_gap_s = 60.0;
   /// Probability mass of the two-sided chi-square band for the NIS/NEES "in band" fractions.
   double band_probability = 0.95;
   /// Throws InvalidParameter naming prefix.field.

@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "io/config.hpp"
+#include "io/dataset_reader.hpp"
 #include "io/output_dir.hpp"
 #include "io/log_format.hpp"
 #include "io/params_io.hpp"
@@ -458,6 +459,9 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
     p.config_origin = "not needed";
   }
   res.paper_scenario = p.paper && res.kind == RunKind::Sim;
+  // The dataset the figures show is read as replay reads it: a truncated or bad file is an error
+  // naming it (exit 2), never figures drawn from part of it.
+  if (dataset) (void)io::read_dataset(*dataset, /*require_detections=*/false);
 
   // Inputs of the plot script.
   out.begin();  // the earlier report.md goes first

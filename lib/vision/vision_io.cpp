@@ -13,6 +13,8 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
+#include "core/file_kind.hpp"
+#include "core/plausible.hpp"
 #include "io/log_format.hpp"  // header only: the detections columns (no link dependency)
 
 namespace ffibvs::vision {
@@ -65,13 +67,13 @@ int parse_int(const std::string& s, const std::string& file, int line, const std
 }
 
 std::string read_text(const fs::path& file, const char* what) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) throw InputError(file.string() + ": no such " + what);
+  if (const std::string why = file_kind::problem(file, what); !why.empty()) throw InputError(file.string() + ": " + why);
   std::ifstream f(file, std::ios::binary);
   if (!f) throw InputError(file.string() + ": cannot open");
   std::ostringstream s;
   s << f.rdbuf();
   if (f.bad()) throw InputError(file.string() + ": read failed");
+  if (file_kind::starts_with_bom(s.str())) throw InputError(file.string() + ":1: " + file_kind::kBomProblem);
   return s.str();
 }
 
@@ -134,13 +136,28 @@ FrameTimes read_frame_times(const fs::path& file) {
     if (f.size() != header.size())
       throw InputError(where(name, ln) + ": " + std::to_string(f.size()) + " fields, the header has " +
                        std::to_string(header.size()));
+    // The stream rule of a dataset's frames (docs/log-format.md): t_s strictly increasing,
+    // t_rx_s non-decreasing and never before t_s, so detect never writes what replay refuses.
     const double t = parse_number(f[static_cast<std::size_t>(c_t)], name, ln, "t_s");
-    if (!ft.t_s.empty() && t < ft.t_s.back())
-      throw InputError(where(name, ln) + ": t_s: " + check::fmt(t) + " is before the previous row's " +
+    if (!ft.t_s.empty() && !(t > ft.t_s.back()))
+      throw InputError(where(name, ln) + ": t_s: " + check::fmt(t) +
+                       (t == ft.t_s.back() ? " repeats" : " is before") + " the previous row's " +
                        check::fmt(ft.t_s.back()));
+    if (!(std::abs(t) <= plausible::kTime_s))
+      throw InputError(where(name, ln) + ": t_s: " + plausible::why_not(t, plausible::kTime_s, "s"));
     ft.t_s.push_back(t);
     ft.line.push_back(ln);
-    if (c_rx >= 0) ft.t_rx_s.push_back(parse_number(f[static_cast<std::size_t>(c_rx)], name, ln, "t_rx_s"));
+    if (c_rx >= 0) {
+      const double rx = parse_number(f[static_cast<std::size_t>(c_rx)], name, ln, "t_rx_s");
+      if (rx < t)
+        throw InputError(where(name, ln) + ": t_rx_s: " + check::fmt(rx) + " is before the frame's t_s " + check::fmt(t));
+      if (!ft.t_rx_s.empty() && rx < ft.t_rx_s.back())
+        throw InputError(where(name, ln) + ": t_rx_s: " + check::fmt(rx) + " is before the previous row's " +
+                         check::fmt(ft.t_rx_s.back()));
+      if (!(rx <= plausible::kTime_s))
+        throw InputError(where(name, ln) + ": t_rx_s: " + plausible::why_not(rx, plausible::kTime_s, "s"));
+      ft.t_rx_s.push_back(rx);
+    }
     if (c_img >= 0) {
       const std::string& im = f[static_cast<std::size_t>(c_img)];
       if (im.empty()) throw InputError(where(name, ln) + ": image: missing");

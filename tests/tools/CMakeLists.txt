@@ -25,15 +25,15 @@ set_tests_properties(Cli.Demo.OneCalmRunLands PROPERTIES PASS_REGULAR_EXPRESSION
 set(_faults ${PROJECT_SOURCE_DIR}/configs/faults)
 set(_faults_ok faults --config ${_faults}/camera_lost_6s.toml --config ${_faults}/nan_ship_gps.toml
     --config ${_faults}/nan_camera_corner.toml --runs 3 --seed 1 --skip-rate-checks --threads 1)
-add_test(NAME Cli.Faults.BehaviourMet.ExitCode COMMAND ${_ff} ${_faults_ok} --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok1)
-add_test(NAME Cli.Faults.BehaviourMet.Message COMMAND ${_ff} ${_faults_ok} --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok2)
+add_test(NAME Cli.Faults.BehaviourMet.ExitCode COMMAND ${_ff} ${_faults_ok} --force --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok1)
+add_test(NAME Cli.Faults.BehaviourMet.Message COMMAND ${_ff} ${_faults_ok} --force --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok2)
 set_tests_properties(Cli.Faults.BehaviourMet.Message PROPERTIES PASS_REGULAR_EXPRESSION "3 faults, every expectation met")
 add_test(NAME Cli.Faults.Violated.ExitCodeIs1
-         COMMAND sh -c "\"$0\" faults --config \"$1\" --config \"$2\" --runs 2 --seed 1 --threads 1 --out \"$3\"; test $? -eq 1"
+         COMMAND sh -c "\"$0\" faults --config \"$1\" --config \"$2\" --runs 2 --seed 1 --threads 1 --force --out \"$3\"; test $? -eq 1"
                  ${_ff} ${_faults}/nan_ship_gps.toml ${_data}/faults_violated.toml ${CMAKE_CURRENT_BINARY_DIR}/faults_bad1)
 add_test(NAME Cli.Faults.Violated.Message
          COMMAND ${_ff} faults --config ${_data}/faults_violated.toml --runs 2 --seed 1 --threads 1
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/faults_bad2)
+                 --force --out ${CMAKE_CURRENT_BINARY_DIR}/faults_bad2)
 set_tests_properties(Cli.Faults.Violated.Message PROPERTIES PASS_REGULAR_EXPRESSION
                      "VIOLATED: never visits Rendezvous \\(measured 2/2\\).*EXPECTATIONS VIOLATED")
 add_test(NAME Cli.Faults.BadTriggerState.ExitCodeIs2

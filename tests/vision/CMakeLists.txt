@@ -12,7 +12,8 @@ set(_ff $<TARGET_FILE:ffibvs>)
 set(_vdata ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(_vout ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set(_cfg ${PROJECT_SOURCE_DIR}/configs/default.toml)
-add_test(NAME Cli.Vision.MakeOutputDir COMMAND ${CMAKE_COMMAND} -E make_directory ${_vout}/small)
+# A fresh output directory for every run (the verbs refuse to overwrite without --force).
+add_test(NAME Cli.Vision.MakeOutputDir COMMAND sh -c "rm -rf \"$0\" && mkdir -p \"$0/small\"" ${_vout})
 set_tests_properties(Cli.Vision.MakeOutputDir PROPERTIES FIXTURES_SETUP vision_out)
 # ffibvs_vision_cli(<name> <exit code> <regex> <args...>)
 function(ffibvs_vision_cli name code regex)
@@ -44,19 +45,19 @@ ffibvs_vision_cli(Bands.BadHeights 2 "--heights = 5,abc: allowed a:b:n or a comm
 ffibvs_vision_cli(Bands.ProposedPad 0 "2    0.250 .* 10.26" bands --config ${_vdata}/proposed_pad.toml)
 ffibvs_vision_cli(Detect.UnreadableImage 2 "unreadable/frame0.png: cannot read as an image"
                   detect --config ${_cfg} --images ${_vdata}/unreadable --times ${_vdata}/unreadable/times.csv
-                  --out ${_vout}/d.csv)
+                  --out ${_vout}/d.csv --force)
 ffibvs_vision_cli(Detect.MissingTimestamp 2 "two_images/b.png: no timestamp in .*times_one_row.csv"
                   detect --config ${_cfg} --images ${_vdata}/two_images --times ${_vdata}/two_images/times_one_row.csv
-                  --out ${_vout}/d.csv)
+                  --out ${_vout}/d.csv --force)
 ffibvs_vision_cli(Detect.EmptyTimestamp 2 "times_empty_value.csv:3: t_s: missing"
                   detect --config ${_cfg} --images ${_vdata}/two_images
-                  --times ${_vdata}/two_images/times_empty_value.csv --out ${_vout}/d.csv)
+                  --times ${_vdata}/two_images/times_empty_value.csv --out ${_vout}/d.csv --force)
 ffibvs_vision_cli(Detect.NoSuchImages 2 "/nonexistent/frames: no such image directory or video"
                   detect --config ${_cfg} --images /nonexistent/frames --times ${_vdata}/unreadable/times.csv
-                  --out ${_vout}/d.csv)
+                  --out ${_vout}/d.csv --force)
 ffibvs_vision_cli(Detect.BadLayout 2 "bad_duplicate_ids.toml:[0-9]+: pad\\.tags\\[3\\]\\.id"
                   detect --config ${_vdata}/bad_duplicate_ids.toml --images ${_vdata}/unreadable
-                  --times ${_vdata}/unreadable/times.csv --out ${_vout}/d.csv)
+                  --times ${_vdata}/unreadable/times.csv --out ${_vout}/d.csv --force)
 # A wrongly sized image: a small PNG of the pad, made by `ffibvs pad`.
 ffibvs_vision_cli(Detect.MakeSmallImage 0 "pad: " pad --config ${_cfg} --out ${_vout}/small/frame.png --dpi 5)
 add_test(NAME Cli.Vision.Detect.MakeSmallImageTimes
@@ -65,7 +66,7 @@ set_tests_properties(Cli.Vision.Detect.MakeSmallImage PROPERTIES FIXTURES_SETUP 
 set_tests_properties(Cli.Vision.Detect.MakeSmallImageTimes PROPERTIES FIXTURES_SETUP vision_small_image
                      FIXTURES_REQUIRED vision_out)
 ffibvs_vision_cli(Detect.WrongSize 2 "small/frame.png: image 571x571 px, expected 2048x1536 px"
-                  detect --config ${_cfg} --images ${_vout}/small --times ${_vout}/small/times.csv --out ${_vout}/d.csv)
+                  detect --config ${_cfg} --images ${_vout}/small --times ${_vout}/small/times.csv --out ${_vout}/d.csv --force)
 set_tests_properties(Cli.Vision.Detect.WrongSize PROPERTIES FIXTURES_REQUIRED "vision_out;vision_small_image")
 
 # The image-level closed loop: 2 s of `ffibvs sim --camera images` above the pad (20 rendered and

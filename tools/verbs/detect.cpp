@@ -6,6 +6,7 @@
 
 #include "io/output_dir.hpp"
 #include "io/scenario_io.hpp"
+#include "core/plausible.hpp"
 #include "verbs/verb.hpp"
 #include "vision/vision_io.hpp"
 
@@ -30,7 +31,7 @@ Verb detect_verb() {
             cmd->add_option("--out,-o", o->out, "detections CSV to write")->required();
             cmd->add_option("--latency-s", o->latency_s,
                             "t_rx_s = t_s + this [s] when times.csv has no t_rx_s column")
-                ->capture_default_str()->check(finite_in(0.0, kMaxImageLatency_s));
+                ->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
             cmd->add_flag("--full", o->full, "full-frame detection of every image (default: the fast ROI path)");
             cmd->add_flag("--verbose,-v", o->verbose, "print every frame");
             cmd->add_flag("--force", o->force, "replace an existing --out file");

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "core/plausible.hpp"
 #include "io/dataset_writer.hpp"
 #include "io/importers.hpp"
 #include "io/json_number.hpp"
@@ -88,7 +89,7 @@ Verb import_verb() {
             p->add_option("--instance", px4->instance, "topic instance")->capture_default_str();
             p->add_option("--ship-clock-offset-s", px4->ship_clock_offset_s,
                           "ship clock minus UAV clock [s] (default: from GPS time_utc_usec)");
-            p->add_option("--link-latency-s", px4->link_latency_s, "ship -> UAV link delay [s]")->capture_default_str();
+            p->add_option("--link-latency-s", px4->link_latency_s, "ship -> UAV link delay [s]")->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
             add_common(p, *px4);
             p->callback([which] { *which = "px4"; });
 
@@ -99,7 +100,7 @@ Verb import_verb() {
             auto nmea = std::make_shared<Nmea>();
             auto* n = cmd->add_subcommand("nmea", "NMEA 0183 from the ship's GNSS (GGA, RMC, VTG, HDT)");
             n->add_option("file", nmea->file, "NMEA text file")->required()->check(CLI::ExistingFile);
-            n->add_option("--rx-latency-s", nmea->rx_latency_s, "t_rx_s = t_s + this [s]")->capture_default_str();
+            n->add_option("--rx-latency-s", nmea->rx_latency_s, "t_rx_s = t_s + this [s]")->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
             add_common(n, *nmea);
             n->callback([which] { *which = "nmea"; });
 
@@ -111,7 +112,7 @@ Verb import_verb() {
             auto* d = cmd->add_subcommand("detections", "the mission computer's detections CSV");
             d->add_option("file", det->file, "detections CSV (docs/import.md)")->required();
             d->add_option("--rx-latency-s", det->rx_latency_s, "t_rx_s = t + this when there is no rx_time_us [s]")
-                ->capture_default_str();
+                ->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
             add_common(d, *det);
             d->callback([which] { *which = "detections"; });
 

@@ -15,6 +15,7 @@
 #include "replay/replay.hpp"
 #include "replay/replay_io.hpp"
 #include "replay/settings.hpp"
+#include "core/plausible.hpp"
 #include "verbs/verb.hpp"
 #include "vision/vision_io.hpp"
 
@@ -57,6 +58,7 @@ Verb replay_verb() {
               std::vector<std::string> logs;
               std::string config, out, ticks = "auto", images, times;
               double image_latency_s = 0.0;
+              double max_span_s = replay::ReplayOptions{}.max_span_s, max_gap_s = replay::ReplayOptions{}.max_gap_s;
               bool force = false, quiet = false;
             };
             auto o = std::make_shared<Opts>();
@@ -73,7 +75,12 @@ Verb replay_verb() {
             cmd->add_option("--times", o->times, "times.csv of --images (default: LOG/times.csv)");
             cmd->add_option("--image-latency-s", o->image_latency_s,
                             "t_rx_s = t_s + this when times.csv has no t_rx_s [s]")
-                ->capture_default_str()->check(finite_in(0.0, kMaxImageLatency_s));
+                ->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
+            cmd->add_option("--max-span-s", o->max_span_s, "grid ticks: refuse a log spanning more than this from t = 0 [s]")
+                ->capture_default_str()->check(finite_in(1e-3, 1e7));
+            cmd->add_option("--max-gap-s", o->max_gap_s, "grid ticks: refuse a log with a longer time without any "
+                                                         "measurement [s]")
+                ->capture_default_str()->check(finite_in(1e-3, 1e7));
             cmd->add_flag("--force", o->force, "replace what an earlier ffibvs replay wrote in --out");
             cmd->add_flag("--quiet,-q", o->quiet, "no console table");
             return [o] {
@@ -89,6 +96,8 @@ Verb replay_verb() {
                 opt.ticks = o->ticks == "logged" ? replay::TickSource::Logged
                             : o->ticks == "grid" ? replay::TickSource::Grid
                                                  : replay::TickSource::Auto;
+                opt.max_span_s = o->max_span_s;
+                opt.max_gap_s = o->max_gap_s;
                 const fs::path images = !o->images.empty() ? fs::path(o->images) : dir / "images";
                 const fs::path times = !o->times.empty() ? fs::path(o->times) : dir / "times.csv";
                 const bool from_images =

@@ -73,9 +73,6 @@ inline void check_seed_range(std::uint64_t seed, long long runs, const std::stri
                            "a seed whose last run, seed + " + std::to_string(runs - 1) + ", is <= 2^64 - 1");
 }
 
-/// The largest image latency `detect --latency-s` and `replay --image-latency-s` accept [s].
-inline constexpr double kMaxImageLatency_s = 10.0;
-
 /// --min-success RATE of the Monte-Carlo verbs (sim, faults): exit 1 when the success rate is
 /// below it (docs/verbs.md, "Exit codes").
 inline CLI::Option* add_min_success_option(CLI::App* cmd, double& rate) {
