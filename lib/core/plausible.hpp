@@ -15,7 +15,7 @@
 namespace ffibvs::plausible {
 
 inline constexpr double kTime_s = 1e7;        ///< |t| of a sample or a reception [s] (~116 days)
-inline constexpr double kPosition_m = 2e7;    ///< |n|, |e| of a position in a local frame [m] (half the Earth's circumference)
+inline constexpr double kPosition_m = 2e7;    ///< |n|, |e| of a local position [m] (half the Earth's circumference)
 inline constexpr double kDown_m = 1e5;        ///< |d| of a position [m]
 inline constexpr double kSpeed_mps = 340.0;   ///< |velocity component| [m/s] (ships and multirotors are subsonic)
 inline constexpr double kAngle_rad = 1e3;     ///< |angle| [rad] (an unwrapped yaw may count turns)

@@ -35,6 +35,19 @@ void remove_entry(const fs::path& p) {
   if (ec) throw InputError(p.string() + ": cannot remove: " + ec.message());
 }
 
+/// write_file_atomic into a parent created if missing; on failure the .partial is removed and
+/// InputError names the file.
+void write_in_place(const fs::path& file, const std::string& bytes) {
+  std::error_code ec;
+  if (file.has_parent_path()) fs::create_directories(file.parent_path(), ec);
+  try {
+    write_file_atomic(file, bytes);
+  } catch (const std::exception& e) {
+    fs::remove(partial_of(file), ec);
+    throw InputError(file.string() + ": cannot write: " + e.what());
+  }
+}
+
 void append_line(const fs::path& file, const std::string& line) {
   std::ofstream f(file, std::ios::binary | std::ios::app);
   if (!f) throw InputError(file.string() + ": cannot open for writing");
@@ -139,14 +152,7 @@ void OutputDir::write(const fs::path& rel, const std::string& bytes) {
 void OutputDir::update(const fs::path& rel, const std::string& bytes) {
   begin();
   const fs::path file = dir_ / rel;
-  std::error_code ec;
-  if (file.has_parent_path()) fs::create_directories(file.parent_path(), ec);
-  try {
-    write_file_atomic(file, bytes);
-  } catch (const std::exception& e) {
-    fs::remove(partial_of(file), ec);
-    throw InputError(file.string() + ": cannot write: " + e.what());
-  }
+  write_in_place(file, bytes);
 }
 
 fs::path OutputDir::add(const fs::path& rel) {
@@ -211,14 +217,7 @@ OutputFiles OutputFiles::open(std::vector<fs::path> files, std::vector<std::stri
 void OutputFiles::write(const fs::path& file, const std::string& bytes) const {
   if (std::find(files_.begin(), files_.end(), file) == files_.end())
     throw std::logic_error("OutputFiles: " + file.string() + " was not opened");
-  std::error_code ec;
-  if (file.has_parent_path()) fs::create_directories(file.parent_path(), ec);
-  try {
-    write_file_atomic(file, bytes);
-  } catch (const std::exception& e) {
-    fs::remove(partial_of(file), ec);
-    throw InputError(file.string() + ": cannot write: " + e.what());
-  }
+  write_in_place(file, bytes);
 }
 
 }  // namespace ffibvs::io

@@ -207,6 +207,50 @@ TEST(ReplayOptions, ValidateNamesKey) {
   o = {};
   o.t_end_s = std::numeric_limits<double>::infinity();
   EXPECT_EQ(key_of(o), "replay.t_end_s");
+  o = {};
+  o.max_span_s = 0.0;
+  EXPECT_EQ(key_of(o), "replay.max_span_s");
+  o = {};
+  o.max_gap_s = std::nan("");
+  EXPECT_EQ(key_of(o), "replay.max_gap_s");
+}
+
+// Grid ticks are bounded (issue 17 item 1): a reception far after the others, or a log spanning
+// more than max_span_s, is refused naming the stream and the row, before any tick is made.
+TEST(RunReplay, GridTicksRefuseAGapOrASpanBeyondTheBounds) {
+  const SimRun& s = sim_run();
+  Dataset d = io::dataset_from_world(s.rec, &s.out);
+  ReplayOptions o;
+  o.ticks = TickSource::Grid;
+  EXPECT_NO_THROW((void)replay_ticks(d, o));  // a real run is within the defaults
+  const auto message = [&](const Dataset& x, const ReplayOptions& opt) {
+    try {
+      (void)replay_ticks(x, opt);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  Dataset far = d;
+  far.ship_nav.push_back(far.ship_nav.back());
+  far.ship_nav.back().m.t_s = far.ship_nav.back().t_rx_s = 1e5;
+  const std::string row = "ship_nav.csv row " + std::to_string(far.ship_nav.size()) + " (t_rx_s = 100000)";
+  std::string m = message(far, o);
+  EXPECT_NE(m.find(row + ": "), std::string::npos) << m;
+  EXPECT_NE(m.find("more than max_gap_s = 60 s"), std::string::npos) << m;
+  o.max_gap_s = 1e6;
+  m = message(far, o);
+  EXPECT_NE(m.find(row + ": the log spans 100000 s from t = 0, more than max_span_s = 14400 s"), std::string::npos) << m;
+  // A first measurement long after t = 0 is a gap too.
+  Dataset late = d;
+  late.uav_nav.clear();
+  late.camera.clear();
+  for (auto& x : late.ship_nav) x.m.t_s += 100.0, x.t_rx_s += 100.0;
+  ReplayOptions grid;
+  grid.ticks = TickSource::Grid;
+  m = message(late, grid);
+  EXPECT_NE(m.find("ship_nav.csv row 1 "), std::string::npos) << m;
+  EXPECT_NE(m.find("without any measurement since t = 0"), std::string::npos) << m;
 }
 
 TEST(ReplayCsv, HeaderAndRowWidth) {

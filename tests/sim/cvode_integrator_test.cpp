@@ -330,6 +330,12 @@ TEST(CvodeOptions, ValidateNamesTheKey) {
   EXPECT_EQ(key_of([](CvodeOptions& o) { o.atol = -1.0; }), "ship.cvode.atol");
   EXPECT_EQ(key_of([](CvodeOptions& o) { o.max_step_s = std::nan(""); }), "ship.cvode.max_step_s");
   EXPECT_EQ(key_of([](CvodeOptions& o) { o.max_steps = 0; }), "ship.cvode.max_steps");
+  // Bounds CVODE can work with (issue 17: 1e-300 failed inside CVODE naming no key).
+  EXPECT_EQ(key_of([](CvodeOptions& o) { o.rtol = 1e-300; }), "ship.cvode.rtol");
+  EXPECT_EQ(key_of([](CvodeOptions& o) { o.rtol = 2.0; }), "ship.cvode.rtol");
+  EXPECT_EQ(key_of([](CvodeOptions& o) { o.max_step_s = 1e-300; }), "ship.cvode.max_step_s");
+  EXPECT_EQ(key_of([](CvodeOptions& o) { o.max_step_s = 100.0; }), "ship.cvode.max_step_s");
+  EXPECT_EQ(key_of([](CvodeOptions& o) { o.rtol = 1e-15; o.max_step_s = 1e-6; }), "no throw");
   EXPECT_EQ(key_of([](CvodeOptions& o) { o.method = static_cast<CvodeOptions::Method>(7); }),
             "ship.cvode.method");
   // The constructor validates too.

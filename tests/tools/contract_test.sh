@@ -220,6 +220,118 @@ messages)  # a directory, FIFO or device named as such; a BOM reported as a BOM
   refuses "bom.toml:1: starts with a UTF-8 byte order mark \(BOM\)" "$ff" check --config "$work/bom.toml"
   ;;
 
+item01_replay_bounds)  # a far-away row: refused naming the row, in well under a second, not 1.5 GB
+  sim_run "$work/s"
+  d="$work/s/run_0000"; rm "$d/commands.csv"  # no logged ticks: the grid
+  last=$(tail -n1 "$d/ship_nav.csv" | cut -d, -f3-)
+  echo "100000,100000,$last" >>"$d/ship_nav.csv"
+  start=$(date +%s%N)
+  refuses "ship_nav.csv row [0-9]+ \(t_rx_s = 100000\): .* s without any measurement since .*max_gap_s = 60 s \(replay --max-gap-s\)" \
+    "$ff" replay --log "$d" --out "$work/r"
+  [ $(( ($(date +%s%N) - start) / 1000000 )) -lt 5000 ] || fail "the refusal took more than 5 s"
+  refuses "the log spans 100000 s from t = 0, more than max_span_s = 14400 s" \
+    "$ff" replay --log "$d" --out "$work/r" --max-gap-s 1e6
+  refuses "--max-gap-s" "$ff" replay --log "$d" --out "$work/r" --max-gap-s nan
+  [ ! -e "$work/r" ] || fail "a refused replay left output"
+  # The importers refuse the inputs that cause it.
+  refuses "--rx-latency-s" "$ff" import nmea "$data/import/ship.nmea" --rx-latency-s 1e308 --out "$work/i1"
+  mkdir -p "$work/px4"; cp "$data"/import/px4_uav_* "$work/px4/"
+  sed -i '3s/^1100000,1095000,/9223372036854775807,9223372036854775807,/' "$work/px4/px4_uav_vehicle_local_position_0.csv"
+  refuses "px4_uav_vehicle_local_position_0.csv:3: .*not plausible" \
+    "$ff" import px4 --uav "$work/px4/px4_uav" --out "$work/i2"
+  [ ! -e "$work/i1/ship_nav.csv" ] && [ ! -e "$work/i2/uav_nav.csv" ] || fail "a refused import wrote a stream"
+  ;;
+
+item03_importers_write_what_replay_reads)  # bad latencies, zero quaternions, origins off Earth: refused
+  for v in nan -1 inf 1e308; do
+    refuses "--rx-latency-s" "$ff" import nmea "$data/import/ship.nmea" --rx-latency-s "$v" --out "$work/n"
+    refuses "--rx-latency-s" "$ff" import detections "$data/import/detections_mc.csv" --rx-latency-s "$v" --out "$work/d"
+    refuses "--link-latency-s" "$ff" import px4 --uav "$data/import/px4_uav" --link-latency-s "$v" --out "$work/p"
+  done
+  mkdir -p "$work/q"; cp "$data"/import/px4_uav_* "$work/q/"
+  sed -i '2s/^\([0-9]*,[0-9]*\),[^,]*,[^,]*,[^,]*,[^,]*,/\1,0,0,0,0,/' "$work/q/px4_uav_vehicle_attitude_0.csv"
+  refuses "px4_uav_vehicle_attitude_0.csv:2: .*norm 0: not a rotation" "$ff" import px4 --uav "$work/q/px4_uav" --out "$work/p1"
+  mkdir -p "$work/o"; cp "$data"/import/px4_uav_* "$work/o/"
+  sed -i 's/,48.1173,11.5166667,545.4$/,95,11.5166667,545.4/' "$work/o/px4_uav_vehicle_local_position_0.csv"
+  refuses "px4_uav_vehicle_local_position_0.csv:2: .*latitude 95 deg outside \[-90, 90\]" \
+    "$ff" import px4 --uav "$work/o/px4_uav" --out "$work/p2"
+  mkdir -p "$work/j"; echo '{"origin": {"lat_deg": 200, "lon_deg": 0, "alt_m": 0}}' >"$work/j/import.json"
+  refuses "import.json: invalid: origin: latitude 200 deg" "$ff" import nmea "$data/import/ship.nmea" --out "$work/j"
+  # What an import writes, replay reads.
+  expect 0 "" "$ff" import px4 --uav "$data/import/px4_uav" --out "$work/ok"
+  expect 0 "" "$ff" import detections "$data/import/detections_mc.csv" --out "$work/ok"
+  expect 0 "" "$ff" replay --log "$work/ok" --out "$work/ok_replay" --quiet
+  ;;
+
+item05_touchdown)  # touchdown.json: a negative error (or an absurd one) is refused, not copied into scores
+  sim_run "$work/s"
+  for kv in '"touchdown_error_m": -5' '"touchdown_error_m": 1e300' '"t_touchdown_s": 1e300'; do
+    rm -rf "$work/d"; cp -r "$work/s/run_0000" "$work/d"
+    python3 -c 'import json, sys; p = sys.argv[1]; j = json.load(open(p)); j.update(json.loads("{" + sys.argv[2] + "}")); json.dump(j, open(p, "w"))' \
+      "$work/d/touchdown.json" "$kv"
+    refuses "touchdown.json: '(touchdown_error_m|t_touchdown_s)' = " "$ff" replay --log "$work/d" --out "$work/r_$RANDOM"
+  done
+  ;;
+
+item06_plausible)  # finite but absurd measurements are refused naming file, line and column
+  sim_run "$work/s"
+  d="$work/d"; cp -r "$work/s/run_0000" "$d"
+  awk -F, -v OFS=, 'NR==3 {$3="1e300"} {print}' "$work/s/run_0000/ship_nav.csv" >"$d/ship_nav.csv"
+  refuses "ship_nav.csv:3: column 'n_m': 1e\+300 m is not plausible" "$ff" replay --log "$d" --out "$work/r1"
+  cp "$work/s/run_0000/ship_nav.csv" "$d/"
+  awk -F, -v OFS=, 'NR==4 {$6="1e9"} {print}' "$work/s/run_0000/uav_nav.csv" >"$d/uav_nav.csv"
+  refuses "uav_nav.csv:4: column 'vn_mps': 1e\+09 m/s is not plausible" "$ff" replay --log "$d" --out "$work/r2"
+  cp "$work/s/run_0000/uav_nav.csv" "$d/"
+  awk -F, -v OFS=, '$3 >= 0 && NR > 1 && !done {$4="1e12"; done=1} {print}' "$work/s/run_0000/detections.csv" >"$d/detections.csv"
+  refuses "detections.csv:[0-9]+: column 'u0_px': 1e\+12 px is not plausible" "$ff" replay --log "$d" --out "$work/r3"
+  # A ship track (model C): its file and line are named, for an absurd value.
+  python3 -c '
+import sys
+with open(sys.argv[1], "w") as f:
+    f.write("t_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad,yaw_rad\n")
+    for i in range(400): f.write(f"{i},{5.0 * i},0,0,5,0,0,0,0,{1e300 if i == 7 else 0}\n")
+' "$work/track.csv"
+  printf 'base = "%s"\n[world]\nship_model = "recorded"\n[world.ship_c]\nfile = "track.csv"\n' "$cfg" >"$work/c.toml"
+  refuses "c.toml:5: world.ship_c.file = .*track.csv:9: column 'yaw_rad': 1e\+300 rad is not plausible" \
+    "$ff" check --config "$work/c.toml"
+  ;;
+
+item12_streams)  # detect refuses times.csv that replay would refuse; report refuses a truncated stream
+  mkdir -p "$work/img"
+  expect 0 "" "$ff" pad --config "$src/configs/default.toml" --out "$work/img/a.png" --dpi 5
+  cp "$work/img/a.png" "$work/img/b.png"; rm "$work/img/a.toml"
+  printf 't_s\n0.1\n0.1\n' >"$work/t1.csv"
+  refuses "t1.csv:3: t_s: 0.1 repeats the previous row's 0.1" \
+    "$ff" detect --config "$src/configs/default.toml" --images "$work/img" --times "$work/t1.csv" --out "$work/d1.csv"
+  printf 't_s,t_rx_s\n0.1,0.05\n0.2,0.3\n' >"$work/t2.csv"
+  refuses "t2.csv:2: t_rx_s: 0.05 is before the frame's t_s 0.1" \
+    "$ff" detect --config "$src/configs/default.toml" --images "$work/img" --times "$work/t2.csv" --out "$work/d2.csv"
+  [ ! -e "$work/d1.csv" ] && [ ! -e "$work/d2.csv" ] || fail "a refused detect wrote its CSV"
+  sim_run "$work/s"
+  head -c -5 "$work/s/run_0000/uav_nav.csv" >"$work/u" && mv "$work/u" "$work/s/run_0000/uav_nav.csv"
+  refuses "uav_nav.csv:[0-9]+: truncated last line" "$ff" report "$work/s/run_0000" --out "$work/rep"
+  [ ! -e "$work/rep/report.md" ] || fail "report wrote report.md for a truncated dataset"
+  ;;
+
+messages_csv)  # CSV inputs: a directory, a FIFO, a device and a BOM named as such; video noise kept off
+  sim_run "$work/s"
+  d="$work/d"; cp -r "$work/s/run_0000" "$d"
+  rm "$d/uav_nav.csv"; mkdir "$d/uav_nav.csv"
+  refuses "uav_nav.csv: is a directory, not a CSV file" "$ff" replay --log "$d" --out "$work/r"
+  rmdir "$d/uav_nav.csv"; mkfifo "$d/uav_nav.csv"
+  refuses "uav_nav.csv: is a FIFO \(named pipe\), not a CSV file" timeout 10 "$ff" replay --log "$d" --out "$work/r"
+  rm "$d/uav_nav.csv"; ln -s /dev/zero "$d/uav_nav.csv"
+  refuses "uav_nav.csv: is a character device, not a CSV file" timeout 10 "$ff" replay --log "$d" --out "$work/r"
+  rm "$d/uav_nav.csv"; { printf '\xEF\xBB\xBF'; cat "$work/s/run_0000/uav_nav.csv"; } >"$d/uav_nav.csv"
+  refuses "uav_nav.csv:1: starts with a UTF-8 byte order mark \(BOM\)" "$ff" replay --log "$d" --out "$work/r"
+  echo "hello" >"$work/notavideo.mp4"; printf 't_s\n0\n' >"$work/t.csv"
+  "$ff" detect --config "$src/configs/default.toml" --images "$work/notavideo.mp4" --times "$work/t.csv" \
+    --out "$work/v.csv" >"$work/out.txt" 2>&1
+  [ "$?" -eq 2 ] || fail "detect on a non-video: exit code"
+  [ "$(wc -l <"$work/out.txt")" -eq 1 ] && grep -q "notavideo.mp4: cannot open as a video" "$work/out.txt" ||
+    fail "detect on a non-video: not one line of ours:"$'\n'"$(cat "$work/out.txt")"
+  ;;
+
 *) fail "no such case" ;;
 esac
 echo "$case_name: ok"

@@ -89,7 +89,8 @@ Verb import_verb() {
             p->add_option("--instance", px4->instance, "topic instance")->capture_default_str();
             p->add_option("--ship-clock-offset-s", px4->ship_clock_offset_s,
                           "ship clock minus UAV clock [s] (default: from GPS time_utc_usec)");
-            p->add_option("--link-latency-s", px4->link_latency_s, "ship -> UAV link delay [s]")->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
+            p->add_option("--link-latency-s", px4->link_latency_s, "ship -> UAV link delay [s]")
+                ->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
             add_common(p, *px4);
             p->callback([which] { *which = "px4"; });
 
@@ -100,7 +101,8 @@ Verb import_verb() {
             auto nmea = std::make_shared<Nmea>();
             auto* n = cmd->add_subcommand("nmea", "NMEA 0183 from the ship's GNSS (GGA, RMC, VTG, HDT)");
             n->add_option("file", nmea->file, "NMEA text file")->required()->check(CLI::ExistingFile);
-            n->add_option("--rx-latency-s", nmea->rx_latency_s, "t_rx_s = t_s + this [s]")->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
+            n->add_option("--rx-latency-s", nmea->rx_latency_s, "t_rx_s = t_s + this [s]")
+                ->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
             add_common(n, *nmea);
             n->callback([which] { *which = "nmea"; });
 
@@ -118,7 +120,8 @@ Verb import_verb() {
 
             return [which, px4, nmea, det] {
               if (*which == "px4") {
-                std::vector<std::string> files{std::string(io::logfmt::kUavNavFile), std::string(io::logfmt::kTouchdownFile)};
+                std::vector<std::string> files{std::string(io::logfmt::kUavNavFile),
+                                               std::string(io::logfmt::kTouchdownFile)};
                 if (!px4->ship.empty()) files.emplace_back(io::logfmt::kShipNavFile);
                 io::OutputDir out = prepare(*px4, "import px4", files);
                 io::ImportFrame frame = io::read_import_frame(out.path());
