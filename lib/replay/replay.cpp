@@ -187,12 +187,6 @@ void check_grid_bounds(const Dataset& d, const ReplayOptions& o, double t_end) {
   std::stable_sort(rx.begin(), rx.end(), [](const Rx& a, const Rx& b) { return a.t < b.t; });
   const std::string log = "replay of '" + d.name + "': ";
   const auto name = [](const Rx& r) { return std::string(r.file) + " " + std::to_string(r.row); };
-  if (!(t_end <= o.max_span_s)) {
-    const std::string who = !rx.empty() && rx.back().t == t_end ? name(rx.back()) + " (t_rx_s = " + check::fmt(t_end) + ")"
-                                                                : "the end time " + check::fmt(t_end) + " s";
-    throw InputError(log + who + ": the log spans " + check::fmt(t_end) + " s from t = 0, more than max_span_s = " +
-                     check::fmt(o.max_span_s) + " s (replay --max-span-s)");
-  }
   for (std::size_t i = 0; i < rx.size(); ++i) {
     const double prev = i > 0 ? rx[i - 1].t : 0.0;
     if (!(rx[i].t - prev <= o.max_gap_s))
@@ -200,6 +194,12 @@ void check_grid_bounds(const Dataset& d, const ReplayOptions& o, double t_end) {
                        " s without any measurement since " +
                        (i > 0 ? name(rx[i - 1]) + " (t_rx_s = " + check::fmt(prev) + ")" : std::string("t = 0")) +
                        ", more than max_gap_s = " + check::fmt(o.max_gap_s) + " s (replay --max-gap-s)");
+  }
+  if (!(t_end <= o.max_span_s)) {
+    const std::string who = !rx.empty() && rx.back().t == t_end ? name(rx.back()) + " (t_rx_s = " + check::fmt(t_end) + ")"
+                                                                : "the end time " + check::fmt(t_end) + " s";
+    throw InputError(log + who + ": the log spans " + check::fmt(t_end) + " s from t = 0, more than max_span_s = " +
+                     check::fmt(o.max_span_s) + " s (replay --max-span-s)");
   }
 }
 

@@ -50,7 +50,7 @@ item04_image_latency)  # replay --image-latency-s has detect's limits
   sim_run "$work/s"
   for v in nan -5 inf 11; do
     refuses "--image-latency-s" "$ff" replay --log "$work/s/run_0000" --image-latency-s "$v" --out "$work/r"
-    refuses "--latency-s" "$ff" detect --images "$work" --times "$work/t.csv" --latency-s "$v" --out "$work/d.csv"
+    refuses "--latency-s" "$ff" detect --config "$cfg" --images "$work" --times "$work/t.csv" --latency-s "$v" --out "$work/d.csv"
   done
   ;;
 
@@ -107,8 +107,13 @@ item09_no_mixing)  # sim into a directory holding anything: refused before it wr
   # (A background job of a script ignores SIGINT: restore its default before exec.)
   python3 -c 'import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); os.execv(sys.argv[1], sys.argv[1:])' \
     "$ff" sim --config "$cfg" --runs 400 --seed 1 --record 3 --threads 1 --out "$work/i" >/dev/null 2>&1 &
-  pid=$!; sleep 1; kill -INT "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
-  [ ! -f "$work/i/summary.json" ] || fail "an interrupted sim left summary.json"
+  pid=$!
+  for _ in $(seq 100); do  # until python has become ffibvs (a loaded machine may take a while)
+    case "$(readlink "/proc/$pid/exe" 2>/dev/null)" in */ffibvs) break ;; esac; sleep 0.1
+  done
+  sleep 0.3; kill -INT "$pid" 2>/dev/null; wait "$pid"
+  rc=$?; [ "$rc" -eq 130 ] || [ -f "$work/i/summary.json" ] || fail "sim after SIGINT: exit $rc"
+  [ "$rc" -ne 130 ] || [ ! -f "$work/i/summary.json" ] || fail "an interrupted sim left summary.json"
   # Stopped in the Monte Carlo, it wrote nothing; stopped while writing, a rerun is refused.
   [ ! -e "$work/i" ] || refuses "not empty" "$ff" sim --config "$cfg" --runs 2 --seed 9 --out "$work/i"
   expect 0 "" "$ff" sim --config "$cfg" --runs 2 --seed 9 --record 1 --out "$work/i" --force
@@ -118,7 +123,7 @@ item09_no_mixing)  # sim into a directory holding anything: refused before it wr
 
 item10_force_everywhere)  # detect, pad, faults refuse to overwrite; pad writes nothing before refusing
   echo "old" >"$work/d.csv"
-  refuses "d.csv: exists; use --force" "$ff" detect --images "$work" --times "$work/t.csv" --out "$work/d.csv"
+  refuses "d.csv: exists; use --force" "$ff" detect --config "$cfg" --images "$work" --times "$work/t.csv" --out "$work/d.csv"
   [ "$(cat "$work/d.csv")" = "old" ] || fail "detect changed its earlier output"
   mkdir "$work/pad"
   expect 0 "" "$ff" pad --config "$cfg" --out "$work/pad/p.png"
@@ -153,7 +158,12 @@ item11_force_exact)  # --force removes exactly the earlier output: no stale data
   (cd "$work/t" && echo '{"old": true}' >report.json && echo old >trace.csv &&
     printf '# ffibvs tune\nreport.json\ntrace.csv\n' >.ffibvs-tune.manifest)
   "$ff" tune --config "$src/configs/tune_demo.toml" --out "$work/t" --force >/dev/null 2>&1 &
-  pid=$!; sleep 1.5; kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  pid=$!
+  for _ in $(seq 300); do  # until it has started on the directory (its new manifest), then kill it
+    grep -q "docs/verbs.md" "$work/t/.ffibvs-tune.manifest" 2>/dev/null && break; sleep 0.1
+  done
+  kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  grep -q "docs/verbs.md" "$work/t/.ffibvs-tune.manifest" || fail "tune --force never started on its directory"
   [ ! -e "$work/t/report.json" ] || fail "tune --force killed early left the old report.json"
   [ ! -e "$work/t/trace.csv" ] || [ "$(cat "$work/t/trace.csv")" != old ] || fail "the old trace.csv survived"
   ;;
@@ -280,7 +290,7 @@ item06_plausible)  # finite but absurd measurements are refused naming file, lin
   refuses "ship_nav.csv:3: column 'n_m': 1e\+300 m is not plausible" "$ff" replay --log "$d" --out "$work/r1"
   cp "$work/s/run_0000/ship_nav.csv" "$d/"
   awk -F, -v OFS=, 'NR==4 {$6="1e9"} {print}' "$work/s/run_0000/uav_nav.csv" >"$d/uav_nav.csv"
-  refuses "uav_nav.csv:4: column 'vn_mps': 1e\+09 m/s is not plausible" "$ff" replay --log "$d" --out "$work/r2"
+  refuses "uav_nav.csv:4: column 'vn_mps': 1000000000 m/s is not plausible" "$ff" replay --log "$d" --out "$work/r2"
   cp "$work/s/run_0000/uav_nav.csv" "$d/"
   awk -F, -v OFS=, '$3 >= 0 && NR > 1 && !done {$4="1e12"; done=1} {print}' "$work/s/run_0000/detections.csv" >"$d/detections.csv"
   refuses "detections.csv:[0-9]+: column 'u0_px': 1e\+12 px is not plausible" "$ff" replay --log "$d" --out "$work/r3"

@@ -26,7 +26,8 @@ endfunction()
 
 ffibvs_vision_cli(Pad.Png 0 "board 2.900 x 2.900 m.*layout: .*pad.toml.*level 3 from 4.00 m down to 1.50 m: covered"
                   pad --config ${_cfg} --out ${_vout}/pad.png --dpi 10)
-ffibvs_vision_cli(Pad.Pdf 0 "pad.pdf \\(vector PDF, 1 page\\)" pad --config ${_cfg} --out ${_vout}/pad.pdf)
+ffibvs_vision_cli(Pad.Pdf 0 "pad.pdf \\(vector PDF, 1 page\\)" pad --config ${_cfg} --out ${_vout}/pad.pdf
+                  --layout ${_vout}/pad_pdf.toml)
 ffibvs_vision_cli(Pad.Scaled 0 "board 0.500 x 0.500 m" pad --config ${_cfg} --out ${_vout}/desk.pdf --size-m 0.5)
 ffibvs_vision_cli(Pad.BadExtension 2 "--out = \"[^\"]*pad.jpg\": allowed a file name ending in .png or .pdf"
                   pad --config ${_cfg} --out ${_vout}/pad.jpg)
