@@ -115,7 +115,13 @@ void OutputDir::begin() {
   if (spec_.force) {
     // The marker first: from here on the directory never looks complete with mixed files.
     if (!spec_.marker.empty()) remove_entry(dir_ / spec_.marker);
+    const fs::path root = fs::canonical(dir_);
     for (const std::string& e : previous_) {
+      // Never through a symbolic link out of the directory ("link/x" with link -> /etc).
+      const fs::path parent = fs::weakly_canonical(dir_ / fs::path(e).parent_path());
+      if (std::mismatch(root.begin(), root.end(), parent.begin(), parent.end()).first != root.end())
+        throw InputError((dir_ / manifest_name(spec_.verb)).string() + ": \"" + e +
+                         "\" leads out of the directory; refusing to remove it");
       remove_entry(dir_ / e);
       remove_entry(partial_of(dir_ / e));
       // The sub-directories it made ("log/replay.csv"), once empty.

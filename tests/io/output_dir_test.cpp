@@ -137,6 +137,15 @@ TEST(OutputDir, AHostileManifestIsRefusedNamingItsLine) {
   put(d / OutputDir::manifest_name("sim"), "/etc/passwd\n");
   EXPECT_NE(input_error([&] { (void)OutputDir::open(d, sim_spec(true)); }), "");
   EXPECT_TRUE(fs::exists(victim / "precious.txt"));
+  // Nor through a symbolic link inside it.
+  fs::remove_all(d);
+  fs::create_directories(d);
+  fs::create_directory_symlink(victim, d / "link");
+  put(d / OutputDir::manifest_name("sim"), "link/precious.txt\n");
+  OutputDir via_link = OutputDir::open(d, sim_spec(true));
+  EXPECT_NE(input_error([&] { via_link.begin(); }).find("leads out of the directory"), std::string::npos);
+  EXPECT_TRUE(fs::exists(victim / "precious.txt"));
+  fs::remove_all(d);
   // A last line without its newline (killed while appending) is ignored, not half-used.
   put(d / OutputDir::manifest_name("sim"), "runs.csv\nrun_00");
   put(d / "run_00", "not ours\n");
