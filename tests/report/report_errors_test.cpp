@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "io/log_format.hpp"
 #include "report/report.hpp"
 #include "test_util.hpp"
 
@@ -16,7 +17,20 @@ TEST(WriteReport, FailingScriptShowsItsNameStatusAndStderr) {
   const auto d = test::scratch_dir();
   const fs::path run = d / "ds";
   test::write_file(run / "meta.json", R"({"seed": 1, "config": ""})");
-  test::write_file(run / "commands.csv", "t_s\n");
+  // A valid (tiny) dataset: write_report reads it as replay does before it runs the script.
+  test::write_file(run / "uav_nav.csv",
+                   "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad,yaw_rad\n"
+                   "0,0,1,2,-10,0.5,0,0,0,0,0\n0.1,0.1,1.05,2,-10,0.5,0,0,0,0,0\n");
+  test::write_file(run / "ship_nav.csv",
+                   "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,source\n"
+                   "0,0.05,0,0,0,5,0,0,0,sim\n0.1,0.15,0.5,0,0,5,0,0,0,sim\n");
+  std::string commands, tick = "0,Rendezvous,GpsGuidance,0";
+  for (const auto c : io::logfmt::kCommandsColumns) {
+    if (!commands.empty()) commands += ',';
+    commands += c;
+  }
+  for (std::size_t i = 4; i < io::logfmt::kCommandsColumns.size(); ++i) tick += ",0";
+  test::write_file(run / "commands.csv", commands + "\n" + tick + "\n");
   test::write_file(d / "plots" / "report_plots.py", "");
   // The "python" runs the script path it is given; this one fails like a traceback would.
   const auto py = d / "py";
