@@ -21,6 +21,7 @@ inline constexpr double kSpeed_mps = 340.0;   ///< |velocity component| [m/s] (s
 inline constexpr double kAngle_rad = 1e3;     ///< |angle| [rad] (an unwrapped yaw may count turns)
 inline constexpr double kPixel_px = 1e5;      ///< |image coordinate| [px]
 inline constexpr double kLatency_s = 10.0;    ///< a reception delay or clock latency [s], in [0, this]
+inline constexpr double kClockOffset_s = 1e9; ///< |offset| between two logs' clocks [s] (~31 years)
 
 /// "" when |v| <= limit (v finite), else the reason, e.g. "1e+300 m is not plausible (|value| <= 2e+07 m)".
 inline std::string why_not(double v, double limit, const char* unit) {

@@ -500,7 +500,9 @@ std::optional<long long> utc_offset(const std::vector<GpsRow>& g, const fs::path
 
 Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
   plausible::latency("link_latency_s", o.link_latency_s);
-  if (o.ship_clock_offset_s) check::closed("", "ship_clock_offset_s", *o.ship_clock_offset_s, -1e9, 1e9);
+  if (o.ship_clock_offset_s)
+    check::closed("", "ship_clock_offset_s", *o.ship_clock_offset_s, -plausible::kClockOffset_s,
+                  plausible::kClockOffset_s);
   Px4Import res;
   const std::vector<Attitude> att = read_attitude(require_topic(o.uav_prefix, "vehicle_attitude", o.instance));
   {
@@ -561,8 +563,7 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
                                "missing stream (neither sensor_gps nor vehicle_gps_position)");
     const std::vector<GpsRow> g = read_gps(*gfile, &res.ship_stats);
     ship_att = read_attitude(require_topic(*o.ship_prefix, "vehicle_attitude", o.instance));
-    if (o.ship_clock_offset_s) {
-      if (!(std::abs(*o.ship_clock_offset_s) < 1e12)) throw InputError("import px4: ship clock offset out of range");
+    if (o.ship_clock_offset_s) {  // checked above
       ship_to_uav_us = -static_cast<long long>(std::llround(*o.ship_clock_offset_s * 1e6));
     } else {
       const auto ship_utc = utc_offset(g, *gfile);

@@ -48,6 +48,22 @@ void write_in_place(const fs::path& file, const std::string& bytes) {
   }
 }
 
+/// Refuses, before anything is computed, an output path that cannot be created because its
+/// nearest existing ancestor is not a directory ("file/sub" under a regular file).
+void check_creatable(const fs::path& path, const std::string& name) {
+  std::error_code ec;
+  for (fs::path a = path.parent_path(); !a.empty(); a = a.parent_path()) {
+    const fs::file_status st = fs::status(a, ec);
+    if (fs::exists(st)) {
+      if (!fs::is_directory(st))
+        throw InputError(name + ": cannot be created: " + a.string() + " is " + file_kind::name(st) +
+                         ", not a directory");
+      return;
+    }
+    if (a == a.parent_path()) return;  // the root
+  }
+}
+
 void append_line(const fs::path& file, const std::string& line) {
   std::ofstream f(file, std::ios::binary | std::ios::app);
   if (!f) throw InputError(file.string() + ": cannot open for writing");
@@ -68,7 +84,10 @@ OutputDir OutputDir::open(const fs::path& dir, Spec spec) {
   const std::string d = dir.string();
   std::error_code ec;
   const fs::file_status st = fs::status(dir, ec);
-  if (!fs::exists(st)) return o;
+  if (!fs::exists(st)) {
+    check_creatable(dir, d);
+    return o;
+  }
   if (!fs::is_directory(st))
     throw InputError(d + ": is " + file_kind::name(st) + ", not a directory (the output must be a directory)");
   const fs::path manifest = dir / manifest_name(o.spec_.verb);
@@ -212,9 +231,7 @@ OutputFiles OutputFiles::open(std::vector<fs::path> files, std::vector<std::stri
     if (fs::is_directory(st)) throw InputError(name + ": is a directory, not a file");
     if (fs::exists(st) && !fs::is_regular_file(st)) throw InputError(name + ": is " + file_kind::name(st) + ", not a file");
     if (fs::exists(st) && !force) throw InputError(name + ": exists; use --force to replace it");
-    const fs::path parent = f.parent_path();
-    if (!parent.empty() && fs::exists(parent) && !fs::is_directory(parent))
-      throw InputError(name + ": " + parent.string() + " is not a directory");
+    check_creatable(f, name);
   }
   o.files_ = std::move(files);
   return o;

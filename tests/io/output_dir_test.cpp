@@ -91,6 +91,14 @@ TEST(OutputDir, RefusesANonEmptyDirectoryWithoutForceAndTouchesNothing) {
   put(file, "x");
   EXPECT_NE(input_error([&] { (void)OutputDir::open(file, sim_spec(true)); }).find("is a file, not a directory"),
             std::string::npos);
+  // A path that cannot be created (under a file) is refused by open(), before the verb computes.
+  const std::string sub = (file / "a" / "b").string();
+  EXPECT_EQ(input_error([&] { (void)OutputDir::open(file / "a" / "b", sim_spec(true)); }),
+            sub + ": cannot be created: " + file.string() + " is a file, not a directory");
+  EXPECT_EQ(input_error([&] { (void)OutputFiles::open({file / "a" / "d.csv"}, {"--out"}, true); }),
+            "--out " + (file / "a" / "d.csv").string() + ": cannot be created: " + file.string() +
+                " is a file, not a directory");
+  EXPECT_EQ(input_error([&] { (void)OutputDir::open(fresh("refuse_absent") / "a" / "b", sim_spec(false)); }), "");
 }
 
 TEST(OutputDir, ForceRemovesExactlyTheEarlierManifestAndNothingElse) {

@@ -198,16 +198,20 @@ exit_codes)  # 0/1/2 the same everywhere: an unusable output path is 2 in every 
   sim_run "$work/s"
   echo x >"$work/file"
   bad="$work/file/sub"  # a path under a file: no directory can be made there
-  refuses "" "$ff" sim --config "$cfg" --runs 1 --out "$bad"
-  refuses "" "$ff" synth --config "$cfg" --duration 5 --out "$bad"
-  refuses "" "$ff" replay --log "$work/s/run_0000" --out "$bad"
-  refuses "" "$ff" import nmea "$data/import/ship.nmea" --out "$bad"
-  refuses "" "$ff" import detections "$data/import/detections_mc.csv" --out "$bad"
-  refuses "" "$ff" faults --config "$src/configs/faults/nominal.toml" --runs 1 --out "$bad"
-  refuses "" "$ff" pad --config "$cfg" --out "$bad/p.png"
-  refuses "" "$ff" bands --config "$cfg" --curve "$bad/c.csv" --heights 1,2 --views 1
-  refuses "" "$ff" demo --config "$data/calm.toml" --runs 1 --trace "$bad/t.csv"
-  refuses "" "$ff" report "$work/s" --out "$bad"
+  nodir=".*/file/sub.*: cannot be created: .*/file is a file, not a directory"  # said before computing
+  refuses "$nodir" "$ff" sim --config "$cfg" --runs 1 --out "$bad"
+  refuses "$nodir" "$ff" synth --config "$cfg" --duration 5 --out "$bad"
+  refuses "$nodir" "$ff" replay --log "$work/s/run_0000" --out "$bad"
+  refuses "$nodir" "$ff" import nmea "$data/import/ship.nmea" --out "$bad"
+  refuses "$nodir" "$ff" import detections "$data/import/detections_mc.csv" --out "$bad"
+  refuses "$nodir" "$ff" import px4 --uav "$data/import/px4_uav" --out "$bad"
+  refuses "$nodir" "$ff" faults --config "$src/configs/faults/nominal.toml" --runs 1 --out "$bad"
+  refuses "$nodir" "$ff" tune --config "$src/configs/tune_demo.toml" --out "$bad"
+  refuses "$nodir" "$ff" report "$work/s" --out "$bad"
+  refuses "--out $nodir" "$ff" pad --config "$cfg" --out "$bad/p.png"
+  refuses "--curve $nodir" "$ff" bands --config "$cfg" --curve "$bad/c.csv" --heights 1,2 --views 1
+  refuses "--trace $nodir" "$ff" demo --config "$data/calm.toml" --runs 1 --trace "$bad/t.csv"
+  refuses "--out $nodir" "$ff" detect --config "$cfg" --images "$work" --times "$work/t.csv" --out "$bad/d.csv"
   refuses "is a file, not a directory" "$ff" sim --config "$cfg" --runs 1 --out "$work/file"
   refuses "--heights" "$ff" bands --config "$cfg" --curve "$work/c.csv" --heights 5,abc
   # A Monte Carlo with failed landings is a result (0); --min-success makes it a test (1).
@@ -258,6 +262,11 @@ item03_importers_write_what_replay_reads)  # bad latencies, zero quaternions, or
     refuses "--rx-latency-s" "$ff" import detections "$data/import/detections_mc.csv" --rx-latency-s "$v" --out "$work/d"
     refuses "--link-latency-s" "$ff" import px4 --uav "$data/import/px4_uav" --link-latency-s "$v" --out "$work/p"
   done
+  for v in nan inf 1e308 -2e9; do
+    refuses "--ship-clock-offset-s: '$v': allowed a finite number" "$ff" import px4 --uav "$data/import/px4_uav" \
+      --ship "$data/import/px4_ship" --ship-clock-offset-s "$v" --out "$work/p"
+  done
+  [ ! -e "$work/n" ] && [ ! -e "$work/d" ] && [ ! -e "$work/p" ] || fail "a refused import wrote its directory"
   mkdir -p "$work/q"; cp "$data"/import/px4_uav_* "$work/q/"
   sed -i '2s/^\([0-9]*,[0-9]*\),[^,]*,[^,]*,[^,]*,[^,]*,/\1,0,0,0,0,/' "$work/q/px4_uav_vehicle_attitude_0.csv"
   refuses "px4_uav_vehicle_attitude_0.csv:2: .*norm 0: not a rotation" "$ff" import px4 --uav "$work/q/px4_uav" --out "$work/p1"
@@ -321,6 +330,23 @@ item12_streams)  # detect refuses times.csv that replay would refuse; report ref
   head -c -5 "$work/s/run_0000/uav_nav.csv" >"$work/u" && mv "$work/u" "$work/s/run_0000/uav_nav.csv"
   refuses "uav_nav.csv:[0-9]+: truncated last line" "$ff" report "$work/s/run_0000" --out "$work/rep"
   [ ! -e "$work/rep/report.md" ] || fail "report wrote report.md for a truncated dataset"
+  # DIR.partial leftovers: a synth or sim killed while it writes its datasets leaves nothing
+  # beside its --out and nothing that looks finished; --force then cleans every .partial.
+  "$ff" synth --config "$cfg" --duration 3000 --out "$work/y" >/dev/null 2>&1 &
+  pid=$!
+  for _ in $(seq 500); do grep -qx ".synth-dataset" "$work/y/.ffibvs-synth.manifest" 2>/dev/null && break; sleep 0.01; done
+  kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  "$ff" sim --config "$cfg" --runs 40 --record 40 --threads 1 --out "$work/m" >/dev/null 2>&1 &
+  pid=$!
+  for _ in $(seq 500); do grep -qx "run_0001" "$work/m/.ffibvs-sim.manifest" 2>/dev/null && break; sleep 0.01; done
+  kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  [ "$(cd "$work" && ls -d y* m* | tr '\n' ' ')" = "m y " ] || fail "a killed run left $(cd "$work" && ls -d y* m*)"
+  [ -f "$work/y/meta.json" ] || refuses "not empty" "$ff" synth --config "$cfg" --duration 5 --out "$work/y"
+  [ -f "$work/m/summary.json" ] || refuses "not empty" "$ff" sim --config "$cfg" --runs 1 --out "$work/m"
+  expect 0 "" "$ff" synth --config "$cfg" --duration 5 --out "$work/y" --force
+  expect 0 "" "$ff" sim --config "$cfg" --runs 2 --record 1 --threads 1 --out "$work/m" --force
+  [ -z "$(find "$work/y" "$work/m" -name '*.partial')" ] || fail "--force left $(find "$work" -name '*.partial')"
+  [ "$(ls "$work/m" | tr '\n' ' ')" = "run_0000 runs.csv summary.json " ] || fail "sim --force: $(ls "$work/m")"
   ;;
 
 messages_csv)  # CSV inputs: a directory, a FIFO, a device and a BOM named as such; video noise kept off

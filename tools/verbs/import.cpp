@@ -80,15 +80,16 @@ Verb import_verb() {
             struct Px4 : Common {
               std::string uav, ship;
               int instance = 0;
-              double ship_clock_offset_s = std::nan(""), link_latency_s = 0.0;
+              double ship_clock_offset_s = 0.0, link_latency_s = 0.0;
             };
             auto px4 = std::make_shared<Px4>();
             auto* p = cmd->add_subcommand("px4", "PX4 topics as written by pyulog's ulog2csv");
             p->add_option("--uav", px4->uav, "UAV log prefix: files PREFIX_<topic>_<instance>.csv")->required();
             p->add_option("--ship", px4->ship, "ship Pixhawk log prefix (the ship's GPS/INS)");
             p->add_option("--instance", px4->instance, "topic instance")->capture_default_str();
-            p->add_option("--ship-clock-offset-s", px4->ship_clock_offset_s,
-                          "ship clock minus UAV clock [s] (default: from GPS time_utc_usec)");
+            auto* offset_opt = p->add_option("--ship-clock-offset-s", px4->ship_clock_offset_s,
+                                             "ship clock minus UAV clock [s] (default: from GPS time_utc_usec)")
+                                   ->check(finite_in(-plausible::kClockOffset_s, plausible::kClockOffset_s));
             p->add_option("--link-latency-s", px4->link_latency_s, "ship -> UAV link delay [s]")
                 ->capture_default_str()->check(finite_in(0.0, plausible::kLatency_s));
             add_common(p, *px4);
@@ -118,7 +119,7 @@ Verb import_verb() {
             add_common(d, *det);
             d->callback([which] { *which = "detections"; });
 
-            return [which, px4, nmea, det] {
+            return [which, px4, nmea, det, offset_opt] {
               if (*which == "px4") {
                 std::vector<std::string> files{std::string(io::logfmt::kUavNavFile),
                                                std::string(io::logfmt::kTouchdownFile)};
@@ -129,7 +130,7 @@ Verb import_verb() {
                 opt.uav_prefix = px4->uav;
                 if (!px4->ship.empty()) opt.ship_prefix = px4->ship;
                 opt.instance = px4->instance;
-                if (!std::isnan(px4->ship_clock_offset_s)) opt.ship_clock_offset_s = px4->ship_clock_offset_s;
+                if (offset_opt->count() > 0) opt.ship_clock_offset_s = px4->ship_clock_offset_s;
                 opt.link_latency_s = px4->link_latency_s;
                 const io::Px4Import r = io::import_px4(opt, frame);
                 out.write(io::logfmt::kUavNavFile, io::uav_nav_csv(r.uav_nav));

@@ -39,13 +39,10 @@ Verb synth_verb() {
               const sim::SynthParams sp{o->duration_s, o->truth_rate_hz};
               io::OutputDir out = io::OutputDir::open(o->out, {"synth", std::string(io::logfmt::kMetaFile), o->force});
               const sim::SynthRecord rec = sim::run_synth(wp, sp, o->seed);
-              // Built whole under a sibling (the dataset writer's completeness rule), then moved in
-              // with meta.json last.
-              std::filesystem::path staging = std::filesystem::path(o->out).lexically_normal();
-              if (staging.filename().empty()) staging = staging.parent_path();  // "dir/"
-              staging += ".partial";
-              std::filesystem::remove_all(staging);
-              std::filesystem::remove_all(staging.string() + ".partial");
+              // Built whole inside the output under a temporary name (the dataset writer's
+              // completeness rule; in the manifest, so --force cleans an interrupted one), then
+              // moved in with meta.json last: a failed or killed synth leaves nothing beside --out.
+              const std::filesystem::path staging = out.add(".synth-dataset");
               io::write_synth_dataset(staging, rec,
                                       io::DatasetMeta{"synth", FFIBVS_VERSION, o->seed, o->config, c.text()},
                                       io::SynthMeta{o->duration_s, io::ship_model_name(wp.ship_model)});
