@@ -60,7 +60,7 @@ set_tests_properties(Cli.Sim.ThreadCountDoesNotChangeTheOutputs PROPERTIES
 # issue and per rule (tests/tools/contract_test.sh CASE).
 foreach(case item01_replay_bounds item02_unknown_keys item03_importers_write_what_replay_reads item04_image_latency
         item05_meta item05_touchdown item06_plausible item07_seeds item08_batch_names item09_no_mixing
-        item10_force_everywhere item11_force_exact item12_streams config_schema exit_codes messages messages_csv)
+        item10_force_everywhere item11_force_exact item12_streams config_schema config_every_verb exit_codes messages messages_csv)
   add_test(NAME Cli.Contract.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/contract_test.sh ${case} ${_ff} ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/contract)

@@ -169,10 +169,9 @@ item11_force_exact)  # --force removes exactly the earlier output: no stale data
   ;;
 
 config_schema)  # every verb accepts every valid scenario config; check validates what verbs read
-  for c in "$cfg" "$src/configs/faults/camera_lost_6s.toml" "$src/configs/default.toml"; do
-    expect 0 "" "$ff" check --config "$c"
+  for c in "$src/configs/faults/camera_lost_6s.toml" "$src/configs/default.toml"; do
     expect 0 "" "$ff" pad --config "$c" --out "$work/p_$(basename "$c" .toml).pdf"
-    expect 0 "" "$ff" bands --config "$c"
+    expect 0 "" "$ff" bands --config "$c" --views 1 --heights 2
     refuses "t.csv" "$ff" detect --config "$c" --images "$work" --times "$work/t.csv" --out "$work/d.csv"
   done
   expect 0 "touched down 1/1" "$ff" demo --config "$data/calm.toml" --runs 1
@@ -192,6 +191,34 @@ config_schema)  # every verb accepts every valid scenario config; check validate
     refuses "vis.toml:3: unknown key vision.detector.roi_margin" "$ff" ${v%% *} --config "$work/vis.toml" ${v#* }
   done
   [ ! -e "$work/s" ] && [ ! -e "$work/y" ] || fail "a refused config left output"
+  ;;
+
+config_every_verb)  # every shipped scenario config (ours_* included) is accepted by every verb
+  all=()
+  for c in "$src"/configs/*.toml "$src"/configs/faults/*.toml; do
+    case "$(basename "$c")" in tune_*) continue ;; esac  # tune configs: config_schema, tests/tune
+    all+=(--config "$c")
+    expect 0 "$(basename "$c"): ok" "$ff" check --config "$c"
+  done
+  [ "${#all[@]}" -ge 40 ] || fail "only $((${#all[@]} / 2)) shipped scenario configs found"
+  # faults runs each config as a Monte Carlo (sim's path), all of them in one process.
+  expect 0 "$((${#all[@]} / 2)) faults, every expectation met" \
+    "$ff" faults "${all[@]}" --runs 1 --skip-rate-checks --threads 2 --out "$work/f"
+  sim_run "$work/s"
+  # Every verb on the paper's config and the deck-synchronised ones (the others: config_schema).
+  for c in "$cfg" "$src"/configs/ours_*.toml; do
+    b=$(basename "$c" .toml)
+    expect 0 "" "$ff" sim --config "$c" --runs 1 --record 1 --threads 1 --out "$work/s_$b"
+    expect 0 "" "$ff" synth --config "$c" --duration 2 --out "$work/y_$b"
+    expect 0 "" "$ff" replay --log "$work/s/run_0000" --config "$c" --out "$work/r_$b" --quiet
+    expect 0 "" "$ff" pad --config "$c" --out "$work/p_$b.pdf"
+    expect 0 "" "$ff" bands --config "$c" --views 1 --heights 2
+    refuses "t.csv: no such times file" "$ff" detect --config "$c" --images "$work" --times "$work/t.csv" --out "$work/d.csv"
+    # A demo landing that does not touch down is exit 1 (a result), never a refused config.
+    "$ff" demo --config "$c" --runs 1 >"$work/out.txt" 2>&1
+    rc=$?
+    { [ "$rc" -le 1 ] && grep -q "touched down [01]/1" "$work/out.txt"; } || fail "demo $b: exit $rc: $(cat "$work/out.txt")"
+  done
   ;;
 
 exit_codes)  # 0/1/2 the same everywhere: an unusable output path is 2 in every verb
