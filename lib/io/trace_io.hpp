@@ -1,17 +1,15 @@
 #pragma once
 /// \file trace_io.hpp
-/// Writes a kinematic closed-loop trace as CSV (columns in docs/log-format.md).
+/// A kinematic closed-loop trace as CSV (columns in docs/log-format.md).
 
-#include <filesystem>
+#include <string>
 #include <vector>
 
 #include "sim/kinematic_loop.hpp"
 
 namespace ffibvs::io {
 
-/// Writes `trace` to `file` through a temporary name renamed on success, so an interrupted
-/// write never leaves a file that looks complete. Throws InputError when the file cannot be written.
-void write_kinematic_trace(const std::filesystem::path& file,
-                           const std::vector<sim::KinematicSample>& trace);
+/// The trace as CSV text, one row per control tick (written by io::OutputFiles, atomically).
+std::string kinematic_trace_csv(const std::vector<sim::KinematicSample>& trace);
 
 }  // namespace ffibvs::io

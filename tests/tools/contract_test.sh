@@ -142,6 +142,10 @@ item10_force_everywhere)  # detect, pad, faults refuse to overwrite; pad writes 
   expect 0 "" "$ff" faults --config "$f" --runs 1 --skip-rate-checks --threads 1 --out "$work/f" --force
   [ "$(cat "$work/f/notes.md")" = "mine" ] || fail "faults --force removed another file"
   refuses "trace.csv: exists" sh -c "echo x >'$work/trace.csv'; '$ff' demo --config '$data/calm.toml' --runs 1 --trace '$work/trace.csv'"
+  [ "$(cat "$work/trace.csv")" = x ] || fail "a refused demo changed its earlier --trace"
+  expect 0 "" "$ff" demo --config "$data/calm.toml" --runs 1 --trace "$work/trace.csv" --force
+  { head -n1 "$work/trace.csv" | grep -q '^t_s,state,' && [ "$(wc -l <"$work/trace.csv")" -gt 10 ]; } ||
+    fail "demo --force: not a trace: $(head -c 200 "$work/trace.csv")"
   ;;
 
 item11_force_exact)  # --force removes exactly the earlier output: no stale datasets, batch.csv, report.json

@@ -43,7 +43,7 @@ Verb demo_verb() {
               check_seed_range(seed0, runs);
               std::vector<std::filesystem::path> outs;
               if (!o->trace.empty()) outs.emplace_back(o->trace);
-              (void)io::OutputFiles::open(outs, {"--trace"}, o->force);  // checked before any run
+              const io::OutputFiles files = io::OutputFiles::open(outs, {"--trace"}, o->force);  // before any run
 
               std::printf("ffibvs demo: %d kinematic landings, seeds %llu..%llu, config %s\n", runs,
                           static_cast<unsigned long long>(seed0),
@@ -58,7 +58,7 @@ Verb demo_verb() {
                 std::vector<sim::KinematicSample> trace;
                 const bool tracing = i == 0 && !o->trace.empty();
                 const sim::LandingResult r = sim::run_kinematic_landing(sp, sc, tracing ? &trace : nullptr);
-                if (tracing) io::write_kinematic_trace(o->trace, trace);  // checked by files (atomic)
+                if (tracing) files.write(o->trace, io::kinematic_trace_csv(trace));
                 std::string states;
                 for (const auto& tr : r.transitions) {
                   if (!states.empty()) states += " > ";
