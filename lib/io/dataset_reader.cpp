@@ -44,9 +44,11 @@ struct TimeCheck {
 };
 
 /// Cell col as a finite number within the plausibility bound (core/plausible.hpp), else CsvError.
+/// With CellRule::FiniteOrEmpty an empty cell is NaN (no value), as CsvReader::number gives it.
 template <class R>
-double bounded(const R& r, std::size_t col, double limit, const char* unit) {
-  const double v = r.number(col);
+double bounded(const R& r, std::size_t col, double limit, const char* unit, CellRule rule = CellRule::Finite) {
+  const double v = r.number(col, rule);
+  if (rule == CellRule::FiniteOrEmpty && r.empty(col)) return v;
   if (const std::string why = plausible::why_not(v, limit, unit); !why.empty()) r.fail(col, why);
   return v;
 }
@@ -60,6 +62,9 @@ template <class R> Vec3 velocity(const R& r, std::size_t c) {
               bounded(r, c + 2, plausible::kSpeed_mps, "m/s"));
 }
 template <class R> double angle(const R& r, std::size_t c) { return bounded(r, c, plausible::kAngle_rad, "rad"); }
+template <class R> double speed(const R& r, std::size_t c, CellRule rule = CellRule::Finite) {
+  return bounded(r, c, plausible::kSpeed_mps, "m/s", rule);
+}
 
 void read_ship_nav(const fs::path& file, Dataset& d) {
   CsvReader<logfmt::kShipNavColumns.size()> r(file, logfmt::kShipNavColumns);
@@ -138,15 +143,15 @@ void read_truth(const fs::path& file, Dataset& d) {
   double t_prev = 0.0;
   while (r.next_row()) {
     TruthRow x;
-    x.t_s = r.number(0);
+    x.t_s = time_cell(r, 0);
     if (!d.truth.empty() && !(x.t_s > t_prev)) r.fail(0, "time " + check::fmt(x.t_s) + " not increasing");
     t_prev = x.t_s;
-    x.p_W_pad_m = Vec3(r.number(1), r.number(2), r.number(3));
-    x.v_W_pad_mps = Vec3(r.number(4), r.number(5), r.number(6));
-    x.deck_attitude_rad = Euler{r.number(7), r.number(8), r.number(9)};
-    x.p_W_uav_m = Vec3(r.number(10), r.number(11), r.number(12));
-    x.v_W_uav_mps = Vec3(r.number(13), r.number(14), r.number(15));
-    x.uav_attitude_rad = Euler{r.number(16), r.number(17), r.number(18)};
+    x.p_W_pad_m = position(r, 1);
+    x.v_W_pad_mps = velocity(r, 4);
+    x.deck_attitude_rad = Euler{angle(r, 7), angle(r, 8), angle(r, 9)};
+    x.p_W_uav_m = position(r, 10);
+    x.v_W_uav_mps = velocity(r, 13);
+    x.uav_attitude_rad = Euler{angle(r, 16), angle(r, 17), angle(r, 18)};
     d.truth.push_back(x);
   }
 }
@@ -156,7 +161,7 @@ void read_commands(const fs::path& file, Dataset& d) {
   double t_prev = 0.0;
   while (r.next_row()) {
     LoggedCommand x;
-    x.t_s = r.number(0);
+    x.t_s = time_cell(r, 0);
     if (!d.commands.empty() && !(x.t_s > t_prev))
       r.fail(0, "time " + check::fmt(x.t_s) + (x.t_s == t_prev ? " repeated" : " goes backwards"));
     t_prev = x.t_s;
@@ -164,9 +169,10 @@ void read_commands(const fs::path& file, Dataset& d) {
     if (!st) r.fail(1, "unknown state '" + std::string(r.text(1)) + "'");
     x.state = *st;
     x.ibvs_level = static_cast<int>(r.integer(3));
-    x.command_W = Vec4(r.number(4), r.number(5), r.number(6), r.number(7));
-    x.est_p_NE_m = Vec2(r.number(8, CellRule::FiniteOrEmpty), r.number(9, CellRule::FiniteOrEmpty));
-    x.est_v_NE_mps = Vec2(r.number(10, CellRule::FiniteOrEmpty), r.number(11, CellRule::FiniteOrEmpty));
+    x.command_W = Vec4(speed(r, 4), speed(r, 5), speed(r, 6), bounded(r, 7, plausible::kRate_radps, "rad/s"));
+    const auto est_m = [&](std::size_t c) { return bounded(r, c, plausible::kPosition_m, "m", CellRule::FiniteOrEmpty); };
+    x.est_p_NE_m = Vec2(est_m(8), est_m(9));
+    x.est_v_NE_mps = Vec2(speed(r, 10, CellRule::FiniteOrEmpty), speed(r, 11, CellRule::FiniteOrEmpty));
     d.commands.push_back(x);
   }
 }
@@ -175,7 +181,7 @@ void read_events(const fs::path& file, Dataset& d) {
   CsvReader<logfmt::kEventsColumns.size()> r(file, logfmt::kEventsColumns);
   while (r.next_row()) {
     sim::TransitionRecord e{};
-    e.t_s = r.number(0);
+    e.t_s = time_cell(r, 0);
     if (!d.events.empty() && e.t_s < d.events.back().t_s) r.fail(0, "time goes backwards");
     const auto st = mission::parse_state(r.text(1));
     if (!st) r.fail(1, "unknown state '" + std::string(r.text(1)) + "'");

@@ -1,9 +1,11 @@
 // read_dataset and CsvReader on hand-written files: every bad-input case names file, line, column.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <vector>
 
 #include "io/csv_reader.hpp"
 #include "io/dataset_reader.hpp"
@@ -179,6 +181,75 @@ TEST(ReadDataset, DetectionRules) {
   expect_error("det_id", "detections.csv", h + "0,0,3.5,1,1,2,1,2,2,1,2\n", 2, "tag_id", "not an integer");
   expect_error("det_rx", "detections.csv", h + "0,0,3,1,1,2,1,2,2,1,2\n0,0.1,4,1,1,2,1,2,2,1,2\n", 3, "t_rx_s",
                "differ");
+}
+
+// Finite but absurd numbers (docs/verbs.md, "Plausible inputs") are refused in every stream the
+// reader reads, naming file, line and column; an empty estimate cell of commands.csv stays allowed.
+TEST(ReadDataset, EveryStreamRefusesImplausibleNumbers) {
+  const auto csv = [](const auto& columns, const std::vector<std::string>& rows) {
+    std::string s;
+    for (const auto c : columns) {
+      if (!s.empty()) s += ',';
+      s += c;
+    }
+    s += '\n';
+    for (const auto& r : rows) s += r + '\n';
+    return s;
+  };
+  const std::string truth0 = "0,1,2,3,0.1,0.2,0.3,0.01,0.02,0.03,4,5,-6,0.4,0.5,0.6,0.04,0.05,0.06,7,8,9,0.07,0.08,0.09";
+  const std::string cmd0 = "0,Rendezvous,GpsGuidance,0,1,2,3,0.1,,,,,0,0,1,1,0,0,0,0,0,0,0,0";
+  const std::string ev0 = "0,Rendezvous,Start";
+  {  // the valid rows read
+    auto files = valid_files();
+    files["truth.csv"] = csv(logfmt::kTruthColumns, {truth0});
+    files["commands.csv"] = csv(logfmt::kCommandsColumns, {cmd0});
+    files["events.csv"] = csv(logfmt::kEventsColumns, {ev0});
+    const fs::path dir = write_dataset("plausible_ok", files);
+    const Dataset d = read_dataset(dir);
+    ASSERT_EQ(d.truth.size(), 1u);
+    ASSERT_EQ(d.commands.size(), 1u);
+    EXPECT_TRUE(std::isnan(d.commands[0].est_p_NE_m.x()));
+    fs::remove_all(dir);
+  }
+  const auto with = [](std::string row, std::size_t col, const std::string& v) {
+    std::vector<std::string> cells;
+    std::size_t at = 0;
+    for (std::size_t c; (c = row.find(',', at)) != std::string::npos; at = c + 1) cells.push_back(row.substr(at, c - at));
+    cells.push_back(row.substr(at));
+    cells[col] = v;
+    std::string out;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      if (i > 0) out += ',';
+      out += cells[i];
+    }
+    return out;
+  };
+  expect_error("p_ship_n", "ship_nav.csv",
+               "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,source\n0,0,1e300,0,0,5,0,0,0,sim\n", 2, "n_m",
+               "1e+300 m is not plausible");
+  expect_error("p_uav_v", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,400,5,6,7,8,9\n", 2, "vn_mps",
+               "400 m/s is not plausible");
+  expect_error("p_det_px", "detections.csv",
+               "t_s,t_rx_s,tag_id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px\n0,0,3,1,1,2,1,2,2e6,1,2\n", 2,
+               "v2_px", "px is not plausible");
+  expect_error("p_truth_t", "truth.csv", csv(logfmt::kTruthColumns, {with(truth0, 0, "1e9")}), 2, "t_s",
+               "1000000000 s is not plausible");
+  expect_error("p_truth_pad", "truth.csv", csv(logfmt::kTruthColumns, {with(truth0, 1, "1e300")}), 2, "pad_n_m",
+               "m is not plausible");
+  expect_error("p_truth_uav_v", "truth.csv", csv(logfmt::kTruthColumns, {with(truth0, 15, "-1e4")}), 2,
+               "uav_vd_mps", "m/s is not plausible");
+  expect_error("p_truth_deck", "truth.csv", csv(logfmt::kTruthColumns, {with(truth0, 8, "1e5")}), 2,
+               "deck_pitch_rad", "rad is not plausible");
+  expect_error("p_cmd_v", "commands.csv", csv(logfmt::kCommandsColumns, {with(cmd0, 4, "1e300")}), 2, "cmd_vn_mps",
+               "m/s is not plausible");
+  expect_error("p_cmd_yaw", "commands.csv", csv(logfmt::kCommandsColumns, {with(cmd0, 7, "1e3")}), 2,
+               "cmd_yaw_rate_radps", "rad/s is not plausible");
+  expect_error("p_cmd_est", "commands.csv", csv(logfmt::kCommandsColumns, {with(cmd0, 9, "3e7")}), 2, "est_e_m",
+               "m is not plausible");
+  expect_error("p_cmd_est_v", "commands.csv", csv(logfmt::kCommandsColumns, {with(cmd0, 11, "-1e6")}), 2,
+               "est_ve_mps", "m/s is not plausible");
+  expect_error("p_events_t", "events.csv", csv(logfmt::kEventsColumns, {ev0, "1e300,Ibvs1,DwellInZone"}), 3, "t_s",
+               "s is not plausible");
 }
 
 // CsvReader's own line reading (64 KiB blocks, a buffer that grows for longer lines): CRLF ends a

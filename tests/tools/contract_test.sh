@@ -334,6 +334,14 @@ item06_plausible)  # finite but absurd measurements are refused naming file, lin
   cp "$work/s/run_0000/uav_nav.csv" "$d/"
   awk -F, -v OFS=, '$3 >= 0 && NR > 1 && !done {$4="1e12"; done=1} {print}' "$work/s/run_0000/detections.csv" >"$d/detections.csv"
   refuses "detections.csv:[0-9]+: column 'u0_px': 1e\+12 px is not plausible" "$ff" replay --log "$d" --out "$work/r3"
+  cp "$work/s/run_0000/detections.csv" "$d/"
+  awk -F, -v OFS=, 'NR==5 {$2="1e300"} {print}' "$work/s/run_0000/truth.csv" >"$d/truth.csv"
+  refuses "truth.csv:5: column 'pad_n_m': 1e\+300 m is not plausible" "$ff" replay --log "$d" --out "$work/r4"
+  cp "$work/s/run_0000/truth.csv" "$d/"
+  awk -F, -v OFS=, 'NR==5 {$5="1e300"} {print}' "$work/s/run_0000/commands.csv" >"$d/commands.csv"
+  refuses "commands.csv:5: column 'cmd_vn_mps': 1e\+300 m/s is not plausible" "$ff" replay --log "$d" --out "$work/r5"
+  cp "$work/s/run_0000/commands.csv" "$d/"
+  expect 0 "" "$ff" replay --log "$d" --out "$work/r6" --quiet  # the restored dataset replays
   # A ship track (model C): its file and line are named, for an absurd value.
   python3 -c '
 import sys
