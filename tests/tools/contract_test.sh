@@ -182,7 +182,7 @@ config_schema)  # every verb accepts every valid scenario config; check validate
   expect 0 "a tune config" "$ff" check --config "$src/configs/tune_demo.toml"
   refuses "this is a tune config" "$ff" sim --config "$src/configs/tune_demo.toml" --out "$work/s"
   printf 'base = "%s"\n[demo]\nruns = -3\n' "$cfg" >"$work/runs.toml"
-  refuses "runs.toml:3: demo.runs = -3" "$ff" check --config "$work/runs.toml"
+  refuses "runs.toml:3: demo.runs = -3" "$ff" check --config "$cfg" --config "$work/runs.toml"
   refuses "runs.toml:3: demo.runs = -3" "$ff" sim --config "$work/runs.toml" --out "$work/s"
   printf 'base = "%s"\n[pad]\ndictionary = "DICT_BOGUS"\n' "$cfg" >"$work/dict.toml"
   refuses "dict.toml:3: pad.dictionary" "$ff" check --config "$work/dict.toml"
@@ -202,15 +202,18 @@ config_every_verb)  # every shipped scenario config (ours_* included) is accepte
   for c in "$src"/configs/*.toml "$src"/configs/faults/*.toml; do
     case "$(basename "$c")" in tune_*) continue ;; esac  # tune configs: config_schema, tests/tune
     all+=(--config "$c")
-    expect 0 "$(basename "$c"): ok" "$ff" check --config "$c"
   done
   [ "${#all[@]}" -ge 40 ] || fail "only $((${#all[@]} / 2)) shipped scenario configs found"
+  expect 0 "" "$ff" check "${all[@]}"  # each config in turn (check takes several)
+  [ "$(grep -c ': ok$' "$work/out.txt")" -eq $((${#all[@]} / 2)) ] || fail "check: not every config ok: $(grep ': ok' "$work/out.txt")"
+  grep -q "ours_ss5_8mps.toml: ok$" "$work/out.txt" || fail "check did not check ours_ss5_8mps.toml"
   # faults runs each config as a Monte Carlo (sim's path), all of them in one process.
   expect 0 "$((${#all[@]} / 2)) faults, every expectation met" \
     "$ff" faults "${all[@]}" --runs 1 --skip-rate-checks --threads 2 --out "$work/f"
   sim_run "$work/s"
-  # Every verb on the paper's config and the deck-synchronised ones (the others: config_schema).
-  for c in "$cfg" "$src"/configs/ours_*.toml; do
+  # Every verb on the deck-synchronised configs (the paper's and the fault configs: the cases
+  # above and config_schema).
+  for c in "$src"/configs/ours_*.toml; do
     b=$(basename "$c" .toml)
     expect 0 "" "$ff" sim --config "$c" --runs 1 --record 1 --threads 1 --out "$work/s_$b"
     expect 0 "" "$ff" synth --config "$c" --duration 2 --out "$work/y_$b"
