@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "input_error.hpp"
 #include "io/output_dir.hpp"
 
 using namespace ffibvs;
@@ -43,14 +44,7 @@ std::set<std::string> tree(const fs::path& d) {
   return out;
 }
 
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using ffibvs::test::input_error;
 
 OutputDir::Spec sim_spec(bool force) { return {"sim", "summary.json", force}; }
 

@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "input_error.hpp"
 #include "io/config.hpp"
 #include "io/dataset_writer.hpp"
 #include "io/log_format.hpp"
@@ -52,15 +53,7 @@ void write(const fs::path& f, const std::string& text) {
   std::ofstream(f, std::ios::binary) << text;
 }
 
-/// The message of the InputError f throws ("" if none).
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using ffibvs::test::input_error;
 
 WorldParams short_world(double timeout_s) {
   WorldParams w;

@@ -329,21 +329,18 @@ item05_touchdown)  # touchdown.json: a negative error (or an absurd one) is refu
 item06_plausible)  # finite but absurd measurements are refused naming file, line and column
   sim_run "$work/s"
   d="$work/d"; cp -r "$work/s/run_0000" "$d"
-  awk -F, -v OFS=, 'NR==3 {$3="1e300"} {print}' "$work/s/run_0000/ship_nav.csv" >"$d/ship_nav.csv"
-  refuses "ship_nav.csv:3: column 'n_m': 1e\+300 m is not plausible" "$ff" replay --log "$d" --out "$work/r1"
-  cp "$work/s/run_0000/ship_nav.csv" "$d/"
-  awk -F, -v OFS=, 'NR==4 {$6="1e9"} {print}' "$work/s/run_0000/uav_nav.csv" >"$d/uav_nav.csv"
-  refuses "uav_nav.csv:4: column 'vn_mps': 1000000000 m/s is not plausible" "$ff" replay --log "$d" --out "$work/r2"
-  cp "$work/s/run_0000/uav_nav.csv" "$d/"
-  awk -F, -v OFS=, '$3 >= 0 && NR > 1 && !done {$4="1e12"; done=1} {print}' "$work/s/run_0000/detections.csv" >"$d/detections.csv"
-  refuses "detections.csv:[0-9]+: column 'u0_px': 1e\+12 px is not plausible" "$ff" replay --log "$d" --out "$work/r3"
-  cp "$work/s/run_0000/detections.csv" "$d/"
-  awk -F, -v OFS=, 'NR==5 {$2="1e300"} {print}' "$work/s/run_0000/truth.csv" >"$d/truth.csv"
-  refuses "truth.csv:5: column 'pad_n_m': 1e\+300 m is not plausible" "$ff" replay --log "$d" --out "$work/r4"
-  cp "$work/s/run_0000/truth.csv" "$d/"
-  awk -F, -v OFS=, 'NR==5 {$5="1e300"} {print}' "$work/s/run_0000/commands.csv" >"$d/commands.csv"
-  refuses "commands.csv:5: column 'cmd_vn_mps': 1e\+300 m/s is not plausible" "$ff" replay --log "$d" --out "$work/r5"
-  cp "$work/s/run_0000/commands.csv" "$d/"
+  # corrupt FILE LINE FIELD VALUE REGEX: with one cell changed the replay is refused with REGEX.
+  corrupt() {
+    awk -F, -v OFS=, -v n="$2" -v c="$3" -v v="$4" 'NR == n {$c = v} {print}' "$work/s/run_0000/$1" >"$d/$1"
+    refuses "$5" "$ff" replay --log "$d" --out "$work/r_$1"
+    cp "$work/s/run_0000/$1" "$d/"
+  }
+  corrupt ship_nav.csv 3 3 1e300 "ship_nav.csv:3: column 'n_m': 1e\+300 m is not plausible"
+  corrupt uav_nav.csv 4 6 1e9 "uav_nav.csv:4: column 'vn_mps': 1000000000 m/s is not plausible"
+  corrupt truth.csv 5 2 1e300 "truth.csv:5: column 'pad_n_m': 1e\+300 m is not plausible"
+  corrupt commands.csv 5 5 1e300 "commands.csv:5: column 'cmd_vn_mps': 1e\+300 m/s is not plausible"
+  n=$(awk -F, 'NR > 1 && $3 >= 0 {print NR; exit}' "$work/s/run_0000/detections.csv")  # the first tag row
+  corrupt detections.csv "$n" 4 1e12 "detections.csv:$n: column 'u0_px': 1e\+12 px is not plausible"
   expect 0 "" "$ff" replay --log "$d" --out "$work/r6" --quiet  # the restored dataset replays
   # A ship track (model C): its file and line are named, for an absurd value.
   python3 -c '
