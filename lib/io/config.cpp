@@ -6,6 +6,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "core/file_kind.hpp"
+
 namespace ffibvs::io {
 
 struct Config::Impl {
@@ -64,6 +66,7 @@ std::string slurp(const std::filesystem::path& file) {
 }
 
 toml::table parse_toml(const std::string& text, const std::string& source) {
+  if (file_kind::starts_with_bom(text)) throw ConfigError(source + ":1: " + file_kind::kBomProblem);
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
@@ -92,9 +95,9 @@ constexpr int kMaxBaseDepth = 8;
 toml::table load_merged(const std::filesystem::path& file, std::vector<std::filesystem::path>& chain,
                         std::string* own_text = nullptr, bool* had_base = nullptr) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) {
-    if (chain.empty()) throw ConfigError(file.string() + ": no such config file");
-    throw ConfigError(chain.back().string() + ": base = \"" + file.string() + "\": no such config file");
+  if (const std::string what = file_kind::problem(file, "config file"); !what.empty()) {
+    if (chain.empty()) throw ConfigError(file.string() + ": " + what);
+    throw ConfigError(chain.back().string() + ": base = \"" + file.string() + "\": " + what);
   }
   const std::filesystem::path canonical = std::filesystem::weakly_canonical(file, ec);
   for (const auto& c : chain)

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "core/plausible.hpp"
 #include "io/csv_reader.hpp"
 #include "io/internal/config_read.hpp"
 #include "io/log_format.hpp"
@@ -73,7 +74,16 @@ std::vector<sim::ShipTrackSample> read_ship_track_csv(const std::filesystem::pat
   std::vector<sim::ShipTrackSample> out;
   while (in.next_row()) {
     double v[10];
-    for (std::size_t i = 0; i < 10; ++i) v[i] = finite_cell(in, i);
+    // Finite, and plausible (core/plausible.hpp): t; n, e, d; vn, ve, vd; roll, pitch, yaw.
+    static constexpr double kLimit[10] = {plausible::kTime_s,   plausible::kPosition_m, plausible::kPosition_m,
+                                          plausible::kDown_m,   plausible::kSpeed_mps,  plausible::kSpeed_mps,
+                                          plausible::kSpeed_mps, plausible::kAngle_rad, plausible::kAngle_rad,
+                                          plausible::kAngle_rad};
+    static constexpr const char* kUnit[10] = {"s", "m", "m", "m", "m/s", "m/s", "m/s", "rad", "rad", "rad"};
+    for (std::size_t i = 0; i < 10; ++i) {
+      v[i] = finite_cell(in, i);
+      if (const std::string why = plausible::why_not(v[i], kLimit[i], kUnit[i]); !why.empty()) in.fail(i, why);
+    }
     sim::ShipTrackSample s;
     s.t_s = v[0];
     s.p_W_m = Vec3(v[1], v[2], v[3]);
@@ -97,7 +107,7 @@ const char* ship_model_name(sim::ShipModel m) {
   return "?";
 }
 
-sim::WorldParams read_world_params(const Config& c) {
+sim::WorldParams read_world_params(const Config& c, bool load_ship_track) {
   sim::WorldParams w;
   using sim::ShipModel;
   w.ship_model = c.choice("world.ship_model", w.ship_model,
@@ -108,15 +118,17 @@ sim::WorldParams read_world_params(const Config& c) {
   if (c.has("world.ship_c.file") || w.ship_model == sim::ShipModel::RecordedC) {
     const std::string f = c.string("world.ship_c.file", "");
     if (f.empty()) c.fail("world.ship_c.file", "missing: world.ship_model = \"recorded\" needs a track file");
-    std::filesystem::path path(f);
-    if (path.is_relative()) path = std::filesystem::path(c.source_name()).parent_path() / path;
-    std::vector<sim::ShipTrackSample> track;
-    try {
-      track = read_ship_track_csv(path);
-    } catch (const InputError& e) {
-      c.fail("world.ship_c.file", e.what());
+    if (load_ship_track) {
+      std::filesystem::path path(f);
+      if (path.is_relative()) path = std::filesystem::path(c.source_name()).parent_path() / path;
+      std::vector<sim::ShipTrackSample> track;
+      try {
+        track = read_ship_track_csv(path);
+      } catch (const InputError& e) {
+        c.fail("world.ship_c.file", e.what());
+      }
+      c.validated([&] { w.ship_c = std::make_shared<const sim::RecordedShipMotion>(std::move(track)); });
     }
-    c.validated([&] { w.ship_c = std::make_shared<const sim::RecordedShipMotion>(std::move(track)); });
   }
   // Model A.
   read(c, "world.ship_a.speed_mps", w.ship_a.speed_mps);
@@ -215,7 +227,13 @@ sim::WorldParams read_world_params(const Config& c) {
   read(c, "world.success.max_error_m", w.success.max_error_m);
   read(c, "world.success.max_vz_rel_mps", w.success.max_vz_rel_mps);
   read(c, "world.success.require_landing_state", w.success.require_landing_state);
-  c.validated([&] { w.validate("world"); });
+  if (w.ship_model == sim::ShipModel::RecordedC && !w.ship_c) {
+    sim::WorldParams rest = w;  // no track loaded: every other rule still applies
+    rest.ship_model = sim::ShipModel::TableA;
+    c.validated([&] { rest.validate("world"); });
+  } else {
+    c.validated([&] { w.validate("world"); });
+  }
   return w;
 }
 

@@ -25,15 +25,15 @@ set_tests_properties(Cli.Demo.OneCalmRunLands PROPERTIES PASS_REGULAR_EXPRESSION
 set(_faults ${PROJECT_SOURCE_DIR}/configs/faults)
 set(_faults_ok faults --config ${_faults}/camera_lost_6s.toml --config ${_faults}/nan_ship_gps.toml
     --config ${_faults}/nan_camera_corner.toml --runs 3 --seed 1 --skip-rate-checks --threads 1)
-add_test(NAME Cli.Faults.BehaviourMet.ExitCode COMMAND ${_ff} ${_faults_ok} --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok1)
-add_test(NAME Cli.Faults.BehaviourMet.Message COMMAND ${_ff} ${_faults_ok} --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok2)
+add_test(NAME Cli.Faults.BehaviourMet.ExitCode COMMAND ${_ff} ${_faults_ok} --force --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok1)
+add_test(NAME Cli.Faults.BehaviourMet.Message COMMAND ${_ff} ${_faults_ok} --force --out ${CMAKE_CURRENT_BINARY_DIR}/faults_ok2)
 set_tests_properties(Cli.Faults.BehaviourMet.Message PROPERTIES PASS_REGULAR_EXPRESSION "3 faults, every expectation met")
 add_test(NAME Cli.Faults.Violated.ExitCodeIs1
-         COMMAND sh -c "\"$0\" faults --config \"$1\" --config \"$2\" --runs 2 --seed 1 --threads 1 --out \"$3\"; test $? -eq 1"
+         COMMAND sh -c "\"$0\" faults --config \"$1\" --config \"$2\" --runs 2 --seed 1 --threads 1 --force --out \"$3\"; test $? -eq 1"
                  ${_ff} ${_faults}/nan_ship_gps.toml ${_data}/faults_violated.toml ${CMAKE_CURRENT_BINARY_DIR}/faults_bad1)
 add_test(NAME Cli.Faults.Violated.Message
          COMMAND ${_ff} faults --config ${_data}/faults_violated.toml --runs 2 --seed 1 --threads 1
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/faults_bad2)
+                 --force --out ${CMAKE_CURRENT_BINARY_DIR}/faults_bad2)
 set_tests_properties(Cli.Faults.Violated.Message PROPERTIES PASS_REGULAR_EXPRESSION
                      "VIOLATED: never visits Rendezvous \\(measured 2/2\\).*EXPECTATIONS VIOLATED")
 add_test(NAME Cli.Faults.BadTriggerState.ExitCodeIs2
@@ -56,3 +56,13 @@ add_test(NAME Cli.Sim.ThreadCountDoesNotChangeTheOutputs
                  ${CMAKE_CURRENT_BINARY_DIR}/sim_threads)
 set_tests_properties(Cli.Sim.ThreadCountDoesNotChangeTheOutputs PROPERTIES
                      PASS_REGULAR_EXPRESSION "identical results for 1 and 2 threads")
+# The contract of every verb (docs/verbs.md, issue 17): one test per numbered reproducer of the
+# issue and per rule (tests/tools/contract_test.sh CASE).
+foreach(case item01_replay_bounds item02_unknown_keys item03_importers_write_what_replay_reads item04_image_latency
+        item05_meta item05_touchdown item06_plausible item07_seeds item08_batch_names item09_no_mixing
+        item10_force_everywhere item11_force_exact item12_streams config_schema config_every_verb exit_codes messages messages_csv)
+  add_test(NAME Cli.Contract.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/contract_test.sh ${case} ${_ff} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/contract)
+  set_tests_properties(Cli.Contract.${case} PROPERTIES PASS_REGULAR_EXPRESSION "${case}: ok" TIMEOUT 120)
+endforeach()
