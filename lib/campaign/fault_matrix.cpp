@@ -83,7 +83,7 @@ bool same_criteria(const sim::SuccessCriteria& a, const sim::SuccessCriteria& b)
 
 }  // namespace
 
-FaultConfig read_fault_config(const io::Config& c, const std::string& file) {
+FaultConfig read_fault_config(const io::Config& c, const std::string& file, bool other_stack) {
   io::ScenarioConfig s = io::read_scenario_config(c);
   if (!s.fault) s.fault.emplace();  // a scenario without [fault]: no description, default expectations
   FaultConfig f;
@@ -95,6 +95,11 @@ FaultConfig read_fault_config(const io::Config& c, const std::string& file) {
   f.behaviour = s.fault->behaviour;
   f.limitation = s.fault->limitation;
   f.expect = s.fault->expect;
+  if (other_stack) {  // the expectations are the paper stack's: keep only the stack-independent one
+    io::FaultExpectations e;
+    e.no_nan_commands = f.expect.no_nan_commands;
+    f.expect = e;
+  }
   return f;
 }
 

@@ -40,8 +40,10 @@ struct FaultConfig {
 
 /// Reads a whole fault config with the scenario schema (io::read_scenario_config: unknown keys
 /// refused); without a [fault] table the expectations are the defaults. `file` names the config in the reports; the name
-/// defaults to its stem. Throws io::ConfigError.
-FaultConfig read_fault_config(const io::Config& c, const std::string& file);
+/// defaults to its stem. `other_stack`: a stack other than the one the expectations were written
+/// for was laid over the config (`ffibvs faults --stack`): only no_nan_commands is kept. Throws
+/// io::ConfigError.
+FaultConfig read_fault_config(const io::Config& c, const std::string& file, bool other_stack = false);
 
 /// Every fault window of the world (ship-nav dropouts and NaN windows, UAV-nav dropouts, camera
 /// dropouts, NaN-corner windows, tag occlusions).

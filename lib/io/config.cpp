@@ -1,5 +1,7 @@
 #include "io/config.hpp"
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -111,11 +113,23 @@ toml::table load_merged(const std::filesystem::path& file, std::vector<std::file
   const toml::node* b = t.get("base");
   if (had_base) *had_base = b != nullptr;
   if (!b) return t;
-  const auto* name = b->as_string();
-  if (!name || name->get().empty())
-    throw ConfigError(location(*b, file.string()) + ": base = must be the path of a config file (a string)");
+  // base = "a.toml" or base = ["a.toml", "b.toml", ...]: each laid over the one before.
+  std::vector<std::string> names;
+  if (const auto* name = b->as_string()) {
+    names.push_back(name->get());
+  } else if (const auto* list = b->as_array()) {
+    for (const toml::node& e : *list) {
+      if (const auto* n = e.as_string()) names.push_back(n->get());
+      else names.emplace_back();
+    }
+  }
+  const bool bad = names.empty() || std::any_of(names.begin(), names.end(), [](const auto& n) { return n.empty(); });
+  if (bad)
+    throw ConfigError(location(*b, file.string()) +
+                      ": base = must be the path of a config file or a non-empty list of them (strings)");
   chain.push_back(file);
-  toml::table merged = load_merged(file.parent_path() / name->get(), chain);
+  toml::table merged = load_merged(file.parent_path() / names.front(), chain);
+  for (std::size_t i = 1; i < names.size(); ++i) overlay(merged, load_merged(file.parent_path() / names[i], chain));
   chain.pop_back();
   t.erase("base");
   overlay(merged, std::move(t));
@@ -127,13 +141,17 @@ toml::table load_merged(const std::filesystem::path& file, std::vector<std::file
 Config::Config(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Config::~Config() = default;
 
-Config Config::load(const std::filesystem::path& file) {
+Config Config::load(const std::filesystem::path& file, const std::vector<std::filesystem::path>& overlays) {
   auto impl = std::make_shared<Impl>();
   impl->source = file.string();
   std::vector<std::filesystem::path> chain;
   std::string own;
   bool had_base = false;
   impl->root = load_merged(file, chain, &own, &had_base);
+  for (const auto& o : overlays) {
+    overlay(impl->root, load_merged(o, chain));
+    had_base = true;
+  }
   if (had_base) {
     std::ostringstream s;
     s << "# " << impl->source << " merged with its base files (ffibvs Config::load)\n"

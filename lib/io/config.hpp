@@ -32,9 +32,11 @@ class Config {
   /// Parses a file. Throws ConfigError for a missing file or a TOML syntax error (with line).
   /// A top-level `base = "other.toml"` (a path relative to this file) loads that file first and
   /// lays this one over it: tables merge key by key, any other value (arrays included) replaces
-  /// the base's. Bases may chain (at most 8 deep; a cycle is an error). Messages name the file
-  /// a key came from (docs/config.md, "Inheriting a config").
-  static Config load(const std::filesystem::path& file);
+  /// the base's. `base = ["a.toml", "b.toml"]` lays b over a, then this file over both. Bases may
+  /// chain (at most 8 deep; a cycle is an error). `overlays` are laid over the result in order
+  /// (e.g. a stack over a fault config: `ffibvs faults --stack`). Messages name the file a key
+  /// came from (docs/config.md, "Inheriting a config").
+  static Config load(const std::filesystem::path& file, const std::vector<std::filesystem::path>& overlays = {});
   /// Parses text; `source_name` stands for the file name in messages.
   static Config parse(std::string_view text, std::string source_name);
 

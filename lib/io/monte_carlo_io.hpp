@@ -28,6 +28,8 @@ inline nlohmann::json summary_json(const sim::MonteCarloSummary& m, bool with_ti
   j["sea"] = m.sea;
   j["deck_collisions"] = m.deck_collisions;
   j["timeouts"] = m.timeouts;
+  j["wave_offs"] = m.wave_offs;
+  j["runs_with_wave_off"] = m.runs_with_wave_off;
   j["touchdown_error_mean_m"] = json_number(m.touchdown_error_mean_m);
   j["touchdown_error_std_m"] = json_number(m.touchdown_error_std_m);
   j["touchdown_error_max_m"] = json_number(m.touchdown_error_max_m);
@@ -48,7 +50,8 @@ inline nlohmann::json summary_json(const sim::MonteCarloSummary& m, bool with_ti
 }
 
 /// runs.csv: a header line, then one row per outcome (index i in column `run`), %.6f for times
-/// and distances, `nan` where a run has no touchdown (or never entered Landing).
+/// and distances, `nan` where a run has no touchdown (or never entered Landing); the last two
+/// columns, commits and wave_offs, count the terminal phase's (0 for the paper's stack).
 std::string runs_csv(const std::vector<sim::WorldOutcome>& outcomes);
 
 }  // namespace ffibvs::io

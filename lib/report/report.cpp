@@ -260,6 +260,9 @@ std::string sim_summary_table(const json& s, bool paper, double ship_speed_mps) 
   row("sea / deck collisions / timeouts", std::to_string(s.value("sea", 0)) + " / " +
                                               std::to_string(s.value("deck_collisions", 0)) + " / " +
                                               std::to_string(s.value("timeouts", 0)), P("—"));
+  if (s.contains("wave_offs"))
+    row("wave-offs (runs with one or more)", std::to_string(s.value("wave_offs", 0)) + " (" +
+                                                std::to_string(s.value("runs_with_wave_off", 0)) + ")", P("— (none in its procedure)"));
   row("touchdown error, mean [m]", fmt_json(s, "touchdown_error_mean_m"), P(fmt(PaperNumbers::kTouchdownMean_m)));
   row("touchdown error, std [m]", fmt_json(s, "touchdown_error_std_m"), P(fmt(PaperNumbers::kTouchdownStd_m)));
   row("touchdown error, max [m]", fmt_json(s, "touchdown_error_max_m"), P(fmt(PaperNumbers::kTouchdownMax_m)));

@@ -21,6 +21,8 @@ MonteCarloSummary summarize(const std::vector<WorldOutcome>& outcomes) {
     s.sea += o.termination == Termination::Sea;
     s.deck_collisions += o.termination == Termination::DeckCollision;
     s.timeouts += o.termination == Termination::Timeout;
+    s.wave_offs += o.wave_offs;
+    s.runs_with_wave_off += o.wave_offs > 0;
     if (!o.touchdown) continue;
     ++s.touchdowns;
     s.touchdowns_in_landing += o.in_landing_state;

@@ -25,6 +25,8 @@ struct MonteCarloSummary {
   int touchdowns = 0;                 ///< Runs that ended with a touchdown on the deck.
   int touchdowns_in_landing = 0;      ///< ... of them with the stack in its Landing state.
   int sea = 0, deck_collisions = 0, timeouts = 0;
+  int wave_offs = 0;                  ///< Ours: wave-offs of all runs (WorldOutcome::wave_offs).
+  int runs_with_wave_off = 0;         ///< Runs with at least one wave-off.
   double touchdown_error_mean_m = 0.0;  ///< Mean touchdown error [m] (NaN without touchdowns).
   double touchdown_error_std_m = 0.0;   ///< Sample std (n - 1) [m] (0 with one touchdown).
   double touchdown_error_max_m = 0.0;   ///< [m]

@@ -656,6 +656,10 @@ void ClosedLoop::tick(double t) {
   const stack::StackStep st = stack_.step(t);
   ++out_.ticks;
   if (!st.command_W.allFinite()) ++out_.nonfinite_commands;
+  if (st.terminal_active) {
+    out_.commits += st.terminal.committed_now;
+    out_.wave_offs += st.terminal.waved_off_now;
+  }
   if (st.mission.state != state_) {
     state_ = st.mission.state;
     out_.visited_states |= 1u << static_cast<unsigned>(state_);

@@ -349,6 +349,8 @@ struct WorldOutcome {
   bool success = false;               ///< SuccessCriteria met.
   int transitions = 0;                ///< State changes (the start not counted).
   int holds = 0, risings = 0, resets = 0;  ///< Entries into Hold, Rising, back to Rendezvous.
+  /// Ours (stack.terminal): final descents begun (commits) and aborted (wave-offs); 0 otherwise.
+  int commits = 0, wave_offs = 0;
   double t_landing_state_s = -1.0;    ///< First entry into Landing [s] (-1: never).
   int ticks = 0;                      ///< Control ticks run.
   long cvode_steps = 0, rhs_evals = 0;

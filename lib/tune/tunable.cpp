@@ -34,6 +34,16 @@ double* field(stack::StackParams& p, std::string_view key) {
   if (key == "mission.landing_descent_rate_mps") return &p.mission.landing_descent_rate_mps;
   if (key == "mission.level_complete_s") return &p.mission.level_complete_s;
   if (key == "stack.frame_timeout_s") return &p.frame_timeout_s;
+  if (key == "estimator.deck.horizontal.q_psd") return &p.deck.estimator.horizontal.q_psd;
+  if (key == "estimator.deck.vertical.q_psd") return &p.deck.estimator.vertical.q_psd;
+  mission::TerminalParams& t = p.terminal;
+  for (auto [name, v] : {std::pair{"hover_height_m", &t.hover_height_m}, {"closing_gain_per_s", &t.closing_gain_per_s},
+                         {"touchdown_speed_mps", &t.touchdown_speed_mps}, {"lead_s", &t.lead_s},
+                         {"max_deck_speed_mps", &t.max_deck_speed_mps}, {"max_deck_accel_mps2", &t.max_deck_accel_mps2},
+                         {"confidence_sigmas", &t.confidence_sigmas}, {"max_horizontal_error_m", &t.max_horizontal_error_m},
+                         {"abort_horizontal_error_m", &t.abort_horizontal_error_m},
+                         {"horizontal_gain_per_s", &t.horizontal_gain_per_s}, {"horizontal_lead_s", &t.horizontal_lead_s}})
+    if (key == std::string("stack.terminal.") + name) return v;
   return nullptr;
 }
 
@@ -70,6 +80,19 @@ const std::vector<TunableKey>& tunable_keys() {
       {"mission.landing_descent_rate_mps", 0.0, true},
       {"mission.level_complete_s", 0.0, false},
       {"stack.frame_timeout_s", 0.0, true},
+      {"estimator.deck.horizontal.q_psd", 0.0, true},
+      {"estimator.deck.vertical.q_psd", 0.0, true},
+      {"stack.terminal.hover_height_m", 0.0, true},
+      {"stack.terminal.closing_gain_per_s", 0.0, true},
+      {"stack.terminal.touchdown_speed_mps", 0.0, true},
+      {"stack.terminal.lead_s", 0.0, false},
+      {"stack.terminal.max_deck_speed_mps", 0.0, true},
+      {"stack.terminal.max_deck_accel_mps2", 0.0, true},
+      {"stack.terminal.confidence_sigmas", 0.0, false},
+      {"stack.terminal.max_horizontal_error_m", 0.0, true},
+      {"stack.terminal.abort_horizontal_error_m", 0.0, true},
+      {"stack.terminal.horizontal_gain_per_s", 0.0, true},
+      {"stack.terminal.horizontal_lead_s", 0.0, false},
   };
   return keys;
 }

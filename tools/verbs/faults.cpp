@@ -24,6 +24,7 @@ Verb faults_verb() {
             struct Opts {
               std::string dir, out;
               std::vector<std::string> configs;
+              std::string stack;
               int runs = 50, threads = 0;
               std::uint64_t seed = 1;
               double min_success = 0.0;
@@ -33,6 +34,9 @@ Verb faults_verb() {
             cmd->add_option("--dir,-d", o->dir, "directory of fault configs (every *.toml, in name order)");
             cmd->add_option("--config,-c", o->configs, "a fault config (repeatable; with or instead of --dir)");
             cmd->add_option("--out,-o", o->out, "output directory: faults.md, faults.json (created; docs/verbs.md, \"Outputs\")")->required();
+            cmd->add_option("--stack", o->stack,
+                            "a stack overlay (e.g. configs/stacks/ours.toml) laid over every fault config; the "
+                            "faults' [fault.expect] describe the paper's stack and are then not asserted (docs/faults.md)");
             cmd->add_option("--runs,-n", o->runs, "landings per fault")->capture_default_str()->check(CLI::Range(1, 100000));
             add_seed_option(cmd, "--seed,-s", o->seed, "seed of run 0; run i uses seed+i (default 1)");
             cmd->add_option("--threads,-j", o->threads, "worker threads (0 = all cores); results do not depend on it")
@@ -56,7 +60,10 @@ Verb faults_verb() {
               for (const auto& c : o->configs) files.emplace_back(c);
               if (files.empty()) throw InputError("no fault configs: give --dir or --config");
               std::vector<campaign::FaultConfig> faults;  // all validated before any run
-              for (const auto& f : files) faults.push_back(campaign::read_fault_config(io::Config::load(f), f.string()));
+              std::vector<fs::path> overlay;
+              if (!o->stack.empty()) overlay.emplace_back(o->stack);
+              for (const auto& f : files)
+                faults.push_back(campaign::read_fault_config(io::Config::load(f, overlay), f.string(), !o->stack.empty()));
               check_seed_range(o->seed, o->runs);
               io::OutputDir out = io::OutputDir::open(
                   o->out, {"faults", "faults.md", o->force, io::OutputDir::Sharing::Shared, {"faults.json", "faults.md"}});
@@ -70,6 +77,7 @@ Verb faults_verb() {
               opt.command = "ffibvs faults";
               if (!o->dir.empty()) opt.command += " --dir " + o->dir;
               for (const auto& c : o->configs) opt.command += " --config " + c;
+              if (!o->stack.empty()) opt.command += " --stack " + o->stack;
               opt.command += " --runs " + std::to_string(o->runs) + " --seed " + std::to_string(o->seed);
               if (o->min_success > 0.0) opt.command += " --min-success " + check::fmt(o->min_success);
               if (o->skip_rates) opt.command += " --skip-rate-checks";
