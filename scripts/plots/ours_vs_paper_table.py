@@ -25,15 +25,16 @@ def met(ok):
     return "met" if ok else "**short**"
 
 
-print(f"Seeds 9000..{9000 + int(runs) - 1} ({runs} landings per row), `ffibvs sim` defaults otherwise.\n")
-print("| world | stack | success (95 % CI) | error mean / max [m] | \\|vz_rel\\| p95 / max [m/s] | time to land [s] | wave-offs (runs) | sea / collisions / timeouts |")
-print("|---|---|---|---|---|---|---|---|")
+print(f"Seeds 9000..{9000 + int(runs) - 1} ({runs} landings per row; the paper's stack on paper_ss4: the runs "
+      "column below, a simulator crash at seed 9957 stops it there), `ffibvs sim` defaults otherwise.\n")
+print("| world | stack | runs | success (95 % CI) | error mean / max [m] | \\|vz_rel\\| p95 / max [m/s] | time to land [s] | wave-offs (runs) | sea / collisions / timeouts |")
+print("|---|---|---|---|---|---|---|---|---|")
 checks = []
 for paper, ours, label, s_min, e_mean, e_max in WORLDS:
     sp, so = load(paper), load(ours)
     for name, s in (("paper", sp), ("ours", so)):
         ci = s["success_rate_ci95"]
-        print(f"| {label} | {name} | {100 * s['success_rate']:.1f} % [{100 * ci[0]:.1f}, {100 * ci[1]:.1f}] | "
+        print(f"| {label} | {name} | {s['runs']} | {100 * s['success_rate']:.1f} % [{100 * ci[0]:.1f}, {100 * ci[1]:.1f}] | "
               f"{f(s['touchdown_error_mean_m'])} / {f(s['touchdown_error_max_m'])} | "
               f"{f(s['touchdown_vz_rel_p95_mps'], 2)} / {f(s['touchdown_vz_rel_max_mps'], 2)} | "
               f"{f(s['mean_time_to_land_s'], 1)} | {s.get('wave_offs', 0)} ({s.get('runs_with_wave_off', 0)}) | "
