@@ -84,15 +84,18 @@ CommitCheck evaluate_commit(const TerminalParams& p, const TerminalInput& in, do
   const double k = p.confidence_sigmas;
   double g = in.height_m - p.contact_height_m, tau = 0.0;
   constexpr double kDt = 0.05;
-  // The plan's vehicle speed vd + v_close (down +) at 50 ms steps, for the limit check below.
-  std::array<double, 128> need_down{}, need_up{};
+  // The vehicle must be able to fly the plan vd + v_close (down +): a deck rising faster than it
+  // can climb closes the gap faster than planned, at any time; a deck falling faster than it can
+  // descend only opens the gap (the safe side: the closing law catches up), which matters in the
+  // last vehicle_check_s before the contact, where the plan must hold. The plan's descent speeds
+  // are kept at 50 ms steps until the contact time is known.
+  std::array<double, 128> need_down{};
   int n = 0;
   while (g > 0.0 && tau <= o.horizon_s() && n < static_cast<int>(need_down.size())) {
     const double v_close = closing_speed_mps(p, g);
     const double vd = at(o, o.vd_mps, tau), s = at(o, o.sigma_vd_mps, tau);
-    need_down[static_cast<std::size_t>(n)] = vd + k * s + v_close;
-    need_up[static_cast<std::size_t>(n)] = vd - k * s + v_close;
-    ++n;
+    need_down[static_cast<std::size_t>(n++)] = vd + k * s + v_close;
+    if (vd - k * s + v_close < -margin * p.max_uav_climb_mps) c.violations |= kVehicleLimit;
     g -= v_close * kDt;
     tau += kDt;
   }
@@ -101,16 +104,9 @@ CommitCheck evaluate_commit(const TerminalParams& p, const TerminalInput& in, do
     return c;
   }
   c.t_contact_s = tau;
-  // The vehicle must be able to fly the plan: a deck rising faster than it can climb closes the
-  // gap faster than planned, at any time; a deck falling faster than it can descend only opens the
-  // gap (the safe side: the closing law catches up), which matters in the last
-  // vehicle_check_s before the contact, where the plan must hold.
-  for (int i = 0; i < n; ++i) {
-    const double t_i = i * kDt;
-    if (need_up[static_cast<std::size_t>(i)] < -margin * p.max_uav_climb_mps ||
-        (t_i >= tau - p.vehicle_check_s && need_down[static_cast<std::size_t>(i)] > margin * p.max_uav_descent_mps))
+  for (int i = 0; i < n; ++i)
+    if (i * kDt >= tau - p.vehicle_check_s && need_down[static_cast<std::size_t>(i)] > margin * p.max_uav_descent_mps)
       c.violations |= kVehicleLimit;
-  }
   c.deck_speed_mps = at(o, o.vd_mps, tau);
   const double s_vd = at(o, o.sigma_vd_mps, tau);
   if (std::abs(c.deck_speed_mps) + k * s_vd > margin * p.max_deck_speed_mps) c.violations |= kDeckSpeed;

@@ -65,7 +65,7 @@ for name in ("ship_gps_lost_landing", "gusts_8mps"):
         b = fo[name]
         checks += [(f"faults, ours, {name}: success ≥ 95 %", f"{100 * b['success_rate']:.0f} %", b["success_rate"] >= 0.95),
                    (f"faults, ours, {name}: error mean ≤ 0.40 m", f(b["touchdown_error_mean_m"]),
-                    (b["touchdown_error_mean_m"] or 9) <= 0.40)]
+                    b["touchdown_error_mean_m"] is not None and b["touchdown_error_mean_m"] <= 0.40)]
 
 print("\nTargets of the issue:\n")
 print("| target | measured | |")

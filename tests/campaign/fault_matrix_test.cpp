@@ -94,6 +94,27 @@ TEST(FaultConfig, AShippedFaultConfigReads) {
   EXPECT_EQ(fault_windows(f.world).size(), 1u);  // one camera dropout
 }
 
+TEST(FaultConfig, AnotherStackLaidOverItKeepsTheFaultButNotThePaperStacksExpectations) {
+  // ffibvs faults --stack: the shipped ours stack over a shipped fault config.
+  const std::string dir = std::string(FFIBVS_SOURCE_DIR) + "/configs/";
+  const std::string file = dir + "faults/ship_gps_lost_landing.toml";
+  const FaultConfig paper = read_fault_config(io::Config::load(file), file);
+  const FaultConfig ours =
+      read_fault_config(io::Config::load(file, {dir + "stacks/ours.toml"}), file, /*other_stack=*/true);
+  EXPECT_EQ(paper.stack.estimator_model, stack::EstimatorModel::Paper);
+  EXPECT_EQ(ours.stack.estimator_model, stack::EstimatorModel::Deck);
+  EXPECT_TRUE(ours.stack.terminal_enabled);
+  EXPECT_EQ(fault_windows(ours.world).size(), fault_windows(paper.world).size());  // the fault stays
+  EXPECT_EQ(ours.world.ship_nav.dropouts.size(), 1u);
+  EXPECT_EQ(ours.name, paper.name);
+  // The paper's expectations (a Hold visit, rates) are not asserted for another stack.
+  EXPECT_FALSE(paper.expect.must_visit.empty());
+  EXPECT_TRUE(ours.expect.must_visit.empty());
+  EXPECT_EQ(ours.expect.min_touchdown_rate, 0.0);
+  EXPECT_EQ(ours.expect.max_timeout_rate, 1.0);
+  EXPECT_EQ(ours.expect.no_nan_commands, paper.expect.no_nan_commands);
+}
+
 sim::WorldOutcome outcome(double t_end_s) {
   sim::WorldOutcome o;
   o.t_end_s = t_end_s;

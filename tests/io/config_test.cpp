@@ -113,6 +113,39 @@ TEST(Config, BaseFilesMergeTablesAndReplaceValuesAndNameTheFileOfEachKey) {
   EXPECT_EQ(Config::load(dir / "root.toml").text(), "a = 1\nv = [1, 2, 3]\n[t]\nx = 1\ny = 2\n\ntypo = 9\n");
 }
 
+TEST(Config, ABaseListLaysEachOverTheOneBeforeAndOverlaysGoOnTop) {
+  const auto dir = std::filesystem::temp_directory_path() / "ffibvs_config_base_list_test";
+  std::filesystem::remove_all(dir);
+  write(dir / "world.toml", "[w]\nx = 1\ny = 2\n[s]\nk = 1\n");
+  write(dir / "stack.toml", "[s]\nk = 2\nm = 3\n");
+  const auto both = write(dir / "both.toml", "base = [\"world.toml\", \"stack.toml\"]\n[w]\ny = 20\n");
+  const Config c = Config::load(both);
+  EXPECT_EQ(c.number("w.x", 0), 1);   // from the first base
+  EXPECT_EQ(c.number("s.k", 0), 2);   // the second base over the first
+  EXPECT_EQ(c.number("s.m", 0), 3);
+  EXPECT_EQ(c.number("w.y", 0), 20);  // the file over both
+  EXPECT_NE(c.where("s.k").find("stack.toml:2"), std::string::npos) << c.where("s.k");
+  // Overlays go over the merged file, in order (ffibvs faults --stack).
+  const auto o1 = write(dir / "o1.toml", "[w]\ny = 200\n[s]\nm = 30\n");
+  const auto o2 = write(dir / "o2.toml", "[s]\nm = 300\n");
+  const Config over = Config::load(dir / "world.toml", {o1, o2});
+  EXPECT_EQ(over.number("w.x", 0), 1);
+  EXPECT_EQ(over.number("w.y", 0), 200);
+  EXPECT_EQ(over.number("s.m", 0), 300);
+  EXPECT_NE(over.where("s.m").find("o2.toml"), std::string::npos);
+  EXPECT_EQ(Config::parse(over.text(), "merged").number("s.m", 0), 300);  // text() is the merged document
+  // A bad list names the file and line.
+  const auto bad = write(dir / "bad.toml", "base = [\"world.toml\", 3]\n");
+  EXPECT_NE(message_of([&] { (void)Config::load(bad); }).find("bad.toml:1: base = must be the path"), std::string::npos)
+      << message_of([&] { (void)Config::load(bad); });
+  const auto empty = write(dir / "empty.toml", "base = []\n");
+  EXPECT_NE(message_of([&] { (void)Config::load(empty); }).find("empty.toml:1: base = must be"), std::string::npos);
+  const auto missing = write(dir / "missing.toml", "base = [\"world.toml\", \"nowhere.toml\"]\n");
+  EXPECT_NE(message_of([&] { (void)Config::load(missing); }).find("nowhere.toml"), std::string::npos);
+  EXPECT_NE(message_of([&] { (void)Config::load(dir / "world.toml", {dir / "no_overlay.toml"}); }).find("no_overlay.toml"),
+            std::string::npos);
+}
+
 TEST(Config, BaseErrorsNameTheFile) {
   const auto dir = std::filesystem::temp_directory_path() / "ffibvs_config_base_errors";
   std::filesystem::remove_all(dir);

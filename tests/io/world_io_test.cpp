@@ -94,6 +94,43 @@ TEST(WorldConfigs, PaperAndSeaStateConfigsLoadAndRunAShortLanding) {
   EXPECT_DOUBLE_EQ(b("ss5_8mps.toml").sea.hs_m, 3.25);
 }
 
+TEST(WorldConfigs, OursConfigsAreTheirWorldWithTheOursStackAndLand) {
+  // configs/ours_X.toml = base [X.toml, stacks/ours.toml]: the world of X, the stack of ours; on
+  // fixed seeds each lands softly in the terminal phase (the acceptance study over 1000 seeds is
+  // reports/ours_vs_paper).
+  for (const auto& [world, ours] : {std::pair{"paper_ss4", "ours_ss4"}, {"ss4_waves", "ours_ss4_waves"},
+                                    {"ss5_8mps", "ours_ss5_8mps"}}) {
+    SCOPED_TRACE(ours);
+    const io::Config c = io::Config::load(kSource / "configs" / (std::string(ours) + ".toml"));
+    const stack::StackParams sp = io::read_stack_params(c);
+    const WorldParams wp = io::read_world_params(c);
+    const WorldParams paper_world = io::read_world_params(io::Config::load(kSource / "configs" / (std::string(world) + ".toml")));
+    EXPECT_EQ(sp.estimator_model, stack::EstimatorModel::Deck);
+    EXPECT_TRUE(sp.terminal_enabled);
+    EXPECT_EQ(sp.mission.final_ibvs_level, 1);
+    EXPECT_EQ(wp.ship_model, paper_world.ship_model);
+    EXPECT_EQ(wp.p_start_from_pad_W_m, paper_world.p_start_from_pad_W_m);
+    EXPECT_EQ(wp.timeout_s, paper_world.timeout_s);
+    for (std::uint64_t seed : {9000u, 9001u}) {
+      const WorldOutcome o = run_world(sp, wp, seed);
+      EXPECT_TRUE(o.success) << "seed " << seed;
+      EXPECT_EQ(o.termination, Termination::Touchdown);
+      EXPECT_TRUE(o.in_landing_state);
+      EXPECT_LE(std::abs(o.td.vz_rel_mps), 1.0);
+      EXPECT_LE(o.td.error_m, 0.5);
+      EXPECT_GE(o.commits, 1);           // it landed from a committed descent
+      EXPECT_LE(o.wave_offs, o.commits);  // each wave-off ends a commit
+    }
+  }
+  // The paper's stack has no terminal phase: nothing to count.
+  const io::Config paper = io::Config::load(kSource / "configs" / "paper_ss4.toml");
+  WorldParams wp = io::read_world_params(paper);
+  wp.timeout_s = 20.0;
+  const WorldOutcome o = run_world(io::read_stack_params(paper), wp, 9000);
+  EXPECT_EQ(o.commits, 0);
+  EXPECT_EQ(o.wave_offs, 0);
+}
+
 TEST(WorldConfigs, RecordedModelNeedsATrackFile) {
   const io::Config c = io::Config::parse("[world]\nship_model = \"recorded\"\n", "r.toml");
   const std::string m = input_error([&] { (void)io::read_world_params(c); });

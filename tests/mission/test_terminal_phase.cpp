@@ -116,6 +116,15 @@ TEST(EvaluateCommit, EachLimitRefusesACommit) {
   const double fast = p.max_uav_descent_mps;
   e.outlook = outlook_of([T, fast](double t) { return (t > T - 0.6 && t < T - 0.1) ? fast : 0.0; }, 0.0);
   EXPECT_TRUE(evaluate_commit(p, e, 1.0, false).violations & kVehicleLimit);
+  // The same fall earlier in the descent (before its last vehicle_check_s) only opens the gap: no
+  // refusal; a deck rising faster than the vehicle climbs refuses at any time.
+  // (0.4 s clear of the window: the outlook interpolates between its 0.25 s samples)
+  ASSERT_GT(T - p.vehicle_check_s, 0.6);
+  e.outlook = outlook_of([T, fast, &p](double t) { return t < T - p.vehicle_check_s - 0.4 ? fast : 0.0; }, 0.0);
+  EXPECT_FALSE(evaluate_commit(p, e, 1.0, false).violations & kVehicleLimit);
+  const double rise = -(p.max_uav_climb_mps + p.max_closing_speed_mps + 0.2);  // beyond climb + closing
+  e.outlook = outlook_of([rise](double t) { return t < 0.3 ? rise : 0.0; }, 0.0);
+  EXPECT_TRUE(evaluate_commit(p, e, 1.0, false).violations & kVehicleLimit);
   e = in;
   e.height_m = 30.0;  // contact beyond the 5 s outlook
   EXPECT_TRUE(evaluate_commit(p, e, 1.0, false).violations & kBeyondHorizon);

@@ -335,8 +335,12 @@ TEST(MonteCarlo, SummaryIntervalAndQuantilesOfConstructedOutcomes) {
     o.success = i < 6;
   }
   v[8].termination = v[9].termination = Termination::Timeout;
+  v[2].wave_offs = 3;
+  v[9].wave_offs = 1;
   const MonteCarloSummary s = summarize(v);
   EXPECT_EQ(s.successes, 6);
+  EXPECT_EQ(s.wave_offs, 4);  // over all runs, touchdown or not
+  EXPECT_EQ(s.runs_with_wave_off, 2);
   // 6/10 at 95 %: [0.26238, 0.87844] (R: binom.test(6, 10)$conf.int = 0.2623781 0.8784477).
   EXPECT_NEAR(s.success_rate_ci95.low, 0.2623781, 5e-8);
   EXPECT_NEAR(s.success_rate_ci95.high, 0.8784477, 5e-8);
