@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/plausible.hpp"
@@ -101,6 +102,12 @@ ImportFrame read_import_frame(const fs::path& dir) {
     }
     if (j.contains("t0_us")) f.t0_us = json_integer(j["t0_us"], "t0_us");
     if (j.contains("utc_minus_clock_us")) f.utc_minus_clock_us = json_integer(j["utc_minus_clock_us"], "utc_minus_clock_us");
+    if (j.contains("set_by")) {
+      const auto& b = j["set_by"];
+      f.origin_from = b.value("origin", "");
+      f.t0_from = b.value("t0_us", "");
+      f.utc_from = b.value("utc_minus_clock_us", "");
+    }
   } catch (const std::exception& e) {
     throw InputError(p.string() + ": invalid: " + e.what());
   }
@@ -112,8 +119,37 @@ std::string import_frame_json(const ImportFrame& f) {
   if (f.origin) j["origin"] = {{"lat_deg", f.origin->lat_deg}, {"lon_deg", f.origin->lon_deg}, {"alt_m", f.origin->alt_m}};
   if (f.t0_us) j["t0_us"] = *f.t0_us;
   if (f.utc_minus_clock_us) j["utc_minus_clock_us"] = *f.utc_minus_clock_us;
+  nlohmann::json by = nlohmann::json::object();
+  if (f.origin && !f.origin_from.empty()) by["origin"] = f.origin_from;
+  if (f.t0_us && !f.t0_from.empty()) by["t0_us"] = f.t0_from;
+  if (f.utc_minus_clock_us && !f.utc_from.empty()) by["utc_minus_clock_us"] = f.utc_from;
+  if (!by.empty()) j["set_by"] = by;
   j["frame"] = "W: local NED tangent plane at origin (WGS-84); t = 0 at t0_us on the UAV clock";
   return j.dump(2) + "\n";
+}
+
+void forget_import(ImportFrame& f, const std::string& kind) {
+  if (f.origin_from == kind) f.origin.reset(), f.origin_from.clear();
+  if (f.t0_from == kind) f.t0_us.reset(), f.t0_from.clear();
+  if (f.utc_from == kind) f.utc_minus_clock_us.reset(), f.utc_from.clear();
+}
+
+std::optional<TimeSpan> dataset_time_span(const fs::path& dir, const std::vector<std::string>& skip) {
+  std::optional<TimeSpan> span;
+  for (const std::string_view name : {logfmt::kShipNavFile, logfmt::kUavNavFile, logfmt::kDetectionsFile}) {
+    const std::string n(name);
+    if (std::find(skip.begin(), skip.end(), n) != skip.end() || !fs::exists(dir / n)) continue;
+    static constexpr std::array<std::string_view, 1> cols{"t_s"};
+    CsvReader<1> r(dir / n, cols, true);
+    while (r.next_row()) {
+      const double t = r.number(0);
+      if (!span) span = TimeSpan{t, t, n};
+      else if (span->files.find(n) == std::string::npos) span->files += "," + n;
+      span->first_s = std::min(span->first_s, t);
+      span->last_s = std::max(span->last_s, t);
+    }
+  }
+  return span;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -128,47 +164,63 @@ int hex_digit(char c) {
   return -1;
 }
 
-struct Malformed {};  // a field that does not parse: the sentence is skipped
+struct Malformed {  // a field that does not parse: the sentence is skipped
+  std::string why;
+};
 
-double field_number(const std::vector<std::string>& f, std::size_t i) {
-  if (i >= f.size()) throw Malformed{};
+std::string quoted(const std::vector<std::string>& f, std::size_t i) {
+  return i < f.size() ? "'" + f[i] + "'" : "missing";
+}
+[[noreturn]] void bad_field(const std::vector<std::string>& f, std::size_t i, const char* name, const char* what) {
+  throw Malformed{"field " + std::to_string(i + 1) + " (" + name + ") " + quoted(f, i) + ": " + what};
+}
+
+double field_number(const std::vector<std::string>& f, std::size_t i, const char* name) {
+  if (i >= f.size()) bad_field(f, i, name, "sentence too short");
   const auto v = parse_double(f[i]);
-  if (!v || !std::isfinite(*v)) throw Malformed{};
+  if (!v || !std::isfinite(*v)) bad_field(f, i, name, "not a number");
   return *v;
 }
 
 bool field_empty(const std::vector<std::string>& f, std::size_t i) { return i >= f.size() || f[i].empty(); }
 
+void field_is(const std::vector<std::string>& f, std::size_t i, const char* name, const char* want) {
+  if (i >= f.size() || f[i] != want)
+    bad_field(f, i, name, (std::string("unit or flag other than '") + want + "'").c_str());
+}
+
 // hhmmss(.sss) -> seconds of day.
 double field_time(const std::vector<std::string>& f, std::size_t i) {
-  if (i >= f.size() || f[i].size() < 6) throw Malformed{};
+  if (i >= f.size() || f[i].size() < 6) bad_field(f, i, "UTC time", "not hhmmss");
   const auto hh = parse_integer(std::string_view(f[i]).substr(0, 2));
   const auto mm = parse_integer(std::string_view(f[i]).substr(2, 2));
   const auto ss = parse_double(std::string_view(f[i]).substr(4));
-  if (!hh || !mm || !ss || *hh > 23 || *mm > 59 || !(*ss >= 0.0 && *ss < 61.0)) throw Malformed{};
+  if (!hh || !mm || !ss || *hh > 23 || *mm > 59 || !(*ss >= 0.0 && *ss < 61.0))
+    bad_field(f, i, "UTC time", "not hhmmss");
   return static_cast<double>(*hh * 3600 + *mm * 60) + *ss;
 }
 
 // (d)ddmm.mmmm + hemisphere -> degrees.
-double field_angle(const std::vector<std::string>& f, std::size_t i, char pos, char neg, double max_deg) {
-  const double v = field_number(f, i);
-  if (i + 1 >= f.size() || f[i + 1].size() != 1) throw Malformed{};
+double field_angle(const std::vector<std::string>& f, std::size_t i, char pos, char neg, double max_deg,
+                   const char* name) {
+  const double v = field_number(f, i, name);
+  if (i + 1 >= f.size() || f[i + 1].size() != 1) bad_field(f, i + 1, name, "no hemisphere");
   const double deg = std::floor(v / 100.0), min = v - 100.0 * deg;
-  if (!(min >= 0.0 && min < 60.0) || deg > max_deg) throw Malformed{};
+  if (!(min >= 0.0 && min < 60.0) || deg > max_deg) bad_field(f, i, name, "not (d)ddmm.mmm");
   const double a = deg + min / 60.0;
   const char h = f[i + 1][0];
   if (h == pos) return a;
   if (h == neg) return -a;
-  throw Malformed{};
+  bad_field(f, i + 1, name, "hemisphere not one of the two allowed letters");
 }
 
 // ddmmyy -> days since 1970-01-01.
 long field_date(const std::vector<std::string>& f, std::size_t i) {
-  if (i >= f.size() || f[i].size() != 6) throw Malformed{};
+  if (i >= f.size() || f[i].size() != 6) bad_field(f, i, "date", "not ddmmyy");
   const auto d = parse_integer(std::string_view(f[i]).substr(0, 2));
   const auto m = parse_integer(std::string_view(f[i]).substr(2, 2));
   const auto y2 = parse_integer(std::string_view(f[i]).substr(4, 2));
-  if (!d || !m || !y2 || *d < 1 || *d > 31 || *m < 1 || *m > 12) throw Malformed{};
+  if (!d || !m || !y2 || *d < 1 || *d > 31 || *m < 1 || *m > 12) bad_field(f, i, "date", "not ddmmyy");
   // days_from_civil (H. Hinnant); NMEA's two-digit year: 80..99 -> 1980..1999, 00..79 -> 2000..2079.
   long y = (*y2 >= 80 ? 1900 : 2000) + static_cast<long>(*y2);
   const long mo = static_cast<long>(*m), dd = static_cast<long>(*d);
@@ -180,33 +232,158 @@ long field_date(const std::vector<std::string>& f, std::size_t i) {
   return era * 146097 + doe - 719468;
 }
 
-struct Epoch {
-  double sod = 0.0;  // UTC seconds of day
-  std::optional<long> date_days;
-  bool has_pos = false, pos_from_gga = false;
-  Geodetic pos;
-  bool has_vel = false;
-  double speed_mps = 0.0, course_deg = 0.0;
-  bool has_hdt = false;
-  double hdt_deg = 0.0;
+// One parsed sentence the import uses.
+struct Item {
+  enum Kind { Gga, Rmc, Vtg, Heading } kind = Gga;
+  std::string type;  // as in the file (GGA, RMC, VTG, HDT, THS, HDG)
+  long line = 0;
+  double sod = 0.0;  // timed sentences: UTC seconds of day
+  bool valid = false;  // GGA: quality > 0; RMC: status A; VTG: speed present; Heading: a heading
+  Geodetic pos;        // GGA, RMC (alt NaN)
+  long date_days = 0;  // RMC
+  double speed_mps = 0.0, course_deg = 0.0;  // RMC, VTG
+  double heading_deg = 0.0;                  // Heading
+  bool true_heading = false;                 // HDT, THS (else HDG: magnetic + deviation + variation)
+  bool timed() const { return kind == Gga || kind == Rmc; }
 };
 
-}  // namespace
+// Parses one checked sentence; nullopt for unsupported types. Throws Malformed.
+std::optional<Item> parse_item(const NmeaSentence& s) {
+  const auto& f = s.fields;
+  Item it;
+  it.type = s.type;
+  if (s.type == "GGA") {
+    // time, lat, N/S, lon, E/W, quality, sats, hdop, alt, M, geoid sep., M, ...
+    it.kind = Item::Gga;
+    it.sod = field_time(f, 0);
+    if (f.size() < 11) throw Malformed{"GGA with " + std::to_string(f.size()) + " fields (at least 11)"};
+    it.valid = field_number(f, 5, "fix quality") > 0;
+    if (it.valid) {
+      field_is(f, 9, "altitude unit", "M");
+      it.pos = Geodetic{field_angle(f, 1, 'N', 'S', 90, "latitude"), field_angle(f, 3, 'E', 'W', 180, "longitude"),
+                        field_number(f, 8, "altitude")};
+    }
+  } else if (s.type == "RMC") {
+    // time, status, lat, N/S, lon, E/W, speed [kn], course [deg true], date, ...
+    it.kind = Item::Rmc;
+    it.sod = field_time(f, 0);
+    if (f.size() < 9) throw Malformed{"RMC with " + std::to_string(f.size()) + " fields (at least 9)"};
+    it.valid = f[1] == "A";
+    if (!it.valid && f[1] != "V") bad_field(f, 1, "status", "not A or V");
+    it.date_days = field_date(f, 8);
+    if (it.valid) {
+      it.pos = Geodetic{field_angle(f, 2, 'N', 'S', 90, "latitude"), field_angle(f, 4, 'E', 'W', 180, "longitude"),
+                        std::nan("")};
+      const double kn = field_number(f, 6, "speed [kn]");
+      it.speed_mps = kn * 1852.0 / 3600.0;
+      it.course_deg = field_empty(f, 7) && kn == 0.0 ? 0.0 : field_number(f, 7, "course [deg true]");
+    }
+  } else if (s.type == "VTG") {
+    // course [deg true], T, course [deg magnetic], M, speed [kn], N, speed [km/h], K
+    it.kind = Item::Vtg;
+    if (f.size() < 8) throw Malformed{"VTG with " + std::to_string(f.size()) + " fields (at least 8)"};
+    it.valid = !f[6].empty();  // no speed (no fix): nothing to add
+    if (it.valid) {
+      field_is(f, 1, "course reference", "T");
+      field_is(f, 7, "speed unit", "K");
+      const double kmh = field_number(f, 6, "speed [km/h]");
+      it.speed_mps = kmh / 3.6;
+      it.course_deg = field_empty(f, 0) && kmh == 0.0 ? 0.0 : field_number(f, 0, "course [deg true]");
+    }
+  } else if (s.type == "HDT") {
+    it.kind = Item::Heading;  // heading [deg true], T
+    it.true_heading = true;
+    field_is(f, 1, "heading reference", "T");
+    it.valid = !f[0].empty();
+    if (it.valid) it.heading_deg = field_number(f, 0, "heading [deg true]");
+  } else if (s.type == "THS") {
+    it.kind = Item::Heading;  // heading [deg true], mode (A autonomous, E estimated, M manual, S simulator, V invalid)
+    it.true_heading = true;
+    if (f.size() < 2 || f[1].size() != 1 || std::string_view("AEMSV").find(f[1][0]) == std::string_view::npos)
+      bad_field(f, 1, "mode", "not one of A, E, M, S, V");
+    it.valid = !f[0].empty() && f[1] != "V";
+    if (it.valid) it.heading_deg = field_number(f, 0, "heading [deg true]");
+  } else if (s.type == "HDG") {
+    // magnetic sensor heading [deg], deviation [deg], E/W, variation [deg], E/W: true = h + dev + var (E +)
+    it.kind = Item::Heading;
+    if (f.size() < 5) throw Malformed{"HDG with " + std::to_string(f.size()) + " fields (5)"};
+    const auto signed_field = [&](std::size_t i, const char* name) {
+      const double v = field_number(f, i, name);
+      if (f[i + 1] == "E") return v;
+      if (f[i + 1] == "W") return -v;
+      bad_field(f, i + 1, name, "direction not E or W");
+    };
+    // Without a variation the true heading is unknown: not available (counted as an empty heading).
+    it.valid = !f[0].empty() && !f[3].empty();
+    if (it.valid)
+      it.heading_deg = field_number(f, 0, "magnetic heading [deg]") +
+                       (f[1].empty() ? 0.0 : signed_field(1, "deviation [deg]")) + signed_field(3, "variation [deg]");
+  } else {
+    return std::nullopt;
+  }
+  return it;
+}
 
-NmeaCheck check_nmea(std::string_view line, NmeaSentence& out) {
+// An epoch: the sentences assigned to one UTC time.
+struct Epoch {
+  double sod = 0.0;
+  std::optional<long> date_days;
+  long line = 0;  // its first timed sentence
+  std::vector<std::size_t> members;  // items, in file order
+  bool has_pos = false, pos_from_gga = false;
+  Geodetic pos;  // alt NaN without GGA
+  bool has_vel = false, vel_from_vtg = false;
+  double speed_mps = 0.0, course_deg = 0.0;
+  std::optional<double> true_heading_deg, mag_heading_deg;
+  bool had_heading_sentence = false;
+};
+
+const char* join_name(UntimedJoin j) {
+  return j == UntimedJoin::Next ? "next" : j == UntimedJoin::Previous ? "previous" : "auto";
+}
+
+// The horizontal difference [m/s] of two (speed, course) velocities.
+double velocity_mismatch(double s1, double c1_deg, double s2, double c2_deg) {
+  const Vec2 a(s1 * std::cos(c1_deg * kDeg), s1 * std::sin(c1_deg * kDeg));
+  const Vec2 b(s2 * std::cos(c2_deg * kDeg), s2 * std::sin(c2_deg * kDeg));
+  return (a - b).norm();
+}
+
+double median_of(std::vector<double> v) {
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
+  const double hi = v[m];
+  if (v.size() % 2 == 1) return hi;
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m)));
+}
+
+// check_nmea with the reason of a Partial or BadChecksum result.
+NmeaCheck check_nmea_why(std::string_view line, NmeaSentence& out, std::string* why) {
+  const auto fail = [&](NmeaCheck c, std::string w) {
+    if (why) *why = std::move(w);
+    return c;
+  };
   while (!line.empty() && (line.back() == '\r' || line.back() == '\n' || line.back() == ' ')) line.remove_suffix(1);
-  if (line.size() < 10 || (line.front() != '$' && line.front() != '!')) return NmeaCheck::Partial;
+  if (line.empty() || (line.front() != '$' && line.front() != '!'))
+    return fail(NmeaCheck::Partial, "partial: does not start with '$' or '!'");
+  if (line.size() < 10) return fail(NmeaCheck::Partial, "partial: too short for a sentence");
   const std::size_t star = line.rfind('*');
-  if (star == std::string_view::npos || star + 3 != line.size()) return NmeaCheck::Partial;
+  if (star == std::string_view::npos) return fail(NmeaCheck::Partial, "partial: no '*hh' checksum (truncated?)");
+  if (star + 3 != line.size())
+    return fail(NmeaCheck::Partial, "partial: checksum not two hex digits after '*' (truncated?)");
   const int h1 = hex_digit(line[star + 1]), h2 = hex_digit(line[star + 2]);
-  if (h1 < 0 || h2 < 0) return NmeaCheck::Partial;
+  if (h1 < 0 || h2 < 0) return fail(NmeaCheck::Partial, "partial: checksum not two hex digits after '*'");
   unsigned x = 0;
   for (std::size_t i = 1; i < star; ++i) x ^= static_cast<unsigned char>(line[i]);
-  if (x != static_cast<unsigned>(h1 * 16 + h2)) return NmeaCheck::BadChecksum;
+  if (x != static_cast<unsigned>(h1 * 16 + h2)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "bad checksum: *%c%c given, *%02X computed", line[star + 1], line[star + 2], x);
+    return fail(NmeaCheck::BadChecksum, buf);
+  }
   std::string_view body = line.substr(1, star - 1);
   const std::size_t c = body.find(',');
   const std::string_view address = body.substr(0, c);
-  if (address.size() != 5) return NmeaCheck::Partial;
+  if (address.size() != 5) return fail(NmeaCheck::Partial, "partial: address '" + std::string(address) + "' not 5 characters");
   out.type = std::string(address.substr(address.front() == 'P' ? 1 : 2));
   out.fields.clear();
   if (c != std::string_view::npos) {
@@ -221,110 +398,153 @@ NmeaCheck check_nmea(std::string_view line, NmeaSentence& out) {
   return NmeaCheck::Ok;
 }
 
+}  // namespace
+
+NmeaCheck check_nmea(std::string_view line, NmeaSentence& out) { return check_nmea_why(line, out, nullptr); }
+
 std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in, ImportFrame& frame,
                                                                const NmeaOptions& options, ImportStats& st) {
   plausible::latency("rx_latency_s", options.rx_latency_s);
-  std::vector<Epoch> epochs;
-  std::optional<Epoch> cur;
-  const auto timed = [&](double sod) -> Epoch& {
-    if (cur && cur->sod != sod) {
-      epochs.push_back(*cur);
-      cur.reset();
-    }
-    if (!cur) {
-      cur = Epoch{};
-      cur->sod = sod;
-    }
-    return *cur;
+  check::closed("", "heading_offset_deg", options.heading_offset_deg, -360.0, 360.0);
+  check::open("", "max_distance_km", options.fit.max_distance_km, 0.0, std::numeric_limits<double>::infinity());
+  check::open("", "max_gap_s", options.fit.max_gap_s, 0.0, std::numeric_limits<double>::infinity());
+  const std::string& src = options.source;
+  const auto bad = [&](long line, const std::string& why) {
+    if (st.bad_lines.size() < kMaxBadLines) st.bad_lines.push_back(src + ":" + std::to_string(line) + ": " + why);
   };
-  std::string line;
+
+  // 1. Sentences, in file order.
+  std::vector<Item> items;
+  std::string line, why;
   NmeaSentence s;
   while (std::getline(in, line)) {
     ++st.lines;
     if (line.empty() || line == "\r") continue;
-    const NmeaCheck c = check_nmea(line, s);
-    if (c == NmeaCheck::Partial) {
-      ++st.partial;
+    const NmeaCheck c = check_nmea_why(line, s, &why);
+    if (c != NmeaCheck::Ok) {
+      ++(c == NmeaCheck::Partial ? st.partial : st.bad_checksum);
+      bad(st.lines, why);
       continue;
     }
-    if (c == NmeaCheck::BadChecksum) {
-      ++st.bad_checksum;
-      continue;
-    }
-    const auto& f = s.fields;
+    ++st.sentences;
     try {
-      if (s.type == "GGA") {
-        // time, lat, N/S, lon, E/W, quality, sats, hdop, alt, M, geoid sep., M, ...
-        const double sod = field_time(f, 0);
-        if (f.size() < 11) throw Malformed{};
-        const double quality = field_number(f, 5);
-        Geodetic g;
-        if (quality > 0) {
-          if (f[9] != "M") throw Malformed{};  // unknown altitude unit
-          g = Geodetic{field_angle(f, 1, 'N', 'S', 90), field_angle(f, 3, 'E', 'W', 180), field_number(f, 8)};
-        }
-        Epoch& e = timed(sod);
-        if (quality > 0) {
-          e.pos = g;
-          e.has_pos = e.pos_from_gga = true;
-        }
-      } else if (s.type == "RMC") {
-        // time, status, lat, N/S, lon, E/W, speed [kn], course [deg true], date, ...
-        const double sod = field_time(f, 0);
-        if (f.size() < 9) throw Malformed{};
-        const bool valid = f[1] == "A";
-        if (!valid && f[1] != "V") throw Malformed{};
-        const long date = field_date(f, 8);
-        Geodetic g;
-        double kn = 0.0, course = 0.0;
-        if (valid) {
-          g = Geodetic{field_angle(f, 2, 'N', 'S', 90), field_angle(f, 4, 'E', 'W', 180), 0.0};
-          kn = field_number(f, 6);
-          course = field_empty(f, 7) && kn == 0.0 ? 0.0 : field_number(f, 7);
-        }
-        Epoch& e = timed(sod);
-        e.date_days = date;
-        if (valid) {
-          if (!e.pos_from_gga) {
-            e.pos = g;
-            e.has_pos = true;
-          }
-          if (!e.has_vel) {
-            e.speed_mps = kn * 1852.0 / 3600.0;
-            e.course_deg = course;
-            e.has_vel = true;
-          }
-        }
-      } else if (s.type == "VTG") {
-        // course [deg true], T, course [deg magnetic], M, speed [kn], N, speed [km/h], K
-        if (f.size() < 8) throw Malformed{};
-        if (f[6].empty()) continue;  // no speed (no fix): nothing to add
-        if (f[1] != "T" || f[7] != "K") throw Malformed{};  // unknown unit
-        if (!cur) {
-          ++st.no_fix;
-          continue;
-        }
-        const double kmh = field_number(f, 6);
-        cur->speed_mps = kmh / 3.6;
-        cur->course_deg = field_empty(f, 0) && kmh == 0.0 ? 0.0 : field_number(f, 0);
-        cur->has_vel = true;
-      } else if (s.type == "HDT") {
-        if (f.size() < 2 || f[1] != "T") throw Malformed{};  // heading [deg true], T
-        if (!cur) {
-          ++st.no_fix;
-          continue;
-        }
-        if (f[0].empty()) continue;
-        cur->hdt_deg = field_number(f, 0);
-        cur->has_hdt = true;
-      } else {
+      auto it = parse_item(s);
+      if (!it) {
         ++st.unsupported;
+        continue;
       }
-    } catch (const Malformed&) {
+      it->line = st.lines;
+      if (it->kind == Item::Heading && !it->valid) ++st.empty_heading;
+      if (it->kind == Item::Vtg && !it->valid) continue;  // no speed (no fix): nothing to add
+      items.push_back(std::move(*it));
+    } catch (const Malformed& m) {
       ++st.malformed;
+      bad(st.lines, s.type + ": " + m.why);
     }
   }
-  if (cur) epochs.push_back(*cur);
+  if (st.sentences == 0)
+    throw InputError(src + ": no NMEA sentences found (" + std::to_string(st.lines) + " lines, none of the form " +
+                     "$ttSSS,...*hh" + (st.bad_lines.empty() ? std::string() : "; first: " + st.bad_lines.front()) + ")");
+
+  // 2. Epochs: runs of timed sentences with one UTC time. block[i]: a timed sentence's epoch;
+  // an untimed one's previous epoch (-1: none). inside[i]: an untimed sentence between two
+  // sentences of one epoch (it joins that epoch whatever the rule).
+  std::vector<Epoch> epochs;
+  std::vector<long> block(items.size(), -1);
+  std::vector<bool> inside(items.size(), false);
+  {
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      if (items[i].timed() && (epochs.empty() || epochs.back().sod != items[i].sod)) {
+        epochs.push_back(Epoch{});
+        epochs.back().sod = items[i].sod;
+        epochs.back().line = items[i].line;
+      }
+      block[i] = static_cast<long>(epochs.size()) - 1;
+    }
+    long next = static_cast<long>(epochs.size());  // the epoch of the next timed sentence
+    for (std::size_t i = items.size(); i-- > 0;) {
+      if (items[i].timed()) next = block[i];
+      else inside[i] = block[i] >= 0 && block[i] == next;
+    }
+  }
+
+  // 3. The join of untimed sentences between epochs: given, or voted by VTG against the RMCs.
+  UntimedJoin join = options.untimed_joins;
+  if (join == UntimedJoin::Auto) {
+    std::vector<std::optional<std::pair<double, double>>> rmc_vel(epochs.size());
+    for (std::size_t i = 0; i < items.size(); ++i)
+      if (items[i].kind == Item::Rmc && items[i].valid)
+        rmc_vel[static_cast<std::size_t>(block[i])] = std::pair(items[i].speed_mps, items[i].course_deg);
+    long votes_prev = 0, votes_next = 0;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const Item& it = items[i];
+      if (it.kind != Item::Vtg || inside[i] || block[i] < 0) continue;
+      const auto p = static_cast<std::size_t>(block[i]);
+      if (p + 1 >= epochs.size() || !rmc_vel[p] || !rmc_vel[p + 1]) continue;
+      const double ep = velocity_mismatch(it.speed_mps, it.course_deg, rmc_vel[p]->first, rmc_vel[p]->second);
+      const double en = velocity_mismatch(it.speed_mps, it.course_deg, rmc_vel[p + 1]->first, rmc_vel[p + 1]->second);
+      if (ep + kJoinVoteMargin_mps < en) ++votes_prev;
+      else if (en + kJoinVoteMargin_mps < ep) ++votes_next;
+    }
+    const long votes = votes_prev + votes_next;
+    const long win = std::max(votes_prev, votes_next);
+    if (votes >= kJoinMinVotes && static_cast<double>(win) >= kJoinMinShare * static_cast<double>(votes)) {
+      join = votes_next > votes_prev ? UntimedJoin::Next : UntimedJoin::Previous;
+      st.notes.push_back(std::string("untimed sentences between epochs join the ") + join_name(join) +
+                         " epoch: inferred (" + std::to_string(win) + " of " + std::to_string(votes) +
+                         " VTG speeds/courses match that neighbour's RMC; --untimed-joins overrides)");
+    } else {
+      join = UntimedJoin::Previous;
+      st.notes.push_back("untimed sentences between epochs join the previous epoch: assumed, the file does not tell (" +
+                         std::to_string(votes_prev) + " VTG votes for previous, " + std::to_string(votes_next) +
+                         " for next; give --untimed-joins previous|next)");
+    }
+  } else {
+    st.notes.push_back(std::string("untimed sentences between epochs join the ") + join_name(join) +
+                       " epoch (--untimed-joins)");
+  }
+
+  // 4. Assembly.
+  {
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const Item& it = items[i];
+      const long target = it.timed() || inside[i] || join == UntimedJoin::Previous ? block[i] : block[i] + 1;
+      if (target < 0 || target >= static_cast<long>(epochs.size())) {
+        ++st.unjoined;
+        continue;
+      }
+      Epoch& e = epochs[static_cast<std::size_t>(target)];
+      e.members.push_back(i);
+      switch (it.kind) {
+        case Item::Gga:
+          if (it.valid) e.pos = it.pos, e.has_pos = e.pos_from_gga = true;
+          break;
+        case Item::Rmc:
+          e.date_days = it.date_days;
+          if (it.valid) {
+            if (!e.pos_from_gga) e.pos = it.pos, e.has_pos = true;
+            if (!e.vel_from_vtg) e.speed_mps = it.speed_mps, e.course_deg = it.course_deg, e.has_vel = true;
+          }
+          break;
+        case Item::Vtg:
+          e.speed_mps = it.speed_mps, e.course_deg = it.course_deg, e.has_vel = e.vel_from_vtg = true;
+          break;
+        case Item::Heading:
+          e.had_heading_sentence = true;
+          if (it.valid) (it.true_heading ? e.true_heading_deg : e.mag_heading_deg) = it.heading_deg;
+          break;
+      }
+    }
+  }
+  // The receiver's cycle as the file shows it: the sentence types of the fullest epoch.
+  if (!epochs.empty()) {
+    const Epoch* full = &epochs.front();
+    for (const Epoch& e : epochs)
+      if (e.members.size() > full->members.size()) full = &e;
+    std::string cyc;
+    for (std::size_t i : full->members) cyc += (cyc.empty() ? "" : ",") + items[i].type;
+    st.notes.push_back("receiver cycle: " + cyc);
+  }
 
   // Day numbers: from RMC dates, else by wrap past midnight; before the first date, back-filled.
   std::vector<long> day(epochs.size(), 0);
@@ -346,17 +566,40 @@ std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in,
   }
 
   const bool on_clock = dated && frame.utc_minus_clock_us && frame.t0_us;
-  std::vector<stack::Received<stack::ShipNavSample>> out;
+  if (!on_clock && frame.utc_minus_clock_us)
+    throw InputError(src + ": no RMC date: the epochs cannot be placed on the dataset clock (import.json has a UTC "
+                     "link); log RMC sentences");
+  if (!on_clock && options.fit.existing)
+    throw InputError(src + ": the dataset (" + options.fit.existing->files + ") has no UTC link in import.json: the "
+                     "NMEA epochs cannot be placed on its clock; import px4 first (with a GPS topic)");
+  if (!on_clock) st.notes.push_back("times relative to the first epoch (no UTC link in import.json)");
+
+  // 5. Samples. The origin: the first usable epoch with an altitude (GGA).
   std::optional<LocalTangentPlane> ltp;
-  if (frame.origin) ltp.emplace(*frame.origin);
+  const bool origin_given = frame.origin.has_value();
+  std::optional<Geodetic> origin = frame.origin;
+  if (!origin)
+    for (const Epoch& e : epochs)
+      if (e.has_pos && e.has_vel && std::isfinite(e.pos.alt_m)) {
+        origin = e.pos;
+        break;
+      }
+  std::vector<stack::Received<stack::ShipNavSample>> out;
+  std::vector<double> heading_minus_course_deg;
+  double last_alt = origin ? origin->alt_m : 0.0;  // horizontal position of an epoch without altitude
   double t_first = 0.0;
   bool have_first = false;
+  double min_dist_m = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < epochs.size(); ++i) {
     const Epoch& e = epochs[i];
     if (!e.has_pos || !e.has_vel) {
       ++st.no_fix;
       continue;
     }
+    if (!origin)
+      throw InputError(src + ": no epoch with an altitude (GGA with a fix) to set the dataset origin; import px4 "
+                       "first (it sets the origin) or log GGA");
+    if (!ltp) ltp.emplace(*origin);
     const double abs_s = static_cast<double>(day[i]) * 86400.0 + e.sod;  // UTC (since 1970 when dated)
     double t;
     if (on_clock) {
@@ -365,25 +608,134 @@ std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in,
       if (!have_first) t_first = abs_s, have_first = true;
       t = abs_s - t_first;
     }
-    if ((!out.empty() && !(t > out.back().m.t_s)) || !time_problem(t).empty()) {
-      ++st.malformed;  // time not increasing, or implausibly far from the clock origin: never guessed
+    if (!out.empty() && !(t > out.back().m.t_s)) {
+      ++st.malformed;  // never guessed
+      bad(e.line, "epoch time " + check::fmt(t) + " s not after the previous epoch's " + check::fmt(out.back().m.t_s) +
+                      " s (epoch skipped)");
       continue;
     }
-    if (!ltp) {
-      frame.origin = e.pos;
-      ltp.emplace(e.pos);
+    if (const std::string w = time_problem(t); !w.empty()) {
+      ++st.malformed;
+      bad(e.line, "epoch " + w + " (epoch skipped)");
+      continue;
     }
     stack::Received<stack::ShipNavSample> x;
     x.m.t_s = t;
     x.t_rx_s = t + options.rx_latency_s;
-    x.m.p_W_m = ltp->ned_m(e.pos);
+    const bool has_alt = std::isfinite(e.pos.alt_m);
+    if (has_alt) last_alt = e.pos.alt_m;
+    x.m.p_W_m = ltp->ned_m({e.pos.lat_deg, e.pos.lon_deg, has_alt ? e.pos.alt_m : last_alt});
+    if (!has_alt) {
+      x.m.p_W_m.z() = std::nan("");
+      ++st.no_altitude;
+    }
+    min_dist_m = std::min(min_dist_m, x.m.p_W_m.head<2>().norm());
     const double cog = e.course_deg * kDeg;
     x.m.v_W_mps = Vec3(e.speed_mps * std::cos(cog), e.speed_mps * std::sin(cog), 0.0);
-    x.m.heading_rad = wrap_pi((e.has_hdt ? e.hdt_deg : e.course_deg) * kDeg);
+    const std::optional<double> measured = e.true_heading_deg ? e.true_heading_deg : e.mag_heading_deg;
+    if (measured) {
+      x.m.heading_rad = wrap_pi((*measured + options.heading_offset_deg) * kDeg);
+      if (e.speed_mps >= kUnderWay_mps)
+        heading_minus_course_deg.push_back(wrap_pi(x.m.heading_rad - cog) / kDeg);
+    } else if (options.heading_from_course && e.speed_mps >= kUnderWay_mps) {
+      x.m.heading_rad = wrap_pi(cog);
+      ++st.heading_from_course;
+    } else {
+      x.m.heading_rad = std::nan("");
+      ++st.no_heading;
+    }
     out.push_back(x);
     ++st.used;
   }
+  if (out.empty())
+    throw InputError(src + ": no usable epoch (a fix and a velocity): " + std::to_string(st.sentences) +
+                     " sentences, " + std::to_string(st.no_fix) + " epochs without fix or velocity");
+
+  // 6. Does the stream belong to this dataset?
+  if (origin_given && min_dist_m > options.fit.max_distance_km * 1e3)
+    throw InputError(src + ": no position within " + check::fmt(options.fit.max_distance_km) +
+                     " km of the dataset origin (nearest " + check::fmt(min_dist_m * 1e-3) +
+                     " km): a log from elsewhere? (--max-distance-km)");
+  if (options.fit.existing) {
+    const TimeSpan& x = *options.fit.existing;
+    const double a = out.front().m.t_s, b = out.back().m.t_s;
+    const double gap = std::max({0.0, a - x.last_s, x.first_s - b});
+    if (gap > options.fit.max_gap_s)
+      throw InputError(src + ": epochs at t = [" + check::fmt(a) + ", " + check::fmt(b) + "] s lie " +
+                       check::fmt(gap) + " s from the dataset's streams (" + x.files + ", t = [" +
+                       check::fmt(x.first_s) + ", " + check::fmt(x.last_s) +
+                       "] s): a log from another time? (--max-gap-s)");
+  }
+  if (!origin_given) {
+    frame.origin = origin;
+    frame.origin_from = "nmea";
+  }
+
+  // 7. Heading against course under way.
+  if (static_cast<long>(heading_minus_course_deg.size()) >= kHeadingCheckMinEpochs) {
+    std::vector<double> abs_d;
+    for (double d : heading_minus_course_deg) abs_d.push_back(std::abs(d));
+    const double med_abs = median_of(abs_d), med = median_of(heading_minus_course_deg);
+    const std::string fig = "heading - course over " + std::to_string(heading_minus_course_deg.size()) +
+                            " epochs under way (>= " + check::fmt(kUnderWay_mps) + " m/s): median " +
+                            check::fmt(std::round(med * 10) / 10) + " deg, median |.| " +
+                            check::fmt(std::round(med_abs * 10) / 10) + " deg";
+    if (med_abs > kHeadingCourseWarn_deg)
+      st.notes.push_back("WARNING: " + fig + " (> " + check::fmt(kHeadingCourseWarn_deg) +
+                         "): a heading offset (--heading-offset-deg), a magnetic heading or a wrong sensor?");
+    else
+      st.notes.push_back(fig);
+  }
   return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Clock link
+
+namespace {
+long long quantile_us(std::vector<long long> v, double q) {  // nearest rank on a copy
+  const auto k = static_cast<std::size_t>(std::llround(q * static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+std::optional<ClockLink> fit_clock_link(const std::vector<std::pair<long long, long long>>& t_utc_us) {
+  std::vector<long long> t, d;
+  for (const auto& [ts, utc] : t_utc_us)
+    if (utc > 0) {
+      long long x = 0;
+      if (__builtin_sub_overflow(utc, ts, &x)) continue;  // not a clock reading: ignored
+      t.push_back(ts);
+      d.push_back(x);
+    }
+  if (d.empty()) return std::nullopt;
+  ClockLink c;
+  c.rows = static_cast<long>(d.size());
+  c.median_us = quantile_us(d, 0.5);
+  c.p5_us = quantile_us(d, 0.05);
+  c.p95_us = quantile_us(d, 0.95);
+  std::vector<long long> dev;
+  dev.reserve(d.size());
+  for (long long x : d) dev.push_back(x > c.median_us ? x - c.median_us : c.median_us - x);
+  c.mad_us = quantile_us(dev, 0.5);
+  // Drift: the median of the slopes between row i and row i + n/2 (robust, O(n)).
+  std::vector<double> slopes;
+  const std::size_t h = d.size() / 2;
+  for (std::size_t i = 0; i + h < d.size() && h > 0; ++i)
+    if (t[i + h] != t[i])
+      slopes.push_back(static_cast<double>(d[i + h] - d[i]) / static_cast<double>(t[i + h] - t[i]));
+  if (!slopes.empty()) c.drift_ppm = median_of(slopes) * 1e6;
+  return c;
+}
+
+std::string describe(const ClockLink& c) {
+  const auto ms = [](long long us) { return check::fmt(static_cast<double>(us) * 1e-3); };
+  return "UTC - clock: median " + check::fmt(static_cast<double>(c.median_us) * 1e-6) + " s over " +
+         std::to_string(c.rows) + " rows; spread p5-p95 " + ms(c.p5_us - c.median_us) + " .. " +
+         ms(c.p95_us - c.median_us) + " ms, MAD " + ms(c.mad_us) + " ms; drift " +
+         check::fmt(std::round(c.drift_ppm * 100) / 100) + " ppm";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -490,10 +842,11 @@ std::optional<fs::path> gps_topic(const std::string& prefix, int instance) {
   return topic_file(prefix, "vehicle_gps_position", instance);
 }
 
-std::optional<long long> utc_offset(const std::vector<GpsRow>& g, const fs::path& file) {
-  for (const GpsRow& r : g)
-    if (r.utc_us > 0) return sub_us(r.utc_us, r.t_us, file.string());
-  return std::nullopt;
+std::vector<std::pair<long long, long long>> utc_rows(const std::vector<GpsRow>& g) {
+  std::vector<std::pair<long long, long long>> v;
+  v.reserve(g.size());
+  for (const GpsRow& r : g) v.emplace_back(r.t_us, r.utc_us);
+  return v;
 }
 
 }  // namespace
@@ -521,12 +874,22 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
         ++res.uav_stats.invalid_rows;
         continue;
       }
-      if (!frame.origin) {
+      if (res.uav_nav.empty()) {  // the local-position reference of the first valid row
         const Geodetic ref{r.number(10), r.number(11), r.number(12)};
         if (const std::string w = geodetic_problem(ref); !w.empty()) r.fail(10, "reference (ref_lat, ref_lon, ref_alt): " + w);
-        frame.origin = ref;
+        if (!frame.origin) {
+          frame.origin = ref;
+          frame.origin_from = "px4";
+        } else {
+          // x, y, z are relative to ref: with another origin the dataset would mix two frames.
+          const Vec3 d = LocalTangentPlane(*frame.origin).ned_m(ref);
+          if (d.norm() > 0.01)
+            r.fail(10, "the local-position reference lies " + check::fmt(d.norm()) + " m from the dataset origin " +
+                           "(import.json, set by " + (frame.origin_from.empty() ? "an earlier import" : "import " + frame.origin_from) +
+                           "): positions would mix two frames; import px4 first (into a new directory)");
+        }
       }
-      if (!frame.t0_us) frame.t0_us = t_us;
+      if (!frame.t0_us) frame.t0_us = t_us, frame.t0_from = "px4";
       if (!res.uav_nav.empty()) {
         if (t_us < last_sample) r.fail(1, "sample time goes backwards");
         if (t_us == last_sample) {
@@ -551,8 +914,12 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
   }
   std::optional<long long> uav_utc;
   if (const auto g = gps_topic(o.uav_prefix, o.instance)) {
-    uav_utc = utc_offset(read_gps(*g, nullptr), *g);
-    if (uav_utc && !frame.utc_minus_clock_us) frame.utc_minus_clock_us = *uav_utc;
+    res.uav_clock = fit_clock_link(utc_rows(read_gps(*g, nullptr)));
+    if (res.uav_clock) {
+      uav_utc = res.uav_clock->median_us;
+      res.uav_stats.notes.push_back(describe(*res.uav_clock) + " (" + g->filename().string() + ")");
+      if (!frame.utc_minus_clock_us) frame.utc_minus_clock_us = *uav_utc, frame.utc_from = "px4";
+    }
   }
 
   std::vector<Attitude> ship_att;
@@ -566,7 +933,9 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
     if (o.ship_clock_offset_s) {  // checked above
       ship_to_uav_us = -static_cast<long long>(std::llround(*o.ship_clock_offset_s * 1e6));
     } else {
-      const auto ship_utc = utc_offset(g, *gfile);
+      res.ship_clock = fit_clock_link(utc_rows(g));
+      if (res.ship_clock) res.ship_stats.notes.push_back(describe(*res.ship_clock) + " (" + gfile->filename().string() + ")");
+      const std::optional<long long> ship_utc = res.ship_clock ? std::optional(res.ship_clock->median_us) : std::nullopt;
       if (!ship_utc || !uav_utc)
         throw InputError("import px4: cannot align the ship and UAV clocks: time_utc_usec missing in the " +
                          std::string(!ship_utc ? "ship" : "UAV") + " GPS topic (give --ship-clock-offset-s)");
@@ -574,6 +943,7 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
     }
     const LocalTangentPlane ltp(*frame.origin);
     std::size_t ia = 0;
+    double min_dist_m = std::numeric_limits<double>::infinity();
     for (const GpsRow& r : g) {
       stack::Received<stack::ShipNavSample> x;
       x.m.t_s = static_cast<double>(sub_us(add_us(r.t_us, ship_to_uav_us, gfile->string()), *frame.t0_us,
@@ -582,10 +952,26 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
       if (const std::string w = time_problem(x.m.t_s); !w.empty())
         throw InputError(gfile->string() + ": timestamp " + std::to_string(r.t_us) + " us: " + w);
       x.m.p_W_m = ltp.ned_m(r.g);
+      min_dist_m = std::min(min_dist_m, x.m.p_W_m.head<2>().norm());
       x.m.v_W_mps = r.v_ned;
       x.m.heading_rad = attitude_at(ship_att, r.t_us, ia).yaw;
       res.ship_nav.push_back(x);
       ++res.ship_stats.used;
+    }
+    check::open("", "max_distance_km", o.fit.max_distance_km, 0.0, std::numeric_limits<double>::infinity());
+    check::open("", "max_gap_s", o.fit.max_gap_s, 0.0, std::numeric_limits<double>::infinity());
+    if (!res.ship_nav.empty()) {
+      if (min_dist_m > o.fit.max_distance_km * 1e3)
+        throw InputError(gfile->string() + ": no ship position within " + check::fmt(o.fit.max_distance_km) +
+                         " km of the dataset origin (nearest " + check::fmt(min_dist_m * 1e-3) +
+                         " km): a log from elsewhere? (--max-distance-km)");
+      const double a = res.ship_nav.front().m.t_s, b = res.ship_nav.back().m.t_s;
+      const double ua = res.uav_nav.front().m.t_s, ub = res.uav_nav.back().m.t_s;
+      const double gap = std::max({0.0, a - ub, ua - b});
+      if (gap > o.fit.max_gap_s)
+        throw InputError(gfile->string() + ": ship samples at t = [" + check::fmt(a) + ", " + check::fmt(b) +
+                         "] s lie " + check::fmt(gap) + " s from the UAV's (t = [" + check::fmt(ua) + ", " +
+                         check::fmt(ub) + "] s): a log from another time? (--max-gap-s)");
     }
   }
 
@@ -648,7 +1034,7 @@ std::vector<stack::Received<stack::CameraFrame>> import_detections(const fs::pat
   while (r.next_row()) {
     ++st.lines;
     const long long t_us = r.integer(0);
-    if (!frame.t0_us) frame.t0_us = t_us;
+    if (!frame.t0_us) frame.t0_us = t_us, frame.t0_from = "detections";
     const long long id = r.integer(1);
     const double t = static_cast<double>(sub_us(t_us, *frame.t0_us, r.file(), r.line())) * 1e-6;
     const double rx =
@@ -710,7 +1096,7 @@ void put(std::string& s, double v) {
 }
 void putc(std::string& s, double v) {
   s += ',';
-  put(s, v);
+  if (std::isfinite(v)) put(s, v);  // NaN: not available, an empty cell
 }
 }  // namespace
 
