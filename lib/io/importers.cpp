@@ -590,6 +590,7 @@ std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in,
   double t_first = 0.0;
   bool have_first = false;
   double min_dist_m = std::numeric_limits<double>::infinity();
+  std::optional<std::pair<double, double>> placed;  // [first, last] t of every usable epoch
   for (std::size_t i = 0; i < epochs.size(); ++i) {
     const Epoch& e = epochs[i];
     if (!e.has_pos || !e.has_vel) {
@@ -608,6 +609,7 @@ std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in,
       if (!have_first) t_first = abs_s, have_first = true;
       t = abs_s - t_first;
     }
+    placed = placed ? std::pair(std::min(placed->first, t), std::max(placed->second, t)) : std::pair(t, t);
     if (!out.empty() && !(t > out.back().m.t_s)) {
       ++st.malformed;  // never guessed
       bad(e.line, "epoch time " + check::fmt(t) + " s not after the previous epoch's " + check::fmt(out.back().m.t_s) +
@@ -647,18 +649,11 @@ std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in,
     out.push_back(x);
     ++st.used;
   }
-  if (out.empty())
-    throw InputError(src + ": no usable epoch (a fix and a velocity): " + std::to_string(st.sentences) +
-                     " sentences, " + std::to_string(st.no_fix) + " epochs without fix or velocity");
-
-  // 6. Does the stream belong to this dataset?
-  if (origin_given && min_dist_m > options.fit.max_distance_km * 1e3)
-    throw InputError(src + ": no position within " + check::fmt(options.fit.max_distance_km) +
-                     " km of the dataset origin (nearest " + check::fmt(min_dist_m * 1e-3) +
-                     " km): a log from elsewhere? (--max-distance-km)");
-  if (options.fit.existing) {
+  // 6. Does the stream belong to this dataset? (Time first: epochs far from it are also
+  // implausible on its clock, and that is the clearer message.)
+  if (options.fit.existing && placed) {
     const TimeSpan& x = *options.fit.existing;
-    const double a = out.front().m.t_s, b = out.back().m.t_s;
+    const double a = placed->first, b = placed->second;
     const double gap = std::max({0.0, a - x.last_s, x.first_s - b});
     if (gap > options.fit.max_gap_s)
       throw InputError(src + ": epochs at t = [" + check::fmt(a) + ", " + check::fmt(b) + "] s lie " +
@@ -666,6 +661,14 @@ std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in,
                        check::fmt(x.first_s) + ", " + check::fmt(x.last_s) +
                        "] s): a log from another time? (--max-gap-s)");
   }
+  if (out.empty())
+    throw InputError(src + ": no usable epoch (a fix and a velocity): " + std::to_string(st.sentences) +
+                     " sentences, " + std::to_string(st.no_fix) + " epochs without fix or velocity");
+
+  if (origin_given && min_dist_m > options.fit.max_distance_km * 1e3)
+    throw InputError(src + ": no position within " + check::fmt(options.fit.max_distance_km) +
+                     " km of the dataset origin (nearest " + check::fmt(min_dist_m * 1e-3) +
+                     " km): a log from elsewhere? (--max-distance-km)");
   if (!origin_given) {
     frame.origin = origin;
     frame.origin_from = "nmea";

@@ -60,13 +60,16 @@ TEST(ImportNmea, ShipFileEpochsAndCounts) {
   ASSERT_TRUE(in);
   ImportFrame frame;
   ImportStats st;
-  const auto v = import_nmea(in, frame, NmeaOptions{0.05}, st);
+  NmeaOptions o;
+  o.rx_latency_s = 0.05;
+  const auto v = import_nmea(in, frame, o, st);
   EXPECT_EQ(st.lines, 17);
   EXPECT_EQ(st.bad_checksum, 1);
   EXPECT_EQ(st.partial, 1);
   EXPECT_EQ(st.malformed, 2);    // a bad latitude, an altitude in feet
   EXPECT_EQ(st.unsupported, 1);  // GSV
   EXPECT_EQ(st.no_fix, 1);       // quality 0 / status V
+  EXPECT_EQ(st.no_heading, 1);   // epoch 3: no HDT
   ASSERT_EQ(v.size(), 3u);
   EXPECT_EQ(st.used, 3);
   ASSERT_TRUE(frame.origin);
@@ -88,11 +91,12 @@ TEST(ImportNmea, ShipFileEpochsAndCounts) {
   EXPECT_NEAR(v[1].m.p_W_m.z(), -0.5, 1e-3);
   EXPECT_NEAR(v[1].m.v_W_mps.norm(), 0.0, 1e-12);
   EXPECT_NEAR(v[1].m.heading_rad, 93.0 * kDegRad, 1e-12);
-  // Epoch 3 (GN talker): 0.01' east; RMC 1.944 kn at 180 deg; no HDT: heading = course.
+  // Epoch 3 (GN talker): 0.01' east; RMC 1.944 kn at 180 deg; no HDT: heading not available
+  // (issue 19 item 2: it used to be the course over ground).
   EXPECT_DOUBLE_EQ(v[2].m.t_s, 6.0);
   EXPECT_NEAR(v[2].m.p_W_m.y(), (normal_radius(lat0) + 545.4) * std::cos(lat0 * kDegRad) * (0.01 / 60.0) * kDegRad, 1e-3);
   EXPECT_NEAR(v[2].m.v_W_mps.x(), -1.944 * 1852.0 / 3600.0, 1e-12);
-  EXPECT_NEAR(std::abs(v[2].m.heading_rad), kPi, 1e-12);
+  EXPECT_TRUE(std::isnan(v[2].m.heading_rad));
 }
 
 TEST(ImportNmea, UtcPlacedOnUavClockAndMidnightWrap) {
@@ -107,6 +111,7 @@ TEST(ImportNmea, UtcPlacedOnUavClockAndMidnightWrap) {
   std::stringstream in(s("GPRMC,235959.00,A,4807.0380,N,01131.0000,E,0.0,0.0,230394,,") +
                        s("GPRMC,000001.00,A,4807.0380,N,01131.0000,E,0.0,0.0,240394,,"));
   ImportFrame frame;
+  frame.origin = Geodetic{48.1173, 11.5166667, 545.4};  // RMC has no altitude: it cannot set the origin
   frame.t0_us = 5'000'000;
   const long long utc_0 = (8847LL * 86400 + 86399) * 1'000'000;  // 1994-03-23 23:59:59 UTC
   frame.utc_minus_clock_us = utc_0 - 6'000'000;                  // = UAV clock 6 s
