@@ -6,9 +6,11 @@
 //   1 origin given
 //   2 origin and clock link given (dated epochs placed on the UAV clock)
 //   3 clock link without origin
-// Contract: import_nmea never throws on any stream (bad sentences are counted and skipped); it
-// returns samples with finite, strictly increasing times, t_rx_s = t_s + latency, finite
-// positions and velocities, and sets the frame's origin when it returns a sample.
+// Contract: import_nmea throws nothing but InputError on any stream (bad sentences are counted and
+// skipped; no sentence / no usable epoch / a stream that does not fit is an InputError); it
+// returns samples with finite, strictly increasing times, t_rx_s = t_s + latency, finite north,
+// east and velocities (down and heading may be NaN: not available, docs/import.md), and sets the
+// frame's origin when it returns a sample.
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -41,8 +43,8 @@ FFIBVS_FUZZ_TARGET(nmea) {
       fuzz::require(std::isfinite(x.m.t_s), kName, "non-finite time");
       fuzz::require(i == 0 || x.m.t_s > v[i - 1].m.t_s, kName, "times not increasing");
       fuzz::require(x.t_rx_s == x.m.t_s + latency, kName, "t_rx_s != t_s + latency");
-      fuzz::require(x.m.p_W_m.allFinite() && x.m.v_W_mps.allFinite() && std::isfinite(x.m.heading_rad), kName,
-                    "non-finite position, velocity or heading");
+      fuzz::require(x.m.p_W_m.head<2>().allFinite() && x.m.v_W_mps.allFinite(), kName,
+                    "non-finite north/east position or velocity");
     }
   });
   // The framing check on its own, line by line.

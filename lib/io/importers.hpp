@@ -156,6 +156,9 @@ inline constexpr long kHeadingCheckMinEpochs = 10;
 
 /// Options of the NMEA import.
 struct NmeaOptions {
+  NmeaOptions() = default;
+  /// The defaults with a reception latency [s] (the options' first field, as before they grew).
+  explicit NmeaOptions(double rx_latency) : rx_latency_s(rx_latency) {}
   /// Added to each epoch's time to give its reception time t_rx_s [s] (the receiver-to-stack
   /// delay; NMEA carries none).
   double rx_latency_s = 0.0;
