@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -735,7 +736,9 @@ std::optional<ClockLink> fit_clock_link(const std::vector<std::pair<long long, l
 
 std::string describe(const ClockLink& c) {
   const auto ms = [](long long us) { return check::fmt(static_cast<double>(us) * 1e-3); };
-  return "UTC - clock: median " + check::fmt(static_cast<double>(c.median_us) * 1e-6) + " s over " +
+  char med[48];
+  std::snprintf(med, sizeof med, "%lld.%06lld", c.median_us / 1'000'000, std::llabs(c.median_us % 1'000'000));
+  return "UTC - clock: median " + std::string(c.median_us < 0 && c.median_us > -1'000'000 ? "-" : "") + med + " s over " +
          std::to_string(c.rows) + " rows; spread p5-p95 " + ms(c.p5_us - c.median_us) + " .. " +
          ms(c.p95_us - c.median_us) + " ms, MAD " + ms(c.mad_us) + " ms; drift " +
          check::fmt(std::round(c.drift_ppm * 100) / 100) + " ppm";

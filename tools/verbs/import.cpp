@@ -89,7 +89,10 @@ struct Refit {
     add(before.utc_minus_clock_us && after.utc_minus_clock_us &&
             *before.utc_minus_clock_us != *after.utc_minus_clock_us, "utc_minus_clock_us");
     if (changed.empty()) return;
-    if (const auto span = io::dataset_time_span(dir, own))
+    // The origin places positions (ship_nav.csv, uav_nav.csv); t0 and the UTC link every stream.
+    std::vector<std::string> skip = own;
+    if (changed == "origin") skip.emplace_back(io::logfmt::kDetectionsFile);
+    if (const auto span = io::dataset_time_span(dir, skip))
       throw InputError("import " + kind + " --force: this log changes the dataset's " + changed + " (import.json), but " +
                        span->files + " in " + dir.string() + " were placed with the old values: remove them and " +
                        "import them again after this one (or use a new directory)");
