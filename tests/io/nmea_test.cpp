@@ -201,6 +201,31 @@ TEST(ImportNmea, EmptyHeadingStaysNotAvailable) {
   EXPECT_TRUE(has_note(s3, "WARNING: heading - course")) << s3.notes.back();
 }
 
+// Item 2: THS (true, mode V = not valid) and HDG (magnetic + deviation + variation; without a
+// variation not available); an untimed sentence inside an epoch joins it whatever the rule.
+TEST(ImportNmea, ThsHdgAndSentencesInsideAnEpoch) {
+  const auto truth = ship_truth(4);
+  const std::string text = gga(truth[0]) + sentence("HETHS,45.50,A") + rmc(truth[0]) +   //
+                           gga(truth[1]) + sentence("HETHS,45.50,V") + rmc(truth[1]) +   //
+                           gga(truth[2]) + sentence("HCHDG,98.3,1.0,E,12.6,W") + rmc(truth[2]) +  //
+                           gga(truth[3]) + sentence("HCHDG,98.3,,,,") + rmc(truth[3]);
+  for (const UntimedJoin j : {UntimedJoin::Previous, UntimedJoin::Next}) {
+    NmeaOptions o;
+    o.untimed_joins = j;
+    ImportFrame frame;
+    ImportStats st;
+    const auto v = run(text, frame, o, st);
+    ASSERT_EQ(v.size(), 4u);
+    EXPECT_NEAR(v[0].m.heading_rad, 45.5 * kDegRad, 1e-12);
+    EXPECT_TRUE(std::isnan(v[1].m.heading_rad));
+    EXPECT_NEAR(v[2].m.heading_rad, (98.3 + 1.0 - 12.6) * kDegRad, 1e-12);
+    EXPECT_TRUE(std::isnan(v[3].m.heading_rad));
+    EXPECT_EQ(st.empty_heading, 2);
+    EXPECT_EQ(st.unjoined, 0);
+    EXPECT_EQ(st.malformed, 0);
+  }
+}
+
 // Item 3: an RMC-only epoch has no altitude (empty d_m), and the origin is the first GGA's.
 TEST(ImportNmea, MissingAltitudeIsEmptyAndOriginComesFromGga) {
   const auto truth = ship_truth(4);
