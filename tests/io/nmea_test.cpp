@@ -395,13 +395,30 @@ TEST(ClockLink, MedianAndSpreadOverAllRows) {
   }
   EXPECT_NEAR(fit_clock_link(drift)->drift_ppm, 20.0, 0.1);
   EXPECT_FALSE(fit_clock_link({{1, 0}}));
-  // The PX4 import states it.
+  // The PX4 import uses it: the fixture's first GPS row 67 ms late does not move the link.
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_px4_clock";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* t : {"vehicle_local_position", "vehicle_attitude"})
+    fs::copy_file(kData / (std::string("px4_uav_") + t + "_0.csv"), dir / (std::string("u_") + t + "_0.csv"));
+  {
+    std::ifstream in(kData / "px4_uav_vehicle_gps_position_0.csv");
+    std::ofstream out(dir / "u_vehicle_gps_position_0.csv");
+    std::string l;
+    for (int n = 0; std::getline(in, l); ++n) {
+      if (n == 1) l.replace(l.find(",1600000001000000,"), 18, ",1600000001067000,");
+      out << l << "\n";
+    }
+  }
   Px4Options o;
-  o.uav_prefix = (kData / "px4_uav").string();
+  o.uav_prefix = (dir / "u").string();
   ImportFrame frame;
   const Px4Import r = import_px4(o, frame);
+  fs::remove_all(dir);
   ASSERT_TRUE(r.uav_clock);
-  EXPECT_EQ(*frame.utc_minus_clock_us, r.uav_clock->median_us);
+  EXPECT_EQ(r.uav_clock->rows, 3);
+  EXPECT_EQ(*frame.utc_minus_clock_us, 1600000000000000LL);
+  EXPECT_EQ(r.uav_clock->p95_us - r.uav_clock->median_us, 67000);
   EXPECT_EQ(frame.utc_from, "px4");
   ASSERT_FALSE(r.uav_stats.notes.empty());
   EXPECT_NE(r.uav_stats.notes.front().find("UTC - clock: median"), std::string::npos);
