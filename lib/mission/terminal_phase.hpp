@@ -106,12 +106,12 @@ struct TerminalParams {
   double max_horizontal_error_m = 0.15; ///< commit: horizontal distance to the pad [m] > 0
   double min_track_s = 1.0;             ///< commit: Track held at least this long [s] >= 0
   double abort_margin = 1.3;            ///< Descend: limits x this before a wave-off [-] >= 1
-  double abort_horizontal_error_m = 0.4;///< Descend: wave off above this horizontal error [m] > 0
+  double abort_horizontal_error_m = 0.6;///< Descend: wave off above this horizontal error [m] > 0
   double camera_timeout_s = 0.5;        ///< Descend: wave off when the camera is lost this long [s] > 0
   double committed_gap_m = 0.3;         ///< no wave-off once the gap is below this [m] >= 0
-  double horizontal_gain_per_s = 0.7;   ///< horizontal position gain [1/s] > 0
+  double horizontal_gain_per_s = 2.0;   ///< horizontal position gain [1/s] > 0
   double horizontal_lead_s = 0.6;       ///< pad-acceleration feed-forward lead [s] in [0, 2]
-  double max_horizontal_correction_mps = 2.0;  ///< norm limit of the position correction [m/s] > 0
+  double max_horizontal_correction_mps = 4.0;  ///< norm limit of the position correction [m/s] > 0
 
   void validate(std::string_view prefix) const;
 };

@@ -308,7 +308,7 @@ StackStep LandingStack::step(double t_s) {
       if (p_.terminal_enabled) {  // ours: the deck-synchronised terminal phase
         if (!in_terminal_) terminal_.reset(t_s);
         in_terminal_ = true;
-        mission::TerminalInput in;
+        mission::TerminalInput& in = out.terminal_input;
         in.t_s = t_s;
         in.height_m = out.deck.height_m;
         in.pad_from_uav_NE_m = out.deck.pad_from_uav_NE_m;

@@ -111,6 +111,7 @@ struct StackStep {
   bool pose_valid = false;
   /// Ours: the terminal phase ran at this step (Landing with terminal_enabled).
   bool terminal_active = false;
+  mission::TerminalInput terminal_input{};  ///< What it was given (valid when terminal_active).
   mission::TerminalOutput terminal{};
 };
 

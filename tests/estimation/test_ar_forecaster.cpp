@@ -72,6 +72,48 @@ TEST(ArForecaster, TableOneHeaveAndPitchLeverArmSumIsForecastToMillimetres) {
   EXPECT_LT(worst, 0.02);  // against a signal of +-2.5 m
 }
 
+// Heave-like signal for the gap tests: two sinusoids an AR(16) holds exactly.
+double two_tone(double t) { return std::sin(kTwoPi / 11.3 * t + 0.3) + 0.4 * std::sin(kTwoPi / 3.75 * t + 1.1); }
+ArForecasterParams gap_params() {
+  ArForecasterParams p = params(16, 0.5, 90.0);
+  p.ridge = 1e-6;  // the default: two tones leave an AR(16)'s normal equations singular
+  return p;
+}
+
+TEST(ArForecaster, AGapIsBridgedOnTheForecastAndNeverScored) {
+  // 3 s not measured (NaN pushes at every tick), then measured again: the gap's grid samples are
+  // the forecast bridged onto both ends, so the forecast after it stays exact and the calibration
+  // (empirical_rms) does not see the gap. A fill by splicing the two ends together (or by pushing
+  // a runaway prediction) would show at once in both.
+  ArForecaster f(gap_params());
+  feed(f, two_tone, 0.0, 100.0);
+  ASSERT_TRUE(f.ready());
+  const double rms_before = f.empirical_rms(4);
+  for (double t = 100.1; t < 103.0; t += 0.1) f.push(t, std::nan(""));
+  feed(f, two_tone, 103.0, 106.0);
+  ASSERT_TRUE(f.ready());
+  for (double h : {1.0, 2.0, 4.0}) {
+    const ArForecast fc = f.forecast(106.0, h);
+    ASSERT_TRUE(fc.valid) << h;
+    EXPECT_NEAR(fc.value, two_tone(106.0 + h), 0.01) << h;
+    EXPECT_LT(fc.sigma, 0.05) << h;
+  }
+  EXPECT_LT(f.empirical_rms(4), std::max(0.01, 3.0 * rms_before));
+}
+
+TEST(ArForecaster, AGapBeyondTheForecastsReachRestartsTheWindow) {
+  ArForecaster f(gap_params());
+  feed(f, two_tone, 0.0, 100.0);
+  ASSERT_TRUE(f.ready());
+  f.push(100.1, std::nan(""));
+  feed(f, two_tone, 110.0, 111.0);  // 10 s later: beyond the 5 s horizon
+  EXPECT_FALSE(f.ready());
+  EXPECT_FALSE(f.forecast(111.0, 1.0).valid);
+  feed(f, two_tone, 111.0, 150.0);  // a new window fills: 2 (p + 1) rows after p samples
+  ASSERT_TRUE(f.ready());
+  EXPECT_NEAR(f.forecast(150.0, 2.0).value, two_tone(152.0), 0.01);
+}
+
 TEST(ArForecaster, Ar2ProcessCoefficientsInnovationVarianceAndCoverage) {
   // x_k = 1.6 x_{k-1} - 0.8 x_{k-2} + e_k, e ~ N(0, 0.1^2), pushed on the grid itself.
   std::mt19937_64 rng(42);

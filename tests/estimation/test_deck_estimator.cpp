@@ -236,6 +236,48 @@ TEST(DeckEstimator, HeightForecastBeatsConstantVelocityAndItsIntervalHolds) {
               s.fc_coverage);
 }
 
+TEST(DeckEstimator, AnOutageOfEveryAttitudeSourceIsAGapNotAPrediction) {
+  // Ship GPS/INS only (no camera); every ship sample lost for 3 s at t = 100 s. While no source
+  // measures the attitude it is not valid, and its forecasters are told of a gap instead of being
+  // fed the 4th-order filter's free prediction (which runs away within seconds): after the outage
+  // the attitude forecast is as tight and as right as before it.
+  SyntheticWorld w(7);
+  DeckEstimator est;
+  const double dt = 0.1;
+  double worst_sigma_after = 0.0, worst_err_after = 0.0, sigma_before = 0.0;
+  bool valid_in_outage = false;
+  for (int k = 0; k * dt <= 160.0 + 1e-9; ++k) {
+    const double t = k * dt;
+    w.advance_gps(dt);
+    const Truth x = w.truth(t);
+    est.add(DeckUavSample{t, x.p_uav + w.uav_gps_error(), x.v_uav});
+    const bool outage = t >= 100.0 && t < 103.0;
+    if (!outage) {
+      DeckShipSample sh{t, x.p_pad + w.ship_gps_error(), x.v_pad};
+      sh.roll_rad = x.roll + w.noise(deg2rad(0.1));
+      sh.pitch_rad = x.pitch + w.noise(deg2rad(0.1));
+      est.add(sh);
+    }
+    const DeckEstimate e = est.step(t);
+    if (t >= 101.5 && t < 103.0) valid_in_outage = valid_in_outage || e.attitude_valid;
+    const DeckForecast f = est.forecast(2.0);
+    if (t > 99.0 && t < 100.0 && f.attitude_valid) sigma_before = std::max(sigma_before, f.sigma_attitude_rad);
+    if (t >= 105.0 && t <= 155.0) {
+      ASSERT_TRUE(f.attitude_valid) << t;
+      worst_sigma_after = std::max(worst_sigma_after, f.sigma_attitude_rad);
+      worst_err_after = std::max(worst_err_after, std::abs(f.roll_rad - w.truth(t + 2.0).roll));
+    }
+  }
+  EXPECT_FALSE(valid_in_outage);
+  ASSERT_GT(sigma_before, 0.0);
+  std::printf("attitude forecast at 2 s: sigma %.2f deg before the outage, at most %.2f after; worst error after %.2f deg\n",
+              rad2deg(sigma_before), rad2deg(worst_sigma_after), rad2deg(worst_err_after));
+  // The bridge's error enters the calibration honestly (about 1 deg here); a free prediction fed
+  // in made it ~100 deg, and pushed the forecasts out of their range (invalid) for a window.
+  EXPECT_LT(rad2deg(worst_sigma_after), 2.0);
+  EXPECT_LT(rad2deg(worst_err_after), 2.5);
+}
+
 TEST(DeckEstimator, BadInputsAreRejectedNotPropagated) {
   DeckEstimator est;
   est.add(DeckUavSample{0.0, Vec3(0, 0, -5), Vec3::Zero()});

@@ -68,12 +68,50 @@ void ArForecaster::regression_row(int newest_back, VecN& row) const {
   for (int i = 1; i <= p; ++i) row(i) = sample(newest_back + i);
 }
 
+void ArForecaster::restart() {
+  const ArForecasterParams p = p_;
+  *this = ArForecaster(p);  // fixed-capacity members: no allocation
+}
+
 void ArForecaster::push(double t_s, double value) {
   if (!std::isfinite(t_s) || !std::isfinite(value)) {
-    have_prev_ = false;
+    in_gap_ = have_prev_;
     return;
   }
   const double dt = p_.sample_period_s;
+  if (in_gap_) {
+    in_gap_ = false;
+    if (t_s < t_prev_) return;
+    // Bridge the gap on the forecast made at its start (file comment), or restart when the gap
+    // is beyond the forecast's reach.
+    const double u_end = (t_s - t_last_grid_) / dt;  // grid steps from the last grid sample
+    if (!fitted_ || !forecast_valid_ || !(u_end <= static_cast<double>(n_steps_))) {
+      restart();
+      push(t_s, value);
+      return;
+    }
+    const std::array<double, ArForecasterParams::kMaxSteps + 1> F = f_;  // from t_last_grid_
+    const double t0 = t_last_grid_;
+    const auto forecast_at = [&](double t) {  // linear between the grid forecasts, absolute (ref_ added back)
+      const double u = std::clamp((t - t0) / dt, 0.0, static_cast<double>(n_steps_));
+      const int j = std::min(static_cast<int>(std::floor(u)), n_steps_ - 1);
+      const double s = u - j;
+      return (1.0 - s) * F[static_cast<std::size_t>(j)] + s * F[static_cast<std::size_t>(j + 1)] + ref_;
+    };
+    const double ea = x_prev_ - forecast_at(t_prev_), eb = value - forecast_at(t_s);
+    const double span = t_s - t_prev_;
+    for (;;) {
+      const double tg = static_cast<double>(k_next_) * dt;
+      if (tg > t_s + 1e-9 * std::max(1.0, std::abs(t_s))) break;
+      const double s = span > 0.0 ? std::clamp((tg - t_prev_) / span, 0.0, 1.0) : 1.0;
+      add_grid_sample(forecast_at(tg) + (1.0 - s) * ea + s * eb, false);
+      t_last_grid_ = tg;
+      ++k_next_;
+    }
+    t_prev_ = t_s;
+    x_prev_ = value;
+    return;
+  }
   if (!have_prev_) {
     have_prev_ = true;
     t_prev_ = t_s;
@@ -102,7 +140,7 @@ void ArForecaster::push(double t_s, double value) {
   x_prev_ = value;
 }
 
-void ArForecaster::add_grid_sample(double x) {
+void ArForecaster::add_grid_sample(double x, bool measured) {
   if (!have_ref_) {
     have_ref_ = true;
     ref_ = x;
@@ -110,6 +148,7 @@ void ArForecaster::add_grid_sample(double x) {
   const int p = p_.order;
   head_ = (head_ + 1) % (ArForecasterParams::kMaxSamples + 1);
   ring_[static_cast<std::size_t>(head_)] = x - ref_;
+  measured_[static_cast<std::size_t>(head_)] = measured;
   count_ = std::min(count_ + 1, ArForecasterParams::kMaxSamples + 1);
   ++total_;
   VecN r;
@@ -196,6 +235,7 @@ void ArForecaster::forecast_grid() {
 void ArForecaster::score_past_forecasts() {
   // The sample just added (index total_ - 1 in grid count, value sample(0)) is the j-step target
   // of the forecast made j grid samples ago.
+  if (!measured_[static_cast<std::size_t>(head_)]) return;  // an imputed sample is no target
   const double x = sample(0);
   const double forget = 1.0 / static_cast<double>(n_window_);
   for (int j = 1; j <= n_steps_ && j < total_; ++j) {

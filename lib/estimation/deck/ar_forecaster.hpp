@@ -16,6 +16,15 @@
 /// linearly interpolated between the two pushes around each grid time, in a ring of the last
 /// window_s / sample_period_s grid samples.
 ///
+/// Gaps. A non-finite push says "not measured now" (a caller pushes NaN while no source measures
+/// the signal, rather than its own unmeasured prediction). When finite pushes resume, the grid
+/// samples of the gap are imputed: the forecast made at the gap's start, bridged linearly onto the
+/// values on either side (x = F(t) + (1 - s)(x_a - F(t_a)) + s (x_b - F(t_b)), s = (t - t_a) /
+/// (t_b - t_a)), the conditional-mean fill of a narrow-band signal, where a straight line would cut
+/// through its oscillation. Imputed samples are never scored as forecast targets (the calibration
+/// below sees measured samples only). A gap longer than the forecast reaches (or before a fit)
+/// restarts the forecaster: a new window, not ready until it has filled again.
+///
 /// Model. x_k = c + sum_{i=1..p} a_i x_{k-i} + e_k, e_k white with variance s2, fitted by
 /// least squares (ridge-regularised normal equations, kept up to date by adding the newest and
 /// removing the oldest regression row at every grid sample, re-solved every refit_period_s).
@@ -82,8 +91,8 @@ class ArForecaster {
   /// Validates `params` (key prefix `prefix`; throws InvalidParameter).
   explicit ArForecaster(const ArForecasterParams& params = {}, std::string_view prefix = "forecast");
 
-  /// Adds the signal's value at t_s [s] (t_s >= the previous push's; non-finite values are ignored
-  /// and break the interpolation: the grid skips to the next pair of finite pushes).
+  /// Adds the signal's value at t_s [s] (t_s >= the previous push's; older pushes are ignored).
+  /// A non-finite value (or time) marks the signal as not measured: a gap (file comment).
   void push(double t_s, double value);
 
   /// True once a model has been fitted (the window holds at least 3 (p + 1) grid samples).
@@ -107,7 +116,8 @@ class ArForecaster {
                              ArForecasterParams::kMaxOrder + 1>;
   using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, ArForecasterParams::kMaxOrder + 1, 1>;
 
-  void add_grid_sample(double x);
+  void add_grid_sample(double x, bool measured = true);
+  void restart();
   double sample(int back) const;  // back = 0: newest grid sample (relative to ref_)
   void regression_row(int newest_back, VecN& row) const;
   void refit();
@@ -119,6 +129,7 @@ class ArForecaster {
   // Grid.
   bool have_prev_ = false;
   double t_prev_ = 0.0, x_prev_ = 0.0;
+  bool in_gap_ = false;  // a non-finite push since the last finite one
   long k_next_ = 0;  // index of the next grid time k * dt
   bool have_ref_ = false;
   double ref_ = 0.0;
@@ -144,6 +155,7 @@ class ArForecaster {
   // square of their errors per step.
   std::array<std::array<double, ArForecasterParams::kMaxSteps + 1>, ArForecasterParams::kMaxSteps + 1> past_{};
   std::array<bool, ArForecasterParams::kMaxSteps + 1> past_valid_{};
+  std::array<bool, ArForecasterParams::kMaxSamples + 1> measured_{};  // per ring_ slot: not imputed
   std::array<double, ArForecasterParams::kMaxSteps + 1> err2_sum_{};
   std::array<long, ArForecasterParams::kMaxSteps + 1> err_n_{};
   std::array<double, ArForecasterParams::kMaxSteps + 1> err2_mean_{};

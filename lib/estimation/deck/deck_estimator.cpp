@@ -149,8 +149,10 @@ void DeckEstimator::apply_camera(const DeckCameraFix& f) {
   count(est_.camera, v_.update_camera(f.t_s, Eigen::Matrix<double, 1, 1>(z.z()), f.var_W_m2.z()));
   t_cam_ = f.t_s;
   have_pad_ = true;
-  if (f.has_attitude && plausible_attitude(f.roll_rad, f.pitch_rad))
+  if (f.has_attitude && plausible_attitude(f.roll_rad, f.pitch_rad)) {
     attitude_update(f.t_s, f.roll_rad, f.pitch_rad, f.var_attitude_rad2, est_.camera);
+    t_cam_att_ = f.t_s;
+  }
 }
 
 void DeckEstimator::attitude_update(double t_m, double roll, double pitch, double var, DeckSourceStatus& st) {
@@ -213,16 +215,35 @@ DeckEstimate DeckEstimator::step(double t_s) {
   // position: the absolute position is unobservable (both receivers' common error) and its optimal
   // estimate wanders with half that error's increments; the rate is measured (INS, camera + dead
   // reckoning) and its integral is the heave displacement to within centimetres.
+  // A forecaster is fed only while a source measures its signal: a measurement within one of its
+  // grid steps. Otherwise it is told of a gap (NaN), never given the filter's free prediction,
+  // which the derivative chain runs away with within a second (docs/deck-motion.md, "Gaps").
+  constexpr double kGap = std::numeric_limits<double>::quiet_NaN();
   if (est_.valid) {
-    if (have_heave_) heave_int_m_ += 0.5 * (t_s - t_heave_) * (est_.vd_pad_mps + vd_prev_);
-    have_heave_ = true;
-    t_heave_ = t_s;
-    vd_prev_ = est_.vd_pad_mps;
-    fc_height_.push(t_s, heave_int_m_);
+    const bool measured = t_s - std::max(t_ship_, t_cam_) <= p_.height_forecast.sample_period_s;
+    if (!measured) {
+      heave_gap_ = have_heave_;
+      fc_height_.push(t_s, kGap);
+    } else {
+      if (heave_gap_) {
+        // Resume where the forecast says the heave went meanwhile (the free prediction of the
+        // rate is not integrated): the gap is then bridged without a step.
+        const ArForecast g = fc_height_.forecast(t_s, 0.0);
+        if (g.valid) heave_int_m_ = g.value;
+        heave_gap_ = false;
+      } else if (have_heave_) {
+        heave_int_m_ += 0.5 * (t_s - t_heave_) * (est_.vd_pad_mps + vd_prev_);
+      }
+      have_heave_ = true;
+      t_heave_ = t_s;
+      vd_prev_ = est_.vd_pad_mps;
+      fc_height_.push(t_s, heave_int_m_);
+    }
   }
-  if (est_.attitude_valid) {
-    fc_roll_.push(t_s, est_.roll_rad);
-    fc_pitch_.push(t_s, est_.pitch_rad);
+  if (have_attitude_) {
+    const bool measured = t_s - std::max(t_ins_, t_cam_att_) <= p_.attitude_forecast.sample_period_s;
+    fc_roll_.push(t_s, measured ? est_.roll_rad : kGap);
+    fc_pitch_.push(t_s, measured ? est_.pitch_rad : kGap);
   }
   return est_;
 }
@@ -253,7 +274,12 @@ void DeckEstimator::fill_estimate(double t_s) {
   e.ad_pad_mps2 = xv(2, 0);
   e.var_d_m2 = Pv(0, 0);
   e.var_vd_m2s2 = Pv(1, 1);
-  e.attitude_valid = have_attitude_;
+  e.ship.live = have_pad_ && t_s - t_ship_ <= p_.ship_timeout_s;
+  e.camera.live = t_s - t_cam_ <= p_.camera_timeout_s;
+  e.ins.live = t_s - t_ins_ <= p_.ins_timeout_s;
+  e.uav.live = t_s - t_uav_ <= p_.ship_timeout_s;
+  // The attitude is known while a source measures it: the INS, or the camera's deck attitude.
+  e.attitude_valid = have_attitude_ && (e.ins.live || t_s - t_cam_att_ <= p_.camera_timeout_s);
   if (have_attitude_) {
     e.roll_rad = att_.x()(0, 0);
     e.pitch_rad = att_.x()(0, 1);
@@ -262,10 +288,6 @@ void DeckEstimator::fill_estimate(double t_s) {
     e.var_attitude_rad2 = att_.P()(0, 0);
     e.var_attitude_rate = att_.P()(1, 1);
   }
-  e.ship.live = have_pad_ && t_s - t_ship_ <= p_.ship_timeout_s;
-  e.camera.live = t_s - t_cam_ <= p_.camera_timeout_s;
-  e.ins.live = t_s - t_ins_ <= p_.ins_timeout_s;
-  e.uav.live = t_s - t_uav_ <= p_.ship_timeout_s;
 }
 
 DeckForecast DeckEstimator::forecast(double h_s) const {

@@ -116,7 +116,10 @@ struct DeckEstimate {
   double height_m = 0.0;        ///< UAV centre of mass above the pad (pad down - UAV down) [m]
   double var_height_m2 = 0.0;
   // Attitude.
-  bool attitude_valid = false;  ///< a deck attitude measurement (INS or camera) has arrived
+  /// The deck attitude is measured: an INS sample within ins_timeout_s or a camera deck attitude
+  /// within camera_timeout_s (the fields below then hold the filter's estimate; otherwise the
+  /// last one, and the attitude forecasters are told of a gap).
+  bool attitude_valid = false;
   double roll_rad = 0.0, pitch_rad = 0.0, roll_rate_radps = 0.0, pitch_rate_radps = 0.0;
   double var_attitude_rad2 = 0.0, var_attitude_rate = 0.0;  ///< per angle (shared)
   // Sources.
@@ -205,10 +208,11 @@ class DeckEstimator {
   double t_ship_ = -std::numeric_limits<double>::infinity();
   double t_cam_ = -std::numeric_limits<double>::infinity();
   double t_ins_ = -std::numeric_limits<double>::infinity();
+  double t_cam_att_ = -std::numeric_limits<double>::infinity();  // last camera deck attitude
   double t_uav_ = -std::numeric_limits<double>::infinity();
   DeckEstimate est_{};
   DeckCounters counters_{};
-  bool have_heave_ = false;
+  bool have_heave_ = false, heave_gap_ = false;
   double heave_int_m_ = 0.0, t_heave_ = 0.0, vd_prev_ = 0.0;  // integral of the heave rate
 };
 
