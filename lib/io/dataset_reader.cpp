@@ -74,9 +74,11 @@ void read_ship_nav(const fs::path& file, Dataset& d) {
     x.m.t_s = time_cell(r, 0);
     x.t_rx_s = time_cell(r, 1);
     tc(r, 0, 1, x.m.t_s, x.t_rx_s);
-    x.m.p_W_m = position(r, 2);
+    // d_m and heading_rad may be empty (NaN: not available, e.g. NMEA without altitude/heading).
+    x.m.p_W_m = Vec3(bounded(r, 2, plausible::kPosition_m, "m"), bounded(r, 3, plausible::kPosition_m, "m"),
+                     bounded(r, 4, plausible::kDown_m, "m", CellRule::FiniteOrEmpty));
     x.m.v_W_mps = velocity(r, 5);
-    x.m.heading_rad = angle(r, 8);
+    x.m.heading_rad = bounded(r, 8, plausible::kAngle_rad, "rad", CellRule::FiniteOrEmpty);
     d.ship_nav.push_back(x);
   }
 }

@@ -68,11 +68,12 @@ LandingStack::LandingStack(const StackParams& params)
 }
 
 namespace {
-// The input gate: a navigation sample with any non-finite field is rejected whole. The stack
-// keeps the last good sample, whose height (z_pad) and heading the commands use directly; the
-// estimator's own gate sees only the NE position and velocity.
+// The input gates. A ship sample needs its time and north/east position and velocity (all the
+// paper's estimator uses); its down position, down velocity and heading may be NaN (not
+// available, e.g. an NMEA receiver without altitude or heading). A UAV sample with any non-finite
+// field is rejected whole.
 bool finite(const ShipNavSample& s) {
-  return std::isfinite(s.t_s) && s.p_W_m.allFinite() && s.v_W_mps.allFinite() && std::isfinite(s.heading_rad);
+  return std::isfinite(s.t_s) && s.p_W_m.head<2>().allFinite() && s.v_W_mps.head<2>().allFinite();
 }
 bool finite(const UavNavSample& s) {
   return std::isfinite(s.t_s) && s.p_W_m.allFinite() && s.v_W_mps.allFinite() && std::isfinite(s.attitude_rad.roll) &&
@@ -82,8 +83,14 @@ bool finite(const UavNavSample& s) {
 
 void LandingStack::add(const ShipNavSample& s) {
   if (!finite(s)) return;
+  // The stack's own copy, whose height (z_pad) and heading the commands use directly, keeps the
+  // last finite height and heading.
+  const double z_m = ship_.p_W_m.z(), heading_rad = ship_.heading_rad;
   ship_ = s;
-  have_ship_ = true;
+  if (std::isfinite(s.p_W_m.z())) have_ship_height_ = true;
+  else ship_.p_W_m.z() = z_m;
+  if (std::isfinite(s.heading_rad)) have_ship_heading_ = true;
+  else ship_.heading_rad = heading_rad;
   if (p_.estimator_model == EstimatorModel::Deck)
     deck_.add(estimation::DeckShipSample{s.t_s, s.p_W_m, s.v_W_mps, s.roll_rad, s.pitch_rad});
   else
@@ -259,7 +266,7 @@ StackStep LandingStack::step(double t_s) {
     p_uav_from_pad = Vec3(-out.deck.pad_from_uav_NE_m.x(), -out.deck.pad_from_uav_NE_m.y(), -out.deck.height_m);
   } else {
     const Vec2 p_pad_NE = out.estimate.fused.p_NE_m;
-    const double z_pad = have_ship_ ? ship_.p_W_m.z() : nav_.p_W_m.z();
+    const double z_pad = have_ship_height_ ? ship_.p_W_m.z() : nav_.p_W_m.z();
     p_uav_from_pad = Vec3(nav_.p_W_m.x() - p_pad_NE.x(), nav_.p_W_m.y() - p_pad_NE.y(), nav_.p_W_m.z() - z_pad);
   }
 
@@ -277,7 +284,7 @@ StackStep LandingStack::step(double t_s) {
   const Vec2 v_ff = out.estimate.fused.v_NE_mps;
   const double yaw = nav_.attitude_rad.yaw;
   const auto heading_rate = [&] {
-    const double heading_error = have_ship_ ? wrap_pi(ship_.heading_rad - yaw) : 0.0;
+    const double heading_error = have_ship_heading_ ? wrap_pi(ship_.heading_rad - yaw) : 0.0;
     return std::clamp(p_.rendezvous_yaw_gain_per_s * heading_error, -p_.ibvs.max_yaw_rate_radps,
                       p_.ibvs.max_yaw_rate_radps);
   };

@@ -119,8 +119,12 @@ class LandingStack {
  public:
   explicit LandingStack(const StackParams& params);
 
-  /// Navigation samples with any non-finite field are rejected whole (the last good one stays);
-  /// a frame's non-finite features make their level incomplete for that frame (observe()).
+  /// A UAV navigation sample with any non-finite field is rejected whole (the last good one
+  /// stays). A ship sample is rejected only when its time or north/east position or velocity is
+  /// not finite; a NaN down position, down velocity or heading means "not available": the
+  /// estimators take the rest, and the stack's height and heading of the ship keep their last
+  /// finite values. A frame's non-finite features make their level incomplete for that frame
+  /// (observe()).
   void add(const ShipNavSample& s);
   void add(const UavNavSample& s);
   void add(const CameraFrame& f);
@@ -148,7 +152,8 @@ class LandingStack {
   estimation::ShipEstimator est_;
   mission::LandingStateMachine machine_;
 
-  bool have_nav_ = false, have_ship_ = false, have_frame_ = false;
+  bool have_nav_ = false, have_frame_ = false;
+  bool have_ship_height_ = false, have_ship_heading_ = false;  ///< a finite d_m / heading arrived
   UavNavSample nav_{};
   ShipNavSample ship_{};
   double t_frame_s_ = 0.0;

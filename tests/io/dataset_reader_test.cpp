@@ -146,6 +146,31 @@ TEST(ReadDataset, EmptyNumericCell) {
   expect_error("blank", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3, ,5,6,7,8,9\n", 2, "vn_mps", "empty cell");
 }
 
+// An import without altitude or heading (NMEA RMC-only epochs, no HDT) writes empty d_m and
+// heading_rad cells: read as NaN (not available). The other ship columns stay required.
+TEST(ReadDataset, ShipNavEmptyDownAndHeadingAreNotAvailable) {
+  const std::string h = "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,source\n";
+  auto files = valid_files();
+  files["ship_nav.csv"] = h + "0,0.05,0,0,,5,0,0,0.3,nmea\n0.1,0.15,0.5,0,-2,5,0,0,,nmea\n";
+  const fs::path dir = write_dataset("ship_empty_cells", files);
+  const Dataset d = read_dataset(dir);
+  fs::remove_all(dir);
+  ASSERT_EQ(d.ship_nav.size(), 2u);
+  EXPECT_TRUE(std::isnan(d.ship_nav[0].m.p_W_m.z()));
+  EXPECT_DOUBLE_EQ(d.ship_nav[0].m.heading_rad, 0.3);
+  EXPECT_DOUBLE_EQ(d.ship_nav[1].m.p_W_m.z(), -2.0);
+  EXPECT_TRUE(std::isnan(d.ship_nav[1].m.heading_rad));
+  EXPECT_DOUBLE_EQ(d.ship_nav[1].m.p_W_m.x(), 0.5);
+  for (const auto& [col, row] : std::vector<std::pair<std::string, std::string>>{
+           {"n_m", "0,0,,0,0,5,0,0,0,nmea"}, {"e_m", "0,0,0,,0,5,0,0,0,nmea"},
+           {"vn_mps", "0,0,0,0,0,,0,0,0,nmea"}, {"vd_mps", "0,0,0,0,0,5,0,,0,nmea"}})
+    expect_error("ship_empty_" + col, "ship_nav.csv", h + row + "\n", 2, col, "empty cell");
+  // An empty cell is not a licence for an implausible one.
+  expect_error("ship_d_absurd", "ship_nav.csv", h + "0,0,0,0,1e300,5,0,0,0,nmea\n", 2, "d_m", "not plausible");
+  expect_error("ship_heading_absurd", "ship_nav.csv", h + "0,0,0,0,0,5,0,0,1e9,nmea\n", 2, "heading_rad",
+               "not plausible");
+}
+
 TEST(ReadDataset, NanOrInfNotAllowed) {
   expect_error("nan", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,4,5,6,nan,8,9\n", 2, "roll_rad", "NaN");
   expect_error("inf", "ship_nav.csv",

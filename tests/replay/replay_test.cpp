@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "io/dataset_reader.hpp"
 #include "io/dataset_writer.hpp"
@@ -134,6 +136,50 @@ TEST(RunReplay, CameraOnlyWithoutShipNav) {
   EXPECT_EQ(r.scores.gps.updates, 0);
   for (const auto& x : r.steps) EXPECT_FALSE(x.step.estimate.gps.initialised);
   EXPECT_GT(r.scores.camera.updates, 0);
+}
+
+// An imported ship log without altitude or heading on some epochs (NMEA: empty d_m and
+// heading_rad) replays and scores: every ship sample still reaches the GPS filter (NE), and the
+// estimate is as good as with the complete log.
+TEST(RunReplay, ShipNavWithEmptyDownAndHeadingCellsReplaysAndScores) {
+  const SimRun& s = sim_run();
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_replay_test_empty_cells";
+  fs::remove_all(dir);
+  io::write_world_dataset(dir, s.rec, s.out, io::DatasetMeta{});
+  const Dataset full = io::read_dataset(dir);
+  {  // blank d_m (column 4) on odd rows and heading_rad (column 8) on rows divisible by 3
+    std::ifstream in(dir / io::logfmt::kShipNavFile);
+    std::string line, text;
+    std::getline(in, line);
+    text = line + "\n";
+    for (int row = 0; std::getline(in, line); ++row) {
+      std::vector<std::string> cells;
+      std::size_t at = 0;
+      for (std::size_t c; (c = line.find(',', at)) != std::string::npos; at = c + 1) cells.push_back(line.substr(at, c - at));
+      cells.push_back(line.substr(at));
+      ASSERT_EQ(cells.size(), io::logfmt::kShipNavColumns.size());
+      if (row % 2 == 1) cells[4].clear();
+      if (row % 3 == 0) cells[8].clear();
+      for (std::size_t i = 0; i < cells.size(); ++i) text += (i ? "," : "") + cells[i];
+      text += "\n";
+    }
+    in.close();
+    std::ofstream(dir / io::logfmt::kShipNavFile, std::ios::binary) << text;
+  }
+  const Dataset d = io::read_dataset(dir);
+  fs::remove_all(dir);
+  ASSERT_EQ(d.ship_nav.size(), full.ship_nav.size());
+  ASSERT_TRUE(std::isnan(d.ship_nav[1].m.p_W_m.z()));
+  ASSERT_TRUE(std::isnan(d.ship_nav[0].m.heading_rad));
+  const ReplayResult a = run_replay(s.sp, full), b = run_replay(s.sp, d);
+  ASSERT_TRUE(b.scores.has_truth);
+  EXPECT_EQ(b.scores.truth_ticks, a.scores.truth_ticks);
+  EXPECT_EQ(b.scores.gps.updates, a.scores.gps.updates);  // no ship sample lost
+  EXPECT_GT(b.scores.gps.updates, 100);
+  ASSERT_TRUE(b.scores.pos_rmse_NE_m.allFinite());
+  EXPECT_LT(b.scores.pos_rmse_NE_m.norm(), a.scores.pos_rmse_NE_m.norm() + 0.5);
+  EXPECT_LT(b.scores.vel_rmse_NE_mps.norm(), a.scores.vel_rmse_NE_mps.norm() + 0.2);
+  for (const auto& x : b.steps) ASSERT_TRUE(x.step.command_W.allFinite()) << x.step.t_s;
 }
 
 // Estimator-only replay (for tuning): the same estimates as the full replay, every update's NIS,

@@ -2,6 +2,7 @@
 
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "sim/kinematic_loop.hpp"
 #include "sim/sensors.hpp"
@@ -221,9 +222,10 @@ TEST(LandingStack, WhenEverySourceHasTimedOutItHoldsOnTheLastLiveVelocityNotOnTh
 }
 
 TEST(LandingStack, NonFiniteNavigationSamplesAreRejectedAtTheInputAndNeverReachTheCommand) {
-  // Rendezvous flies the ship's height (z of the last ship sample) and heading: a ship or UAV
-  // sample with any NaN field must be rejected whole, not stored (before the gate, a NaN heading
-  // made a NaN yaw rate and a NaN height a NaN v_D; the estimator alone rejected only NaN NE data).
+  // Rendezvous flies the ship's height (z of the last ship sample) and heading: a UAV sample with
+  // any NaN field, or a ship sample with a NaN time or NE field, must be rejected whole; a ship
+  // sample's NaN height or heading is "not available" and the last finite one stays (before the
+  // gate, a NaN heading made a NaN yaw rate and a NaN height a NaN v_D).
   LandingStack stack(test_params());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   ShipNavSample ship;
@@ -255,6 +257,69 @@ TEST(LandingStack, NonFiniteNavigationSamplesAreRejectedAtTheInputAndNeverReachT
     ASSERT_TRUE(st.estimate.fused.p_NE_m.allFinite()) << k;
     EXPECT_EQ(st.mission.state, mission::State::Rendezvous);
   }
+}
+
+namespace {
+// A ship sailing north at 5.14 m/s seen by a UAV 30 m behind it, for 8 s at 10 Hz; `strip(k, s)`
+// may blank fields of the k-th ship sample. Returns the steps.
+template <class Strip>
+std::vector<StackStep> fly_behind_ship(const StackParams& p, Strip strip) {
+  LandingStack stack(p);
+  std::vector<StackStep> steps;
+  for (int k = 0; k <= 80; ++k) {
+    const double t = 0.1 * k;
+    ShipNavSample s;
+    s.t_s = t;
+    s.p_W_m = Vec3(5.14 * t, 2.0, -1.0);
+    s.v_W_mps = Vec3(5.14, 0, 0.0);
+    s.heading_rad = 0.1;
+    strip(k, s);
+    UavNavSample n;
+    n.t_s = t;
+    n.p_W_m = Vec3(-30 + 5.14 * t, -20, -18);
+    n.v_W_mps = Vec3(5.14, 0, 0);
+    stack.add(s);
+    stack.add(n);
+    steps.push_back(stack.step(t));
+  }
+  return steps;
+}
+}  // namespace
+
+TEST(LandingStack, ShipSamplesWithoutHeightOrHeadingStillGiveTheNorthEastEstimate) {
+  // An NMEA receiver without altitude or heading (empty d_m, heading_rad): every ship sample has a
+  // NaN down position and heading. Both estimators must still track the ship's NE position and
+  // velocity from them (before: every such sample was rejected, and the estimate never valid).
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const EstimatorModel model : {EstimatorModel::Paper, EstimatorModel::Deck}) {
+    SCOPED_TRACE(model == EstimatorModel::Paper ? "paper" : "deck");
+    StackParams p = test_params();
+    p.estimator_model = model;
+    const auto steps = fly_behind_ship(p, [&](int, ShipNavSample& s) { s.p_W_m.z() = s.heading_rad = nan; });
+    const StackStep& last = steps.back();
+    ASSERT_TRUE(last.estimate.valid);
+    EXPECT_TRUE(last.estimate.gps.live);
+    EXPECT_NEAR(last.estimate.fused.p_NE_m.x(), 5.14 * 8.0, 1.0);
+    EXPECT_NEAR(last.estimate.fused.p_NE_m.y(), 2.0, 1.0);
+    EXPECT_NEAR(last.estimate.fused.v_NE_mps.x(), 5.14, 0.2);
+    EXPECT_NEAR(last.estimate.fused.v_NE_mps.y(), 0.0, 0.2);
+    for (const StackStep& st : steps) ASSERT_TRUE(st.command_W.allFinite()) << st.t_s;
+  }
+}
+
+TEST(LandingStack, AShipSampleWithoutHeightOrHeadingKeepsTheLastFiniteOnes) {
+  // The paper's stack flies the ship's height and heading from its own copy of the last sample:
+  // samples whose d and heading are NaN after a first complete one must give exactly the commands
+  // of samples that repeat the first one's d and heading (the estimator sees only NE).
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto full = fly_behind_ship(test_params(), [](int, ShipNavSample&) {});
+  const auto stripped = fly_behind_ship(test_params(), [&](int k, ShipNavSample& s) {
+    if (k > 0) s.p_W_m.z() = s.heading_rad = nan;
+  });
+  ASSERT_EQ(full.size(), stripped.size());
+  for (std::size_t i = 0; i < full.size(); ++i) ASSERT_EQ(full[i].command_W, stripped[i].command_W) << i;
+  // A yaw rate toward heading 0.1 rad and a height rate toward the ship's d: both used.
+  EXPECT_GT(full.back().command_W[3], 0.0);
 }
 
 TEST(LandingStack, ANanCornerMakesItsLevelInvisibleForThatFrameAndNeverANanCommand) {

@@ -12,8 +12,9 @@ namespace ffibvs::estimation {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// The ship's down position and velocity may be NaN (not available): apply_ship skips them.
 bool finite(const DeckShipSample& s) {
-  return std::isfinite(s.t_s) && s.p_W_m.allFinite() && s.v_W_mps.allFinite();
+  return std::isfinite(s.t_s) && s.p_W_m.head<2>().allFinite() && s.v_W_mps.head<2>().allFinite();
 }
 bool finite(const DeckUavSample& s) { return std::isfinite(s.t_s) && s.p_W_m.allFinite() && s.v_W_mps.allFinite(); }
 bool finite(const DeckCameraFix& f) {
@@ -129,8 +130,10 @@ void DeckEstimator::apply_uav(const DeckUavSample& s) {
 
 void DeckEstimator::apply_ship(const DeckShipSample& s) {
   count(est_.ship, h_.update_ship(s.t_s, s.p_W_m.head<2>(), s.v_W_mps.head<2>(), true, true));
+  // The down channel takes what the sample has (a receiver without altitude gives NaN d).
   count(est_.ship, v_.update_ship(s.t_s, Eigen::Matrix<double, 1, 1>(s.p_W_m.z()),
-                                  Eigen::Matrix<double, 1, 1>(s.v_W_mps.z()), true, true));
+                                  Eigen::Matrix<double, 1, 1>(s.v_W_mps.z()), std::isfinite(s.p_W_m.z()),
+                                  std::isfinite(s.v_W_mps.z())));
   t_ship_ = s.t_s;
   have_pad_ = true;
   if (std::isfinite(s.roll_rad) && std::isfinite(s.pitch_rad) && plausible_attitude(s.roll_rad, s.pitch_rad)) {

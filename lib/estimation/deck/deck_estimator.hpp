@@ -37,11 +37,13 @@
 namespace ffibvs::estimation {
 
 /// The ship's GPS/INS at the pad: position, velocity (W), and, from an INS/MRU, the deck's roll and
-/// pitch (NaN when the receiver gives none).
+/// pitch (NaN when the receiver gives none). The time and the north/east position and velocity
+/// must be finite (else the sample is rejected); a NaN down position or down velocity (a receiver
+/// without altitude, e.g. an RMC-only NMEA epoch) only skips that part of the down channel.
 struct DeckShipSample {
   double t_s = 0.0;                 ///< time of validity [s]
-  Vec3 p_W_m = Vec3::Zero();        ///< pad position [m]
-  Vec3 v_W_mps = Vec3::Zero();      ///< pad velocity [m/s]
+  Vec3 p_W_m = Vec3::Zero();        ///< pad position [m]; down may be NaN (not available)
+  Vec3 v_W_mps = Vec3::Zero();      ///< pad velocity [m/s]; down may be NaN (not available)
   double roll_rad = std::numeric_limits<double>::quiet_NaN();   ///< deck roll (D in W) [rad]
   double pitch_rad = std::numeric_limits<double>::quiet_NaN();  ///< deck pitch [rad]
 };
