@@ -17,8 +17,10 @@
 /// 6x6 covariances) and the fused position/velocity reported.  One live source: the fused
 /// output is that source's.  None live (both timed out): the initialised sources are fused as
 /// they are (pure predictions; check the `live` flags).  `valid` is false until a source has
-/// initialised.  No heap allocation per step.
+/// initialised and whenever the fused position's sigma exceeds `valid_sigma_m`.  No heap
+/// allocation per step.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -38,12 +40,19 @@ struct EstimatorParams {
   SourceParams gps = SourceParams::gps_defaults();        ///< GPS/INS filter
   SourceParams camera = SourceParams::camera_defaults();  ///< camera filter
   FusionRule fusion = FusionRule::Paper;                  ///< track-to-track fusion rule
+  /// Largest standard deviation of the fused pad position (north or east) for which the estimate
+  /// counts as valid [m] > 0 (key "<prefix>.valid_sigma_m"). Beyond it the estimate is a pure
+  /// prediction that knows nothing (e.g. a ship log dead-reckoned for days: variance 1e81) and
+  /// EstimatorOutput::valid is false. Not the paper's: with a live source the sigma is below 1 m,
+  /// and the landing stack steers by no prediction anyway (LandingStack::step).
+  double valid_sigma_m = 100.0;
 
   /// Validates both sources (keys "<prefix>.gps.<field>", "<prefix>.camera.<field>") and the
   /// rule ("<prefix>.fusion").
   void validate(std::string_view prefix) const {
     gps.validate(check::join_key(prefix, "gps"));
     camera.validate(check::join_key(prefix, "camera"));
+    check::positive(prefix, "valid_sigma_m", valid_sigma_m);
     const int r = static_cast<int>(fusion);
     if (r < 0 || r > static_cast<int>(FusionRule::CovarianceIntersection))
       throw InvalidParameter(check::join_key(prefix, "fusion"), std::to_string(r),
@@ -76,7 +85,9 @@ struct SourceStatus {
 /// Result of ShipEstimator::step.
 struct EstimatorOutput {
   double t_s = 0.0;       ///< time of the estimate [s]
-  bool valid = false;     ///< false while no source has initialised (then `fused` is zero)
+  /// false while no source has initialised (then `fused` is zero), and while the fused position's
+  /// standard deviation exceeds EstimatorParams::valid_sigma_m (then `fused` is the prediction).
+  bool valid = false;
   int fused_sources = 0;  ///< number of sources in `fused` (0, 1 or 2)
   PadEstimate fused;      ///< track-to-track fused estimate
   SourceStatus gps;       ///< GPS/INS filter
@@ -161,6 +172,9 @@ class BasicShipEstimator {
     } else if (use_c) {
       out.fused = out.camera.estimate;
     }
+    // A NaN variance fails the bound too.
+    const double var_max = std::max(out.fused.P_p_m2(0, 0), out.fused.P_p_m2(1, 1));
+    if (!(var_max <= params_.valid_sigma_m * params_.valid_sigma_m)) out.valid = false;
     return out;
   }
 

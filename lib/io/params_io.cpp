@@ -137,6 +137,7 @@ void read_estimator(const Config& c, estimation::EstimatorParams& e) {
                        {"covariance_intersection", estimation::FusionRule::CovarianceIntersection}});
   read_source(c, "estimator.gps", e.gps);
   read_source(c, "estimator.camera", e.camera);
+  read(c, "estimator.valid_sigma_m", e.valid_sigma_m);
   c.validated([&] { e.validate("estimator"); });
 }
 

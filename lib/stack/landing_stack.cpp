@@ -242,13 +242,15 @@ StackStep LandingStack::step(double t_s) {
   }
   if (fresh) out.camera_measurement_level = frame_measurement_level_;
 
-  if (!have_nav_ || !out.estimate.valid) {
+  // Initialised: as `valid`, without the estimator's covariance bound (an estimate beyond it is
+  // a pure prediction, handled below as one).
+  if (!have_nav_ || !(out.estimate.gps.initialised || out.estimate.camera.initialised)) {
     // Nothing to steer by yet: hover in place, keep the machine where it is.
     out.mission = machine_.last_output();
     return out;
   }
 
-  out.estimate_live = out.estimate.gps.live || out.estimate.camera.live;
+  out.estimate_live = out.estimate.valid && (out.estimate.gps.live || out.estimate.camera.live);
   if (out.estimate_live) {
     v_live_NE_ = out.estimate.fused.v_NE_mps;
   } else {

@@ -99,9 +99,10 @@ struct StackStep {
   ibvs::IbvsOutput ibvs{};                ///< Valid when ibvs_active.
   int camera_measurement_level = 0;       ///< Level whose square gave the camera fix (0: none).
   bool nav_valid = false;                 ///< A UAV navigation sample has arrived.
-  /// A ship-estimate source (GPS or camera) was live at this step. False once every source has
-  /// timed out: the stack then holds altitude on the last live ship velocity and the machine
-  /// does not step (the estimator's pure prediction is not flown).
+  /// A ship-estimate source (GPS or camera) was live at this step and the estimate valid. False
+  /// once every source has timed out (or the estimate's covariance passed its bound,
+  /// estimator.valid_sigma_m): the stack then holds altitude on the last live ship velocity and
+  /// the machine does not step (the estimator's pure prediction is not flown).
   bool estimate_live = false;
   /// Ours (estimator = Deck): the deck estimate of this step (`estimate` then carries its
   /// horizontal part in the paper's fields, for the logs).

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <utility>
 
@@ -386,6 +387,53 @@ TEST(ShipEstimator, BothSilentFusesThePredictions) {
   EXPECT_FALSE(o.camera.live);
   EXPECT_TRUE(o.valid);
   EXPECT_EQ(o.fused_sources, 2);
+}
+
+// issue 19 item 4: a ship log dead-reckoned far beyond its last sample (variance 1e81 after 413
+// days) was reported valid. The estimate turns invalid exactly when the fused position sigma
+// passes estimator.valid_sigma_m, stays so while only predicted, and is valid again at the next
+// measurement; without the bound (1e300) it stays valid.
+TEST(ShipEstimator, AnEstimateBeyondTheCovarianceBoundIsInvalid) {
+  for (const double bound_m : {100.0, 1e300}) {
+    SCOPED_TRACE(bound_m);
+    EstimatorParams p;
+    p.valid_sigma_m = bound_m;
+    ShipEstimator est(p);
+    Feed f;
+    for (int k = 0; k <= 20; ++k) {
+      est.add(f.gps(0.1 * k));
+      ASSERT_TRUE(est.step(0.1 * k).valid);
+    }
+    double t_invalid = -1.0, sigma_before = 0.0, sigma_at = 0.0;
+    for (int k = 1; k <= 3000; ++k) {  // silent for 300 s, stepped at 10 Hz
+      const EstimatorOutput o = est.step(2.0 + 0.1 * k);
+      const double sigma = std::sqrt(std::max(o.fused.P_p_m2(0, 0), o.fused.P_p_m2(1, 1)));
+      ASSERT_TRUE(std::isfinite(sigma));
+      if (!o.valid && t_invalid < 0.0) {
+        t_invalid = o.t_s;
+        sigma_at = sigma;
+      }
+      if (t_invalid < 0.0) sigma_before = sigma;
+      if (t_invalid >= 0.0) {
+        ASSERT_FALSE(o.valid) << o.t_s;  // the prediction only grows
+      }
+    }
+    if (bound_m < 1e3) {
+      ASSERT_GT(t_invalid, 2.0);
+      EXPECT_LE(sigma_before, bound_m);
+      EXPECT_GT(sigma_at, bound_m);
+      std::printf("sigma passes %.0f m %.1f s after the last GPS sample\n", bound_m, t_invalid - 2.0);
+    } else {
+      EXPECT_LT(t_invalid, 0.0);  // no bound: "valid" throughout (the old behaviour)
+    }
+    est.add(f.gps(302.05));  // a new sample after the silence re-initialises
+    const EstimatorOutput back = est.step(302.1);
+    EXPECT_TRUE(back.valid);
+    EXPECT_TRUE(back.gps.live);
+  }
+  EstimatorParams bad;
+  bad.valid_sigma_m = 0.0;
+  EXPECT_THROW(bad.validate("estimator"), InvalidParameter);
 }
 
 TEST(ShipEstimator, TimeBackwardsThrowsAndResetRestarts) {

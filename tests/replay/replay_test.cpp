@@ -1,6 +1,7 @@
 // Replay reproduces the closed loop: the same LandingStack fed by the same rule (stack/feed.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -180,6 +181,39 @@ TEST(RunReplay, ShipNavWithEmptyDownAndHeadingCellsReplaysAndScores) {
   EXPECT_LT(b.scores.pos_rmse_NE_m.norm(), a.scores.pos_rmse_NE_m.norm() + 0.5);
   EXPECT_LT(b.scores.vel_rmse_NE_mps.norm(), a.scores.vel_rmse_NE_mps.norm() + 0.2);
   for (const auto& x : b.steps) ASSERT_TRUE(x.step.command_W.allFinite()) << x.step.t_s;
+}
+
+// issue 19 item 4: a ship log that ends long before the replay (here: the first 20 s kept, no
+// camera) is dead-reckoned; replay marks the estimate invalid once its sigma passes
+// estimator.valid_sigma_m (est_valid = 0, empty estimate cells) and scores only the valid ticks.
+TEST(RunReplay, AnEstimateBeyondTheCovarianceBoundIsInvalidAndNotScored) {
+  const SimRun& s = sim_run();
+  Dataset d = io::dataset_from_world(s.rec, &s.out);
+  d.camera.clear();
+  std::erase_if(d.ship_nav, [](const auto& x) { return x.m.t_s > 20.0; });
+  const ReplayResult r = run_replay(s.sp, d);
+  ASSERT_GT(r.steps.back().step.t_s, 40.0);
+  int valid = 0;
+  for (const auto& x : r.steps) {
+    const auto& e = x.step.estimate;
+    const double var = std::max(e.fused.P_p_m2(0, 0), e.fused.P_p_m2(1, 1));
+    if (e.gps.initialised) {
+      ASSERT_EQ(e.valid, var <= s.sp.estimator.valid_sigma_m * s.sp.estimator.valid_sigma_m) << x.step.t_s;
+    }
+    valid += e.valid;
+  }
+  EXPECT_FALSE(r.steps.back().step.estimate.valid);
+  EXPECT_GT(valid, 150);
+  EXPECT_EQ(r.scores.truth_ticks, valid);
+  EXPECT_LT(r.scores.pos_rmse_NE_m.norm(), 100.0);
+  const std::string csv = replay_csv(r);
+  const std::string last = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
+  std::vector<std::string> cells;
+  std::size_t at = 0;
+  for (std::size_t c; (c = last.find(',', at)) != std::string::npos; at = c + 1) cells.push_back(last.substr(at, c - at));
+  ASSERT_GT(cells.size(), 10u);
+  EXPECT_EQ(cells[8], "0");  // est_valid
+  EXPECT_EQ(cells[9], "");   // est_n_m
 }
 
 // Estimator-only replay (for tuning): the same estimates as the full replay, every update's NIS,

@@ -322,6 +322,51 @@ TEST(LandingStack, AShipSampleWithoutHeightOrHeadingKeepsTheLastFiniteOnes) {
   EXPECT_GT(full.back().command_W[3], 0.0);
 }
 
+// The estimator's covariance bound (estimator.valid_sigma_m) marks a long pure prediction
+// invalid; the stack already holds on the last live velocity then, so the bound changes no
+// command: a ship log that stops after 8 s, replayed for 300 s, gives the commands of a stack
+// without the bound, while its estimate ends invalid.
+TEST(LandingStack, TheEstimateBoundChangesNoCommandWhenTheShipLogStops) {
+  const auto fly = [](double bound_m) {
+    StackParams p = test_params();
+    p.estimator.valid_sigma_m = bound_m;
+    LandingStack stack(p);
+    std::vector<StackStep> steps;
+    for (int k = 0; k <= 3000; ++k) {
+      const double t = 0.1 * k;
+      if (t <= 8.0) {
+        ShipNavSample s;
+        s.t_s = t;
+        s.p_W_m = Vec3(5.14 * t, 2.0, -1.0);
+        s.v_W_mps = Vec3(5.14, 0, 0.0);
+        stack.add(s);
+      }
+      UavNavSample n;
+      n.t_s = t;
+      n.p_W_m = Vec3(-30 + 5.14 * t, -20, -18);
+      n.v_W_mps = Vec3(5.14, 0, 0);
+      stack.add(n);
+      steps.push_back(stack.step(t));
+    }
+    return steps;
+  };
+  const auto bounded = fly(100.0), unbounded = fly(1e300);
+  ASSERT_EQ(bounded.size(), unbounded.size());
+  for (std::size_t i = 0; i < bounded.size(); ++i) {
+    ASSERT_EQ(bounded[i].command_W, unbounded[i].command_W) << i;
+    ASSERT_EQ(bounded[i].mission.state, unbounded[i].mission.state) << i;
+  }
+  EXPECT_TRUE(unbounded.back().estimate.valid);  // 292 s of prediction, "valid" without the bound
+  EXPECT_FALSE(bounded.back().estimate.valid);
+  EXPECT_FALSE(bounded.back().estimate_live);
+  EXPECT_TRUE(bounded[70].estimate.valid);
+  std::size_t last_live = 0;
+  for (std::size_t i = 0; i < bounded.size(); ++i)
+    if (bounded[i].estimate_live) last_live = i;
+  EXPECT_LT(last_live, 100u);  // GPS timeout 1 s after the last sample at 8 s
+  EXPECT_EQ(bounded.back().command_W, mission::hold_command(bounded[last_live].estimate.fused.v_NE_mps));
+}
+
 TEST(LandingStack, ANanCornerMakesItsLevelInvisibleForThatFrameAndNeverANanCommand) {
   // IBVS 1 over a still pad with a perfect camera: a frame whose first detection (a level-1 tag)
   // has a NaN corner hides level 1 (Hold, finite command); the next clean frame brings IBVS 1 back.
