@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <system_error>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 #include "core/plausible.hpp"
 #include "io/csv_reader.hpp"
 #include "io/log_format.hpp"
+#include "io/ulog.hpp"
 
 namespace ffibvs::io {
 
@@ -857,7 +859,10 @@ std::vector<std::pair<long long, long long>> utc_rows(const std::vector<GpsRow>&
 
 }  // namespace
 
-Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
+namespace {
+
+// import_px4 on ulog2csv files (the prefixes of `o`).
+Px4Import import_px4_csv(const Px4Options& o, ImportFrame& frame) {
   plausible::latency("link_latency_s", o.link_latency_s);
   if (o.ship_clock_offset_s)
     check::closed("", "ship_clock_offset_s", *o.ship_clock_offset_s, -plausible::kClockOffset_s,
@@ -1021,6 +1026,118 @@ Px4Import import_px4(const Px4Options& o, ImportFrame& frame) {
     }
   }
   return res;
+}
+
+/// The topics import_px4_csv reads: `ulog2csv -m` of these gives every file it opens.
+const std::vector<std::string> kPx4Topics{"vehicle_local_position", "vehicle_attitude", "vehicle_gps_position",
+                                          "sensor_gps", "landing_target_pose", "vehicle_land_detected"};
+
+/// A fresh directory under the system's temporary directory, removed with its files at the end.
+class TempDir {
+ public:
+  TempDir() {
+    std::string t = (fs::temp_directory_path() / "ffibvs_ulog_XXXXXX").string();
+    if (!mkdtemp(t.data())) throw InputError(t + ": cannot create a temporary directory");
+    path_ = t;
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+/// One .ulg given to import px4, as the ulog2csv files of its tables in `dir`.
+struct UlogAsCsv {
+  std::string ulg;     ///< the .ulg as given
+  std::string prefix;  ///< `dir`/<name>: the ulog2csv prefix of its files
+};
+
+// Writes, for each table of `ulg` among kPx4Topics, the file ulog2csv writes
+// (<prefix>_<topic>_<instance>.csv, ulog::Table::csv()); notes what the reader read past.
+UlogAsCsv ulog_to_csv(const std::string& ulg, const fs::path& dir, const std::string& name, ImportStats& st) {
+  ulog::ReadOptions ro;
+  ro.topics = kPx4Topics;
+  const ulog::Log log = ulog::read_file(ulg, ro);
+  UlogAsCsv u{ulg, (dir / name).string()};
+  for (const auto& [key, table] : log.tables) {
+    const fs::path f = u.prefix + "_" + key + ".csv";
+    std::ofstream out(f, std::ios::binary);
+    out << table.csv();
+    if (!out.flush()) throw InputError(f.string() + ": cannot write (temporary ulog2csv file of " + ulg + ")");
+  }
+  if (!log.issues.empty())
+    st.notes.push_back(ulg + ": " + std::to_string(log.issues.size()) + " ULog messages read past (first: " +
+                       ulog::describe(log, log.issues.front()) + "; docs/ulog.md)");
+  if (log.truncation)
+    st.notes.push_back("WARNING " + ulog::describe(log, *log.truncation) +
+                       " (the log is cut off: read up to its last complete message)");
+  if (!log.dropouts.empty()) {
+    long ms = 0;
+    for (const auto& d : log.dropouts) ms += d.duration_ms;
+    st.notes.push_back(ulg + ": " + std::to_string(log.dropouts.size()) + " logging dropouts, " +
+                       std::to_string(ms) + " ms in all (rows lost by the logger, not repaired)");
+  }
+  return u;
+}
+
+// A message about the temporary files, about the .ulg instead: "<prefix>_" -> "<ulg>: table ".
+std::string about_ulog(std::string text, const std::vector<UlogAsCsv>& logs) {
+  for (const UlogAsCsv& u : logs) {
+    const std::string from = u.prefix + "_", to = u.ulg + ": table ";
+    for (std::size_t at; (at = text.find(from)) != std::string::npos;) text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
+}  // namespace
+
+bool is_ulog_file(const std::string& path) {
+  const fs::path p(path);
+  return p.extension() == ".ulg" && fs::is_regular_file(p);
+}
+
+Px4Import import_px4(const Px4Options& options, ImportFrame& frame) {
+  const bool uav_ulg = is_ulog_file(options.uav_prefix);
+  const bool ship_ulg = options.ship_prefix && is_ulog_file(*options.ship_prefix);
+  if (!uav_ulg && !ship_ulg) return import_px4_csv(options, frame);
+  // Native ULog: the files ulog2csv would write, in a temporary directory, read as those are; so
+  // both paths give the same dataset byte for byte (docs/import.md, "Native ULog").
+  const TempDir tmp;
+  Px4Options o = options;
+  std::vector<UlogAsCsv> logs;
+  ImportStats uav_notes, ship_notes;
+  if (uav_ulg) {
+    logs.push_back(ulog_to_csv(options.uav_prefix, tmp.path(), "uav", uav_notes));
+    o.uav_prefix = logs.back().prefix;
+  }
+  if (ship_ulg) {
+    logs.push_back(ulog_to_csv(*options.ship_prefix, tmp.path(), "ship", ship_notes));
+    o.ship_prefix = logs.back().prefix;
+  }
+  Px4Import r;
+  try {
+    r = import_px4_csv(o, frame);
+  } catch (const CsvError& e) {
+    const std::string head = CsvError(e.file(), e.line(), e.column(), "").what();
+    const std::string what = e.what();
+    throw CsvError(about_ulog(e.file(), logs), e.line(), e.column(),
+                   about_ulog(what.substr(std::min(head.size(), what.size())), logs));
+  } catch (const InputError& e) {
+    throw InputError(about_ulog(e.what(), logs));
+  }
+  for (ImportStats* st : {&r.uav_stats, &r.ship_stats}) {
+    for (std::string& b : st->bad_lines) b = about_ulog(b, logs);
+    for (std::string& n : st->notes) n = about_ulog(n, logs);
+  }
+  r.uav_stats.notes.insert(r.uav_stats.notes.begin(), uav_notes.notes.begin(), uav_notes.notes.end());
+  r.ship_stats.notes.insert(r.ship_stats.notes.begin(), ship_notes.notes.begin(), ship_notes.notes.end());
+  return r;
 }
 
 // ---------------------------------------------------------------------------------------------

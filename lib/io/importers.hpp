@@ -197,8 +197,8 @@ std::vector<stack::Received<stack::ShipNavSample>> import_nmea(std::istream& in,
 
 /// Options of the PX4 import. A topic file is `<prefix>_<topic>_<instance>.csv`.
 struct Px4Options {
-  std::string uav_prefix;                 ///< UAV log prefix (required), e.g. "logs/log_12".
-  std::optional<std::string> ship_prefix; ///< Ship Pixhawk log prefix (optional).
+  std::string uav_prefix;                 ///< UAV log prefix (required), e.g. "logs/log_12", or a .ulg
+  std::optional<std::string> ship_prefix; ///< Ship Pixhawk log prefix or .ulg (optional).
   int instance = 0;                       ///< Topic instance (multi-id) to read.
   /// Ship clock minus UAV clock [s]; nullopt: from both logs' GPS time_utc_usec.
   std::optional<double> ship_clock_offset_s;
@@ -244,7 +244,16 @@ struct Px4Import {
 /// `frame`. Throws CsvError/InputError, also when the dataset's origin (set by another import)
 /// is not the UAV's local-position reference (the positions would mix frames) and when the
 /// ship stream does not fit options.fit.
+///
+/// Native ULog: a uav_prefix or ship_prefix that names a `.ulg` file (is_ulog_file) is read with
+/// io::ulog (docs/ulog.md) into the files `ulog2csv` writes for these topics, in a temporary
+/// directory removed afterwards, and imported from them: the same dataset, byte for byte, as
+/// `ulog2csv` + the prefix. Messages then name "<file.ulg>: table <topic>_<instance>.csv:<line>";
+/// the stats' notes add what the ULog reader read past, a truncation and the logging dropouts.
 Px4Import import_px4(const Px4Options& options, ImportFrame& frame);
+
+/// `path` ends in ".ulg" and is a regular file (a ULog, not a ulog2csv prefix).
+bool is_ulog_file(const std::string& path);
 
 // ---------------------------------------------------------------------------------------------
 // Detections CSV (mission computer)

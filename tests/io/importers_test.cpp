@@ -1,12 +1,15 @@
 // Importers on small files in tests/data/import written from the formats' specifications.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "io/csv_reader.hpp"
 #include "io/importers.hpp"
+#include "io/ulog.hpp"
+#include "ulog_writer.hpp"
 
 namespace ffibvs::io {
 namespace {
@@ -251,6 +254,173 @@ TEST(DatasetCsv, ImportedStreamsReadBack) {
   }();
   EXPECT_EQ(*back.t0_us, *frame.t0_us);
   EXPECT_EQ(back.origin->lat_deg, frame.origin->lat_deg);
+  fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Native ULog (issue 19 item 7): `import px4` of a .ulg gives the dataset of ulog2csv + prefix.
+
+namespace ulg {
+
+using test::Payload;
+using test::UlogWriter;
+
+// PX4-like formats (float positions, int32 1e-7 deg GPS on the UAV, sensor_gps degrees on the ship).
+void px4_formats(UlogWriter& w) {
+  w.format("vehicle_local_position:uint64_t timestamp;uint64_t timestamp_sample;bool xy_valid;bool z_valid;"
+           "bool v_xy_valid;bool v_z_valid;float x;float y;float z;float vx;float vy;float vz;double ref_lat;"
+           "double ref_lon;float ref_alt;uint8_t[4] _padding0;");
+  w.format("vehicle_attitude:uint64_t timestamp;uint64_t timestamp_sample;float[4] q;float[4] delta_q_reset;"
+           "uint8_t quat_reset_counter;uint8_t[7] _padding0;");
+  w.format("vehicle_gps_position:uint64_t timestamp;uint64_t time_utc_usec;int32_t lat;int32_t lon;int32_t alt;"
+           "float vel_n_m_s;float vel_e_m_s;float vel_d_m_s;uint8_t fix_type;uint8_t[7] _padding0;");
+  w.format("sensor_gps:uint64_t timestamp;uint64_t time_utc_usec;double latitude_deg;double longitude_deg;"
+           "double altitude_msl_m;float vel_n_m_s;float vel_e_m_s;float vel_d_m_s;uint8_t fix_type;"
+           "uint8_t[7] _padding0;");
+  w.format("landing_target_pose:uint64_t timestamp;bool rel_pos_valid;float x_rel;float y_rel;uint8_t[7] _padding0;");
+  w.format("vehicle_land_detected:uint64_t timestamp;bool landed;uint8_t[7] _padding0;");
+}
+
+Payload attitude(std::uint64_t t, double yaw) {
+  Payload p;
+  p.u64(t).u64(t - 2000);
+  p.f32(static_cast<float>(std::cos(yaw / 2))).f32(0.0f).f32(0.0f).f32(static_cast<float>(std::sin(yaw / 2)));
+  for (int i = 0; i < 4; ++i) p.f32(0.0f);
+  return std::move(p.u8(0));
+}
+
+// The UAV: 4 s at 10 Hz from 1 s on its clock, a second GPS instance (ignored), a dropout, a
+// logged string, a landing at 4.0 s, and a last message cut in half (a log ended by power loss).
+std::string uav_log() {
+  UlogWriter w(900000);
+  w.flag_bits();
+  px4_formats(w);
+  w.info_string("sys_name", "PX4");
+  w.add_logged(0, 0, "vehicle_local_position");
+  w.add_logged(0, 1, "vehicle_attitude");
+  w.add_logged(0, 2, "vehicle_gps_position");
+  w.add_logged(1, 3, "vehicle_gps_position");
+  w.add_logged(0, 4, "landing_target_pose");
+  w.add_logged(0, 5, "vehicle_land_detected");
+  w.logging('6', 950000, "logger started");
+  for (int k = 0; k <= 40; ++k) {
+    const std::uint64_t t = 1000000 + 100000ULL * static_cast<std::uint64_t>(k);
+    const float x = 10.0f + 0.5f * static_cast<float>(k);
+    w.data(1, attitude(t - 1000, 0.5 + 0.01 * k));
+    w.data(0, Payload().u64(t).u64(t - 5000).u8(k != 7).u8(1).u8(1).u8(1).f32(x).f32(-5.0f).f32(-12.0f + 0.25f * k)
+                  .f32(5.0f).f32(0.0f).f32(0.25f).f64(48.1173).f64(11.5166667).f32(545.4f));
+    // UTC - clock varies by a few ms (the clock link is a median).
+    const std::uint64_t utc = 1600000000000000ULL + t + static_cast<std::uint64_t>((k * 7) % 5) * 1000;
+    w.data(2, Payload().u64(t + 300).u64(utc).i32(481173000 + 45 * k).i32(115166667).i32(545400).f32(5.0f).f32(0.0f)
+                  .f32(0.0f).u8(3));
+    w.data(3, Payload().u64(t + 400).u64(utc + 999).i32(0).i32(0).i32(0).f32(0).f32(0).f32(0).u8(1));
+    w.data(4, Payload().u64(t + 500).u8(k > 5).f32(0.3f - 0.005f * k).f32(-0.4f));
+    w.data(5, Payload().u64(t + 600).u8(k >= 30));
+    if (k == 20) w.dropout(120);
+    if (k == 10) w.sync();
+  }
+  const std::string cut = Payload().u64(5200000).u64(5195000).bytes();
+  w.raw(Payload().u16(64).u8('D').u16(0).bytes() + cut);  // declared 64 bytes, 18 present
+  return w.bytes();
+}
+
+// The ship: sensor_gps in degrees (its clock 7 s ahead of the UAV's), attitude for the heading.
+std::string ship_log() {
+  UlogWriter w(7000000);
+  w.flag_bits();
+  px4_formats(w);
+  w.add_logged(0, 0, "sensor_gps");
+  w.add_logged(0, 1, "vehicle_attitude");
+  for (int k = 0; k <= 40; ++k) {
+    const std::uint64_t t = 8000000 + 100000ULL * static_cast<std::uint64_t>(k);
+    w.data(1, attitude(t - 3000, 0.25 + 0.002 * k));
+    w.data(0, Payload().u64(t).u64(1600000000000000ULL + t - 7000000).f64(48.1173 + 4.5e-6 * k).f64(11.5166667 + 1e-6 * k)
+                  .f64(545.4 + 0.01 * k).f32(5.0f).f32(0.1f).f32(0.0f).u8(k == 3 ? 1 : 3));
+  }
+  return w.bytes();
+}
+
+fs::path write(const fs::path& dir, const std::string& name, const std::string& bytes) {
+  const fs::path p = dir / name;
+  std::ofstream(p, std::ios::binary) << bytes;
+  return p;
+}
+
+// What ulog2csv writes for the .ulg (every topic: no -m), as ulog::Table::csv() gives it
+// (tests/io/ulog_test.cpp holds that to pyulog's own output byte for byte).
+std::string ulog2csv(const fs::path& ulg, const fs::path& dir, const std::string& prefix) {
+  const ulog::Log log = ulog::read_file(ulg);
+  for (const auto& [key, table] : log.tables) std::ofstream(dir / (prefix + "_" + key + ".csv"), std::ios::binary) << table.csv();
+  return (dir / prefix).string();
+}
+
+struct Out {
+  std::string uav, ship, frame;
+  Px4Import r;
+};
+Out import_both(const std::string& uav, const std::string& ship) {
+  Px4Options o;
+  o.uav_prefix = uav;
+  o.ship_prefix = ship;
+  o.link_latency_s = 0.05;
+  ImportFrame frame;
+  Out out;
+  out.r = import_px4(o, frame);
+  out.uav = uav_nav_csv(out.r.uav_nav);
+  out.ship = ship_nav_csv(out.r.ship_nav, "px4");
+  out.frame = import_frame_json(frame);
+  return out;
+}
+
+}  // namespace ulg
+
+TEST(ImportPx4, UlogGivesTheDatasetOfUlog2csvByteForByte) {
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_import_ulog_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "csv");
+  const fs::path uav = ulg::write(dir, "uav.ulg", ulg::uav_log()), ship = ulg::write(dir, "ship.ulg", ulg::ship_log());
+  ASSERT_TRUE(is_ulog_file(uav.string()));
+  EXPECT_FALSE(is_ulog_file((dir / "csv" / "uav").string()));
+  const ulg::Out a = ulg::import_both(ulg::ulog2csv(uav, dir / "csv", "uav"), ulg::ulog2csv(ship, dir / "csv", "ship"));
+  const ulg::Out b = ulg::import_both(uav.string(), ship.string());
+  // The log is what the test means it to be: rows, an invalid row, the second GPS instance.
+  ASSERT_EQ(a.r.uav_nav.size(), 40u);
+  EXPECT_EQ(a.r.uav_stats.invalid_rows, 1);
+  ASSERT_EQ(a.r.ship_nav.size(), 40u);  // one row without a 3D fix
+  ASSERT_TRUE(a.r.touchdown && a.r.touchdown->touchdown);
+  EXPECT_NEAR(a.r.touchdown->t_s, 3.005 + 0.0006, 1e-9);  // landed row at 4.0006 s, t0 = 0.995 s
+  // Byte for byte.
+  EXPECT_EQ(b.uav, a.uav);
+  EXPECT_EQ(b.ship, a.ship);
+  EXPECT_EQ(b.frame, a.frame);
+  ASSERT_TRUE(b.r.touchdown);
+  EXPECT_EQ(b.r.touchdown->t_s, a.r.touchdown->t_s);
+  EXPECT_EQ(b.r.touchdown->error_m, a.r.touchdown->error_m);
+  EXPECT_EQ(b.r.touchdown->p_D_m, a.r.touchdown->p_D_m);
+  EXPECT_EQ(b.r.uav_stats.invalid_rows, a.r.uav_stats.invalid_rows);
+  // The ULog path states what the reader read past: the cut last message and the dropout.
+  std::string notes;
+  for (const auto& n : b.r.uav_stats.notes) notes += n + "\n";
+  EXPECT_NE(notes.find("cut off"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("1 logging dropouts, 120 ms"), std::string::npos) << notes;
+  // No temporary file is left, and none is named: an error names the .ulg and its table.
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+    EXPECT_EQ(e.path().filename().string().rfind("ffibvs_ulog_", 0), std::string::npos) << e.path();
+  test::UlogWriter w(0);
+  w.flag_bits();
+  ulg::px4_formats(w);
+  w.add_logged(0, 0, "vehicle_local_position");
+  w.data(0, test::Payload().u64(1000).u64(900).u8(1).u8(1).u8(1).u8(1).f32(1).f32(2).f32(3).f32(0).f32(0).f32(0)
+                .f64(48.1).f64(11.5).f32(500));
+  const fs::path bad = ulg::write(dir, "no_attitude.ulg", w.bytes());
+  try {
+    ulg::import_both(bad.string(), ship.string());
+    ADD_FAILURE() << "no error";
+  } catch (const CsvError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(bad.string() + ": table vehicle_attitude_0.csv"), std::string::npos) << what;
+    EXPECT_EQ(what.find("ffibvs_ulog_"), std::string::npos) << what;
+  }
   fs::remove_all(dir);
 }
 

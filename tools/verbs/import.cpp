@@ -1,5 +1,5 @@
 // ffibvs import: real flight logs to a dataset directory (lib/io/importers.hpp, docs/import.md).
-//   ffibvs import px4 --uav PREFIX [--ship PREFIX] --out DIR
+//   ffibvs import px4 --uav PREFIX|FILE.ulg [--ship PREFIX|FILE.ulg] --out DIR
 //   ffibvs import nmea FILE --out DIR
 //   ffibvs import detections FILE --out DIR
 // Several imports may fill one directory: DIR/import.json keeps the shared origin and clock.
@@ -127,7 +127,7 @@ std::string touchdown_json(const io::TouchdownLog& t) {
 
 Verb import_verb() {
   return {"import", [](CLI::App& app) -> std::function<int()> {
-            auto* cmd = app.add_subcommand("import", "Convert flight logs (PX4 ulog2csv, NMEA 0183, detections CSV) "
+            auto* cmd = app.add_subcommand("import", "Convert flight logs (PX4 .ulg or ulog2csv, NMEA 0183, detections CSV) "
                                                      "into a dataset directory (docs/import.md)");
             cmd->require_subcommand(1);
             auto which = std::make_shared<std::string>();
@@ -139,9 +139,11 @@ Verb import_verb() {
               io::StreamFit fit;
             };
             auto px4 = std::make_shared<Px4>();
-            auto* p = cmd->add_subcommand("px4", "PX4 topics as written by pyulog's ulog2csv");
-            p->add_option("--uav", px4->uav, "UAV log prefix: files PREFIX_<topic>_<instance>.csv")->required();
-            p->add_option("--ship", px4->ship, "ship Pixhawk log prefix (the ship's GPS/INS)");
+            auto* p = cmd->add_subcommand("px4", "PX4 logs: a .ulg file, or the topics pyulog's ulog2csv wrote");
+            p->add_option("--uav", px4->uav,
+                          "UAV log: FILE.ulg, or a ulog2csv prefix (files PREFIX_<topic>_<instance>.csv)")
+                ->required();
+            p->add_option("--ship", px4->ship, "ship Pixhawk log (the ship's GPS/INS): FILE.ulg or a ulog2csv prefix");
             p->add_option("--instance", px4->instance, "topic instance")->capture_default_str();
             auto* offset_opt = p->add_option("--ship-clock-offset-s", px4->ship_clock_offset_s,
                                              "ship clock minus UAV clock [s] (default: from GPS time_utc_usec)")
