@@ -232,19 +232,45 @@ void read_touchdown(const fs::path& file, Dataset& d) {
 
 }  // namespace
 
+std::string stream_producer(std::string_view file) {
+  if (file == logfmt::kShipNavFile)
+    return "`ffibvs import nmea FILE --out DIR` or `ffibvs import px4 --uav LOG --ship SHIP_LOG --out DIR`";
+  if (file == logfmt::kUavNavFile) return "`ffibvs import px4 --uav LOG.ulg --out DIR`";
+  if (file == logfmt::kDetectionsFile)
+    return "`ffibvs import detections FILE --out DIR`, or `ffibvs detect --images VIDEO --times times.csv --out "
+           "DIR/detections.csv` (or replay --images)";
+  return "";
+}
+
 Dataset read_dataset(const fs::path& dir, bool require_detections) {
+  return read_dataset(dir, DatasetNeeds{true, require_detections});
+}
+
+Dataset read_dataset(const fs::path& dir, const DatasetNeeds& needs) {
   if (!fs::is_directory(dir)) throw InputError(dir.string() + ": not a dataset directory");
   Dataset d;
   d.name = fs::path(dir).lexically_normal().filename().string();
   if (d.name.empty()) d.name = fs::path(dir).lexically_normal().parent_path().filename().string();
   const auto required = [&](std::string_view name) {
     const fs::path p = dir / name;
-    if (!fs::exists(p)) throw CsvError(p.string(), 0, "", "missing stream (required file)");
+    if (!fs::exists(p)) {
+      const std::string by = stream_producer(name);
+      throw CsvError(p.string(), 0, "", "missing stream (required file" + (by.empty() ? "" : "; " + by + " writes it") + ")");
+    }
     return p;
   };
-  read_uav_nav(required(logfmt::kUavNavFile), d);
-  if (require_detections || fs::exists(dir / logfmt::kDetectionsFile))
+  if (!fs::exists(dir / logfmt::kUavNavFile) && !fs::exists(dir / logfmt::kShipNavFile))
+    throw InputError(dir.string() + ": no navigation stream to replay: neither " + std::string(logfmt::kShipNavFile) +
+                     " (" + stream_producer(logfmt::kShipNavFile) + ") nor " + std::string(logfmt::kUavNavFile) + " (" +
+                     stream_producer(logfmt::kUavNavFile) + ")");
+  if (needs.uav_nav || fs::exists(dir / logfmt::kUavNavFile)) {
+    read_uav_nav(required(logfmt::kUavNavFile), d);
+    d.has_uav_nav = true;
+  }
+  if (needs.detections || fs::exists(dir / logfmt::kDetectionsFile)) {
     read_detections(required(logfmt::kDetectionsFile), d);
+    d.has_detections = true;
+  }
   if (fs::exists(dir / logfmt::kShipNavFile)) {
     d.has_ship_nav = true;
     read_ship_nav(dir / logfmt::kShipNavFile, d);
@@ -259,7 +285,7 @@ Dataset read_dataset(const fs::path& dir, bool require_detections) {
 Dataset dataset_from_world(const sim::WorldRecord& rec, const sim::WorldOutcome* outcome, std::string name) {
   Dataset d;
   d.name = std::move(name);
-  d.has_ship_nav = true;
+  d.has_ship_nav = d.has_uav_nav = d.has_detections = true;
   d.ship_nav.reserve(rec.ship_nav.size());
   for (const auto& x : rec.ship_nav) d.ship_nav.push_back({x.t_rx_s, x.m});
   d.uav_nav.reserve(rec.uav_nav.size());

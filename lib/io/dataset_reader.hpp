@@ -52,6 +52,8 @@ struct TouchdownLog {
 struct Dataset {
   std::string name;                                            ///< Directory name (or "sim").
   bool has_ship_nav = false;  ///< ship_nav.csv present (false: camera-only replay).
+  bool has_uav_nav = false;   ///< uav_nav.csv present (false: the estimator alone on ship_nav).
+  bool has_detections = false;  ///< detections.csv present (false: no camera, unless filled from images).
   std::vector<stack::Received<stack::ShipNavSample>> ship_nav;
   std::vector<stack::Received<stack::UavNavSample>> uav_nav;
   std::vector<stack::Received<stack::CameraFrame>> camera;
@@ -74,6 +76,20 @@ struct Dataset {
 /// column) or InputError. With require_detections = false a missing detections.csv gives no
 /// camera frames (the caller fills them, e.g. from images: vision::detect_images).
 Dataset read_dataset(const std::filesystem::path& dir, bool require_detections = true);
+
+/// Which streams read_dataset requires; the others are read when present.
+struct DatasetNeeds {
+  bool uav_nav = true;     ///< uav_nav.csv (`ffibvs import px4 --uav`)
+  bool detections = true;  ///< detections.csv (`ffibvs import detections`, `ffibvs detect`)
+};
+/// read_dataset with the required streams of `needs`. Whatever is required, a dataset needs
+/// ship_nav.csv or uav_nav.csv (InputError naming the imports that write them). A missing
+/// required stream is a CsvError naming the file and the command that writes it.
+Dataset read_dataset(const std::filesystem::path& dir, const DatasetNeeds& needs);
+
+/// The command that writes a dataset stream (file name as in log_format.hpp), for messages:
+/// e.g. "ffibvs import px4 --uav LOG.ulg --out DIR"; "" for a file no import writes.
+std::string stream_producer(std::string_view file);
 
 /// The same dataset from an in-memory run: measurements with t_rx_s = their reception time
 /// (sim::Delivered::t_rx_s, as the dataset writer records them), truth from the ticks, commands from the ticks' steps, events

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "io/log_format.hpp"
 #include "stack/feed.hpp"
 
 namespace ffibvs::replay {
@@ -247,7 +248,22 @@ std::vector<double> replay_ticks(const Dataset& d, const ReplayOptions& o) {
   return t;
 }
 
+std::string Scores::mode() const {
+  if (estimator_only) return "estimator_only";
+  if (camera_only) return "camera_only";
+  if (no_camera) return "gps_only";
+  return "gps_and_camera";
+}
+
 ReplayResult run_replay(const stack::StackParams& params, const Dataset& d, const ReplayOptions& o) {
+  if (d.uav_nav.empty() && d.ship_nav.empty())
+    throw InputError("replay of '" + d.name + "': no navigation samples (ship_nav.csv: " +
+                     io::stream_producer(io::logfmt::kShipNavFile) + "; uav_nav.csv: " +
+                     io::stream_producer(io::logfmt::kUavNavFile) + ")");
+  if (d.uav_nav.empty() && params.estimator_model == stack::EstimatorModel::Deck)
+    throw InputError("replay of '" + d.name + "': estimator.model = \"deck\" estimates the pad relative to the UAV "
+                     "and needs uav_nav.csv (" + io::stream_producer(io::logfmt::kUavNavFile) +
+                     "); the paper's estimator (model = \"paper\") replays the ship's GPS/INS alone");
   const std::vector<double> ticks = replay_ticks(d, o);
   ReplayResult res;
   res.steps.reserve(ticks.size());
@@ -275,6 +291,8 @@ Scores score_steps(const std::vector<ReplayStep>& steps, const Dataset& d, const
   Scores s;
   s.name = d.name;
   s.camera_only = !d.has_ship_nav || d.ship_nav.empty();
+  s.estimator_only = d.uav_nav.empty() && !s.camera_only;
+  s.no_camera = d.camera.empty();
   NisAcc gps, cam;
   TruthAcc tr;
   tr.band = chi_square_band(4, o.band_probability);
@@ -324,6 +342,13 @@ Scores score_steps(const std::vector<ReplayStep>& steps, const Dataset& d, const
     }
   }
   if (lost) s.longest_marker_gap_s = std::max(s.longest_marker_gap_s, s.t_end_s - t_lost);
+  if (s.estimator_only) {  // no UAV: the controller's numbers say nothing
+    s.time_in_state_s.fill(kNaN);
+    s.transitions = 0;
+    s.marker_losses = 0;
+    s.longest_marker_gap_s = kNaN;
+    s.t_landing_state_s = kNaN;
+  }
 
   s.gps = gps.score(o.band_probability);
   s.camera = cam.score(o.band_probability);

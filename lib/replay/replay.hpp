@@ -66,6 +66,14 @@ struct NisScore {
 struct Scores {
   std::string name;             ///< Dataset name.
   bool camera_only = false;     ///< The log has no ship GPS/INS: the camera filter alone ran.
+  /// The log has no UAV navigation (uav_nav.csv): the estimator alone ran on the ship's GPS/INS
+  /// (camera fixes need the UAV's position and attitude). The controller's scores (time in
+  /// state, transitions, marker losses, landing time, command comparison) are then NaN / 0:
+  /// with no UAV there is nothing to steer.
+  bool estimator_only = false;
+  bool no_camera = false;       ///< The log has no camera frames (no detections.csv, no images).
+  /// "estimator_only", "camera_only", "gps_only" (no camera), or "gps_and_camera".
+  std::string mode() const;
   int ticks = 0;                ///< Control ticks replayed.
   double t_start_s = 0.0, t_end_s = 0.0;  ///< First and last tick [s].
 
@@ -116,7 +124,9 @@ struct ReplayResult {
 };
 
 /// Replays `d` through LandingStack(params). Throws InvalidParameter for bad params/options,
-/// std::invalid_argument when TickSource::Logged is asked of a log without ticks.
+/// std::invalid_argument when TickSource::Logged is asked of a log without ticks, InputError
+/// for a log the settings cannot replay (no navigation at all; estimator.model = "deck", which
+/// estimates the pad relative to the UAV, without UAV navigation).
 ReplayResult run_replay(const stack::StackParams& params, const Dataset& d,
                         const ReplayOptions& options = {});
 

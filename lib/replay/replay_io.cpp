@@ -43,8 +43,10 @@ nlohmann::json nis_json(const NisScore& n) {
 nlohmann::json one_json(const Scores& s) {
   nlohmann::json j;
   j["name"] = s.name;
-  j["mode"] = s.camera_only ? "camera_only" : "gps_and_camera";
+  j["mode"] = s.mode();
   j["camera_only"] = s.camera_only;
+  j["estimator_only"] = s.estimator_only;
+  j["no_camera"] = s.no_camera;
   j["ticks"] = s.ticks;
   j["t_start_s"] = s.t_start_s;
   j["t_end_s"] = s.t_end_s;
@@ -61,11 +63,11 @@ nlohmann::json one_json(const Scores& s) {
   j["nis_camera"] = nis_json(s.camera);
   nlohmann::json st;
   for (mission::State x : mission::kAllStates)
-    st[mission::to_string(x)] = s.time_in_state_s[static_cast<std::size_t>(x)];
+    st[mission::to_string(x)] = json_number(s.time_in_state_s[static_cast<std::size_t>(x)]);
   j["time_in_state_s"] = st;
   j["transitions"] = s.transitions;
   j["marker_losses"] = s.marker_losses;
-  j["longest_marker_gap_s"] = s.longest_marker_gap_s;
+  j["longest_marker_gap_s"] = json_number(s.longest_marker_gap_s);
   j["t_landing_state_s"] = json_number(s.t_landing_state_s);
   j["t_touchdown_s"] = json_number(s.t_touchdown_s);
   j["touchdown_error_m"] = json_number(s.touchdown_error_m);
@@ -168,7 +170,7 @@ std::string batch_csv(const std::vector<Scores>& all) {
   s += '\n';
   for (const Scores& x : all) {
     s += x.name;
-    cell(s, x.camera_only ? "camera_only" : "gps_and_camera");
+    cell(s, x.mode().c_str());
     cell(s, x.ticks);
     cell(s, x.t_end_s);
     cell(s, x.pos_rmse_NE_m.x());
@@ -213,7 +215,8 @@ std::string scores_table(const std::vector<Scores>& all) {
     const double land = std::isfinite(x.t_touchdown_s) ? x.t_touchdown_s : x.t_landing_state_s;
     const double cmd = x.commands_compared > 0 ? x.command_max_abs_diff.maxCoeff() : std::nan("");
     std::snprintf(buf, sizeof buf, "%-20s %-6s %6d %8s %8s %8s %7s %7s %7s %5d %7s %8s %8s %10s\n",
-                  x.name.substr(0, 20).c_str(), x.camera_only ? "cam" : "gps+c", x.ticks,
+                  x.name.substr(0, 20).c_str(),
+                  x.estimator_only ? "est" : x.camera_only ? "cam" : x.no_camera ? "gps" : "gps+c", x.ticks,
                   f(x.vel_rmse_NE_mps.x(), "%.3f").c_str(), f(x.vel_rmse_NE_mps.y(), "%.3f").c_str(),
                   f(x.nees_mean, "%.2f").c_str(), f(x.gps.mean, "%.2f").c_str(), f(x.camera.mean, "%.2f").c_str(),
                   f(x.camera.in_band_fraction, "%.2f").c_str(), x.marker_losses,

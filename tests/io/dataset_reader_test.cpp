@@ -111,6 +111,47 @@ TEST(ReadDataset, MissingStream) {
   EXPECT_THROW(read_dataset(fs::temp_directory_path() / "ffibvs_no_such_dataset"), InputError);
 }
 
+// Replay reads what a dataset has (DatasetNeeds): ship_nav.csv alone (an NMEA import) is a
+// dataset; one without any navigation stream is refused naming the imports that write them; a
+// required stream that is missing names the command that writes it.
+TEST(ReadDataset, PartialDatasetsAndWhatWritesAMissingStream) {
+  auto files = valid_files();
+  files.erase("uav_nav.csv");
+  files.erase("detections.csv");
+  fs::path dir = write_dataset("ship_only", files);
+  const Dataset d = read_dataset(dir, DatasetNeeds{false, false});
+  EXPECT_FALSE(d.has_uav_nav);
+  EXPECT_FALSE(d.has_detections);
+  EXPECT_TRUE(d.has_ship_nav);
+  EXPECT_EQ(d.ship_nav.size(), 2u);
+  try {
+    read_dataset(dir);
+    ADD_FAILURE() << "no error";
+  } catch (const CsvError& e) {
+    EXPECT_EQ(fs::path(e.file()).filename(), "uav_nav.csv");
+    EXPECT_NE(std::string(e.what()).find("ffibvs import px4 --uav"), std::string::npos) << e.what();
+  }
+  try {
+    read_dataset(dir, DatasetNeeds{false, true});
+    ADD_FAILURE() << "no error";
+  } catch (const CsvError& e) {
+    EXPECT_EQ(fs::path(e.file()).filename(), "detections.csv");
+    EXPECT_NE(std::string(e.what()).find("ffibvs detect"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+  files.erase("ship_nav.csv");
+  files["truth.csv"] = "";
+  dir = write_dataset("no_nav", files);
+  try {
+    read_dataset(dir, DatasetNeeds{false, false});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no navigation stream"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ffibvs import nmea"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(ReadDataset, MissingColumn) {
   expect_error("miss_col", "uav_nav.csv",
                "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad\n0,0,1,2,3,4,5,6,7,8\n", 1, "yaw_rad",

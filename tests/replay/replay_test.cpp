@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -214,6 +215,69 @@ TEST(RunReplay, AnEstimateBeyondTheCovarianceBoundIsInvalidAndNotScored) {
   ASSERT_GT(cells.size(), 10u);
   EXPECT_EQ(cells[8], "0");  // est_valid
   EXPECT_EQ(cells[9], "");   // est_n_m
+}
+
+// issue 19 item 8: a dataset with the ship's GPS/INS alone (what `import nmea` gives) replays the
+// estimator alone and scores what the data allows: GPS NIS and, with truth, the estimate's
+// errors; the controller's numbers are not available. Here from a simulated run's files without
+// uav_nav.csv, detections.csv, commands.csv and events.csv.
+TEST(RunReplay, ShipNavAloneReplaysTheEstimatorAndScoresWhatTheDataAllows) {
+  const SimRun& s = sim_run();
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_replay_test_ship_only";
+  fs::remove_all(dir);
+  io::write_world_dataset(dir, s.rec, s.out, io::DatasetMeta{});
+  for (const auto f : {io::logfmt::kUavNavFile, io::logfmt::kDetectionsFile, io::logfmt::kCommandsFile,
+                       io::logfmt::kEventsFile})
+    fs::remove(dir / f);
+  EXPECT_THROW(io::read_dataset(dir), InputError);  // the default still needs uav_nav.csv
+  const Dataset d = io::read_dataset(dir, io::DatasetNeeds{false, false});
+  fs::remove_all(dir);
+  ASSERT_FALSE(d.has_uav_nav);
+  ASSERT_FALSE(d.has_detections);
+  ASSERT_TRUE(d.has_ship_nav);
+  const ReplayResult r = run_replay(s.sp, d);
+  const Scores& sc = r.scores;
+  EXPECT_TRUE(sc.estimator_only);
+  EXPECT_EQ(sc.mode(), "estimator_only");
+  EXPECT_EQ(sc.gps.updates, static_cast<int>(d.ship_nav.size()) - 1);  // the first initialises
+  EXPECT_EQ(sc.camera.updates, 0);
+  ASSERT_GT(sc.truth_ticks, 100);
+  EXPECT_LT(sc.vel_rmse_NE_mps.norm(), 1.0);
+  EXPECT_LT(sc.pos_rmse_NE_m.norm(), 5.0);
+  // The GPS filter does not depend on the UAV, the camera or the controller: its estimate is the
+  // full replay's, bit for bit, at every tick.
+  const ReplayResult full = run_replay(s.sp, io::dataset_from_world(s.rec, &s.out));
+  ASSERT_EQ(full.steps.size(), r.steps.size());
+  for (std::size_t k = 0; k < r.steps.size(); ++k) {
+    const auto &a = r.steps[k].step.estimate.gps, &b = full.steps[k].step.estimate.gps;
+    ASSERT_EQ(a.initialised, b.initialised) << k;
+    ASSERT_EQ(a.estimate.p_NE_m, b.estimate.p_NE_m) << k;
+    ASSERT_EQ(a.estimate.v_NE_mps, b.estimate.v_NE_mps) << k;
+  }
+  EXPECT_TRUE(std::isnan(sc.time_in_state_s[0]));
+  EXPECT_TRUE(std::isnan(sc.t_landing_state_s));
+  EXPECT_EQ(sc.commands_compared, 0);
+  for (const auto& x : r.steps) ASSERT_EQ(x.step.command_W, Vec4::Zero());  // nothing to steer
+  const std::string j = scores_json({sc});
+  EXPECT_NE(j.find("\"mode\": \"estimator_only\""), std::string::npos);
+  EXPECT_NE(batch_csv({sc, sc}).find(",estimator_only,"), std::string::npos);
+  // The same replay from the in-memory dataset gives the same estimates (the files are exact).
+  Dataset m = io::dataset_from_world(s.rec, &s.out);
+  m.uav_nav.clear();
+  m.camera.clear();
+  m.commands.clear();
+  const ReplayResult rm = run_replay(s.sp, m);
+  ASSERT_EQ(rm.steps.size(), r.steps.size());
+  EXPECT_EQ(rm.scores.pos_rmse_NE_m, sc.pos_rmse_NE_m);
+  // Ours estimates the pad relative to the UAV: without UAV navigation it is refused, saying why.
+  stack::StackParams deck = s.sp;
+  deck.estimator_model = stack::EstimatorModel::Deck;
+  try {
+    run_replay(deck, d);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ffibvs import px4 --uav"), std::string::npos) << e.what();
+  }
 }
 
 // Estimator-only replay (for tuning): the same estimates as the full replay, every update's NIS,

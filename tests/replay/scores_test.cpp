@@ -76,6 +76,7 @@ TEST(ScoreSteps, HandComputedLog) {
   d.name = "hand";
   d.has_ship_nav = true;
   d.ship_nav.push_back({});
+  d.uav_nav.push_back({});  // a UAV flew: the controller's scores count (else estimator only)
   io::TouchdownLog td;
   td.touchdown = true;
   td.t_s = 12.5;

@@ -123,6 +123,18 @@ std::string touchdown_json(const io::TouchdownLog& t) {
   return j.dump(2) + "\n";
 }
 
+/// meta.json of an imported dataset (docs/log-format.md): the format version, kind "import" and
+/// this ffibvs; no config (replay then uses --config or its defaults). Written with the first
+/// import into a directory; an existing meta.json (a recorded or simulated dataset's) is kept.
+void write_meta(io::OutputDir& out) {
+  if (fs::exists(out.path() / io::logfmt::kMetaFile)) return;
+  nlohmann::json j;
+  j["format_version"] = io::logfmt::kFormatVersion;
+  j["kind"] = "import";
+  j["tool_version"] = FFIBVS_VERSION;
+  out.update(io::logfmt::kMetaFile, j.dump(2) + "\n");
+}
+
 }  // namespace
 
 Verb import_verb() {
@@ -214,6 +226,7 @@ Verb import_verb() {
                 if (opt.ship_prefix) out.write(io::logfmt::kShipNavFile, io::ship_nav_csv(r.ship_nav, "px4"));
                 if (r.touchdown) out.write(io::logfmt::kTouchdownFile, touchdown_json(*r.touchdown));
                 out.update(kImportFile, io::import_frame_json(frame));
+                write_meta(out);
                 print_stats("px4 uav", r.uav_stats);
                 if (opt.ship_prefix) print_stats("px4 ship", r.ship_stats);
               } else if (*which == "nmea") {
@@ -232,6 +245,7 @@ Verb import_verb() {
                 refit.check(frame, out.path(), files, "nmea");
                 out.write(io::logfmt::kShipNavFile, io::ship_nav_csv(v, "nmea"));
                 out.update(kImportFile, io::import_frame_json(frame));
+                write_meta(out);
                 print_stats("nmea", st);
               } else {
                 const std::vector<std::string> files{std::string(io::logfmt::kDetectionsFile)};
@@ -244,6 +258,7 @@ Verb import_verb() {
                 refit.check(frame, out.path(), files, "detections");
                 out.write(io::logfmt::kDetectionsFile, io::detections_csv(v));
                 out.update(kImportFile, io::import_frame_json(frame));
+                write_meta(out);
                 print_stats("detections", st);
               }
               return kExitOk;

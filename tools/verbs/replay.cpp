@@ -102,7 +102,9 @@ Verb replay_verb() {
                 const fs::path times = !o->times.empty() ? fs::path(o->times) : dir / "times.csv";
                 const bool from_images =
                     !o->images.empty() || (!fs::exists(dir / io::logfmt::kDetectionsFile) && fs::exists(images));
-                io::Dataset d = io::read_dataset(dir, !from_images);
+                // Replay what the log has (docs/replay.md, "Partial datasets"): only a
+                // navigation stream is needed; say what is missing and which command writes it.
+                io::Dataset d = io::read_dataset(dir, io::DatasetNeeds{false, false});
                 if (from_images) {
                   const auto frames = vision::detect_images(images, times, s.stack.pad, s.stack.camera, {},
                                                             false, o->image_latency_s);
@@ -113,12 +115,26 @@ Verb replay_verb() {
                     d.camera.push_back({f.t_rx_s, f.frame});
                   }
                 }
+                if (!o->quiet) {
+                  const auto missing = [&](std::string_view file, const std::string& what) {
+                    std::cerr << "replay: " << dir.string() << ": no " << file << ": " << what << " ("
+                              << io::stream_producer(file) << " writes it)\n";
+                  };
+                  if (!d.has_uav_nav)
+                    missing(io::logfmt::kUavNavFile, "the estimator alone on the ship's GPS/INS; no commands, states "
+                                                     "or camera fixes (they need the UAV's position and attitude)");
+                  if (!d.has_uav_nav && !d.camera.empty())
+                    std::cerr << "replay: " << dir.string() << ": its camera frames are not used without "
+                              << io::logfmt::kUavNavFile << "\n";
+                  if (d.camera.empty() && d.has_uav_nav) missing(io::logfmt::kDetectionsFile, "no camera fixes");
+                  if (!d.has_ship_nav) missing(io::logfmt::kShipNavFile, "the camera filter alone");
+                }
                 names.push_back(d.name);
                 results.push_back(replay::run_replay(s.stack, d, opt));
                 if (!o->quiet)
                   std::cerr << "replay: " << dir.string() << ": " << results.back().steps.size()
                             << " ticks (settings: " << s.source << ")"
-                            << (results.back().scores.camera_only ? ", camera only" : "") << "\n";
+                            << ", mode " << results.back().scores.mode() << "\n";
               }
 
               std::vector<replay::Scores> scores;
