@@ -1060,11 +1060,14 @@ struct UlogAsCsv {
 
 // Writes, for each table of `ulg` among kPx4Topics, the file ulog2csv writes
 // (<prefix>_<topic>_<instance>.csv, ulog::Table::csv()); notes what the reader read past.
-UlogAsCsv ulog_to_csv(const std::string& ulg, const fs::path& dir, const std::string& name, ImportStats& st) {
+// The files are named as ulog2csv names them (<stem of the .ulg>_<topic>_<instance>.csv), in
+// dir/`sub` (the UAV's and the ship's logs may have the same name).
+UlogAsCsv ulog_to_csv(const std::string& ulg, const fs::path& dir, const std::string& sub, ImportStats& st) {
   ulog::ReadOptions ro;
   ro.topics = kPx4Topics;
   const ulog::Log log = ulog::read_file(ulg, ro);
-  UlogAsCsv u{ulg, (dir / name).string()};
+  fs::create_directory(dir / sub);
+  UlogAsCsv u{ulg, (dir / sub / fs::path(ulg).stem()).string()};
   for (const auto& [key, table] : log.tables) {
     const fs::path f = u.prefix + "_" + key + ".csv";
     std::ofstream out(f, std::ios::binary);
