@@ -99,9 +99,10 @@ struct StackStep {
   ibvs::IbvsOutput ibvs{};                ///< Valid when ibvs_active.
   int camera_measurement_level = 0;       ///< Level whose square gave the camera fix (0: none).
   bool nav_valid = false;                 ///< A UAV navigation sample has arrived.
-  /// A ship-estimate source (GPS or camera) was live at this step. False once every source has
-  /// timed out: the stack then holds altitude on the last live ship velocity and the machine
-  /// does not step (the estimator's pure prediction is not flown).
+  /// A ship-estimate source (GPS or camera) was live at this step and the estimate valid. False
+  /// once every source has timed out (or the estimate's covariance passed its bound,
+  /// estimator.valid_sigma_m): the stack then holds altitude on the last live ship velocity and
+  /// the machine does not step (the estimator's pure prediction is not flown).
   bool estimate_live = false;
   /// Ours (estimator = Deck): the deck estimate of this step (`estimate` then carries its
   /// horizontal part in the paper's fields, for the logs).
@@ -120,8 +121,12 @@ class LandingStack {
  public:
   explicit LandingStack(const StackParams& params);
 
-  /// Navigation samples with any non-finite field are rejected whole (the last good one stays);
-  /// a frame's non-finite features make their level incomplete for that frame (observe()).
+  /// A UAV navigation sample with any non-finite field is rejected whole (the last good one
+  /// stays). A ship sample is rejected only when its time or north/east position or velocity is
+  /// not finite; a NaN down position, down velocity or heading means "not available": the
+  /// estimators take the rest, and the stack's height and heading of the ship keep their last
+  /// finite values. A frame's non-finite features make their level incomplete for that frame
+  /// (observe()).
   void add(const ShipNavSample& s);
   void add(const UavNavSample& s);
   void add(const CameraFrame& f);
@@ -149,7 +154,8 @@ class LandingStack {
   estimation::ShipEstimator est_;
   mission::LandingStateMachine machine_;
 
-  bool have_nav_ = false, have_ship_ = false, have_frame_ = false;
+  bool have_nav_ = false, have_frame_ = false;
+  bool have_ship_height_ = false, have_ship_heading_ = false;  ///< a finite d_m / heading arrived
   UavNavSample nav_{};
   ShipNavSample ship_{};
   double t_frame_s_ = 0.0;

@@ -111,6 +111,47 @@ TEST(ReadDataset, MissingStream) {
   EXPECT_THROW(read_dataset(fs::temp_directory_path() / "ffibvs_no_such_dataset"), InputError);
 }
 
+// Replay reads what a dataset has (DatasetNeeds): ship_nav.csv alone (an NMEA import) is a
+// dataset; one without any navigation stream is refused naming the imports that write them; a
+// required stream that is missing names the command that writes it.
+TEST(ReadDataset, PartialDatasetsAndWhatWritesAMissingStream) {
+  auto files = valid_files();
+  files.erase("uav_nav.csv");
+  files.erase("detections.csv");
+  fs::path dir = write_dataset("ship_only", files);
+  const Dataset d = read_dataset(dir, DatasetNeeds{false, false});
+  EXPECT_FALSE(d.has_uav_nav);
+  EXPECT_FALSE(d.has_detections);
+  EXPECT_TRUE(d.has_ship_nav);
+  EXPECT_EQ(d.ship_nav.size(), 2u);
+  try {
+    read_dataset(dir);
+    ADD_FAILURE() << "no error";
+  } catch (const CsvError& e) {
+    EXPECT_EQ(fs::path(e.file()).filename(), "uav_nav.csv");
+    EXPECT_NE(std::string(e.what()).find("ffibvs import px4 --uav"), std::string::npos) << e.what();
+  }
+  try {
+    read_dataset(dir, DatasetNeeds{false, true});
+    ADD_FAILURE() << "no error";
+  } catch (const CsvError& e) {
+    EXPECT_EQ(fs::path(e.file()).filename(), "detections.csv");
+    EXPECT_NE(std::string(e.what()).find("ffibvs detect"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+  files.erase("ship_nav.csv");
+  files["truth.csv"] = "";
+  dir = write_dataset("no_nav", files);
+  try {
+    read_dataset(dir, DatasetNeeds{false, false});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no navigation stream"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ffibvs import nmea"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(ReadDataset, MissingColumn) {
   expect_error("miss_col", "uav_nav.csv",
                "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,roll_rad,pitch_rad\n0,0,1,2,3,4,5,6,7,8\n", 1, "yaw_rad",
@@ -144,6 +185,31 @@ TEST(ReadDataset, NonNumericText) {
 TEST(ReadDataset, EmptyNumericCell) {
   expect_error("empty", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,,5,6,7,8,9\n", 2, "vn_mps", "empty cell");
   expect_error("blank", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3, ,5,6,7,8,9\n", 2, "vn_mps", "empty cell");
+}
+
+// An import without altitude or heading (NMEA RMC-only epochs, no HDT) writes empty d_m and
+// heading_rad cells: read as NaN (not available). The other ship columns stay required.
+TEST(ReadDataset, ShipNavEmptyDownAndHeadingAreNotAvailable) {
+  const std::string h = "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,source\n";
+  auto files = valid_files();
+  files["ship_nav.csv"] = h + "0,0.05,0,0,,5,0,0,0.3,nmea\n0.1,0.15,0.5,0,-2,5,0,0,,nmea\n";
+  const fs::path dir = write_dataset("ship_empty_cells", files);
+  const Dataset d = read_dataset(dir);
+  fs::remove_all(dir);
+  ASSERT_EQ(d.ship_nav.size(), 2u);
+  EXPECT_TRUE(std::isnan(d.ship_nav[0].m.p_W_m.z()));
+  EXPECT_DOUBLE_EQ(d.ship_nav[0].m.heading_rad, 0.3);
+  EXPECT_DOUBLE_EQ(d.ship_nav[1].m.p_W_m.z(), -2.0);
+  EXPECT_TRUE(std::isnan(d.ship_nav[1].m.heading_rad));
+  EXPECT_DOUBLE_EQ(d.ship_nav[1].m.p_W_m.x(), 0.5);
+  for (const auto& [col, row] : std::vector<std::pair<std::string, std::string>>{
+           {"n_m", "0,0,,0,0,5,0,0,0,nmea"}, {"e_m", "0,0,0,,0,5,0,0,0,nmea"},
+           {"vn_mps", "0,0,0,0,0,,0,0,0,nmea"}, {"vd_mps", "0,0,0,0,0,5,0,,0,nmea"}})
+    expect_error("ship_empty_" + col, "ship_nav.csv", h + row + "\n", 2, col, "empty cell");
+  // An empty cell is not a licence for an implausible one.
+  expect_error("ship_d_absurd", "ship_nav.csv", h + "0,0,0,0,1e300,5,0,0,0,nmea\n", 2, "d_m", "not plausible");
+  expect_error("ship_heading_absurd", "ship_nav.csv", h + "0,0,0,0,0,5,0,0,1e9,nmea\n", 2, "heading_rad",
+               "not plausible");
 }
 
 TEST(ReadDataset, NanOrInfNotAllowed) {

@@ -1,8 +1,12 @@
 // Replay reproduces the closed loop: the same LandingStack fed by the same rule (stack/feed.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "io/dataset_reader.hpp"
 #include "io/dataset_writer.hpp"
@@ -134,6 +138,146 @@ TEST(RunReplay, CameraOnlyWithoutShipNav) {
   EXPECT_EQ(r.scores.gps.updates, 0);
   for (const auto& x : r.steps) EXPECT_FALSE(x.step.estimate.gps.initialised);
   EXPECT_GT(r.scores.camera.updates, 0);
+}
+
+// An imported ship log without altitude or heading on some epochs (NMEA: empty d_m and
+// heading_rad) replays and scores: every ship sample still reaches the GPS filter (NE), and the
+// estimate is as good as with the complete log.
+TEST(RunReplay, ShipNavWithEmptyDownAndHeadingCellsReplaysAndScores) {
+  const SimRun& s = sim_run();
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_replay_test_empty_cells";
+  fs::remove_all(dir);
+  io::write_world_dataset(dir, s.rec, s.out, io::DatasetMeta{});
+  const Dataset full = io::read_dataset(dir);
+  {  // blank d_m (column 4) on odd rows and heading_rad (column 8) on rows divisible by 3
+    std::ifstream in(dir / io::logfmt::kShipNavFile);
+    std::string line, text;
+    std::getline(in, line);
+    text = line + "\n";
+    for (int row = 0; std::getline(in, line); ++row) {
+      std::vector<std::string> cells;
+      std::size_t at = 0;
+      for (std::size_t c; (c = line.find(',', at)) != std::string::npos; at = c + 1) cells.push_back(line.substr(at, c - at));
+      cells.push_back(line.substr(at));
+      ASSERT_EQ(cells.size(), io::logfmt::kShipNavColumns.size());
+      if (row % 2 == 1) cells[4].clear();
+      if (row % 3 == 0) cells[8].clear();
+      for (std::size_t i = 0; i < cells.size(); ++i) text += (i ? "," : "") + cells[i];
+      text += "\n";
+    }
+    in.close();
+    std::ofstream(dir / io::logfmt::kShipNavFile, std::ios::binary) << text;
+  }
+  const Dataset d = io::read_dataset(dir);
+  fs::remove_all(dir);
+  ASSERT_EQ(d.ship_nav.size(), full.ship_nav.size());
+  ASSERT_TRUE(std::isnan(d.ship_nav[1].m.p_W_m.z()));
+  ASSERT_TRUE(std::isnan(d.ship_nav[0].m.heading_rad));
+  const ReplayResult a = run_replay(s.sp, full), b = run_replay(s.sp, d);
+  ASSERT_TRUE(b.scores.has_truth);
+  EXPECT_EQ(b.scores.truth_ticks, a.scores.truth_ticks);
+  EXPECT_EQ(b.scores.gps.updates, a.scores.gps.updates);  // no ship sample lost
+  EXPECT_GT(b.scores.gps.updates, 100);
+  ASSERT_TRUE(b.scores.pos_rmse_NE_m.allFinite());
+  EXPECT_LT(b.scores.pos_rmse_NE_m.norm(), a.scores.pos_rmse_NE_m.norm() + 0.5);
+  EXPECT_LT(b.scores.vel_rmse_NE_mps.norm(), a.scores.vel_rmse_NE_mps.norm() + 0.2);
+  for (const auto& x : b.steps) ASSERT_TRUE(x.step.command_W.allFinite()) << x.step.t_s;
+}
+
+// issue 19 item 4: a ship log that ends long before the replay (here: the first 20 s kept, no
+// camera) is dead-reckoned; replay marks the estimate invalid once its sigma passes
+// estimator.valid_sigma_m (est_valid = 0, empty estimate cells) and scores only the valid ticks.
+TEST(RunReplay, AnEstimateBeyondTheCovarianceBoundIsInvalidAndNotScored) {
+  const SimRun& s = sim_run();
+  Dataset d = io::dataset_from_world(s.rec, &s.out);
+  d.camera.clear();
+  std::erase_if(d.ship_nav, [](const auto& x) { return x.m.t_s > 20.0; });
+  const ReplayResult r = run_replay(s.sp, d);
+  ASSERT_GT(r.steps.back().step.t_s, 40.0);
+  int valid = 0;
+  for (const auto& x : r.steps) {
+    const auto& e = x.step.estimate;
+    const double var = std::max(e.fused.P_p_m2(0, 0), e.fused.P_p_m2(1, 1));
+    if (e.gps.initialised) {
+      ASSERT_EQ(e.valid, var <= s.sp.estimator.valid_sigma_m * s.sp.estimator.valid_sigma_m) << x.step.t_s;
+    }
+    valid += e.valid;
+  }
+  EXPECT_FALSE(r.steps.back().step.estimate.valid);
+  EXPECT_GT(valid, 150);
+  EXPECT_EQ(r.scores.truth_ticks, valid);
+  EXPECT_LT(r.scores.pos_rmse_NE_m.norm(), 100.0);
+  const std::string csv = replay_csv(r);
+  const std::string last = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
+  std::vector<std::string> cells;
+  std::size_t at = 0;
+  for (std::size_t c; (c = last.find(',', at)) != std::string::npos; at = c + 1) cells.push_back(last.substr(at, c - at));
+  ASSERT_GT(cells.size(), 10u);
+  EXPECT_EQ(cells[8], "0");  // est_valid
+  EXPECT_EQ(cells[9], "");   // est_n_m
+}
+
+// issue 19 item 8: a dataset with the ship's GPS/INS alone (what `import nmea` gives) replays the
+// estimator alone and scores what the data allows: GPS NIS and, with truth, the estimate's
+// errors; the controller's numbers are not available. Here from a simulated run's files without
+// uav_nav.csv, detections.csv, commands.csv and events.csv.
+TEST(RunReplay, ShipNavAloneReplaysTheEstimatorAndScoresWhatTheDataAllows) {
+  const SimRun& s = sim_run();
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_replay_test_ship_only";
+  fs::remove_all(dir);
+  io::write_world_dataset(dir, s.rec, s.out, io::DatasetMeta{});
+  for (const auto f : {io::logfmt::kUavNavFile, io::logfmt::kDetectionsFile, io::logfmt::kCommandsFile,
+                       io::logfmt::kEventsFile})
+    fs::remove(dir / f);
+  EXPECT_THROW(io::read_dataset(dir), InputError);  // the default still needs uav_nav.csv
+  const Dataset d = io::read_dataset(dir, io::DatasetNeeds{false, false});
+  fs::remove_all(dir);
+  ASSERT_FALSE(d.has_uav_nav);
+  ASSERT_FALSE(d.has_detections);
+  ASSERT_TRUE(d.has_ship_nav);
+  const ReplayResult r = run_replay(s.sp, d);
+  const Scores& sc = r.scores;
+  EXPECT_TRUE(sc.estimator_only);
+  EXPECT_EQ(sc.mode(), "estimator_only");
+  EXPECT_EQ(sc.gps.updates, static_cast<int>(d.ship_nav.size()) - 1);  // the first initialises
+  EXPECT_EQ(sc.camera.updates, 0);
+  ASSERT_GT(sc.truth_ticks, 100);
+  EXPECT_LT(sc.vel_rmse_NE_mps.norm(), 1.0);
+  EXPECT_LT(sc.pos_rmse_NE_m.norm(), 5.0);
+  // The GPS filter does not depend on the UAV, the camera or the controller: its estimate is the
+  // full replay's, bit for bit, at every tick.
+  const ReplayResult full = run_replay(s.sp, io::dataset_from_world(s.rec, &s.out));
+  ASSERT_EQ(full.steps.size(), r.steps.size());
+  for (std::size_t k = 0; k < r.steps.size(); ++k) {
+    const auto &a = r.steps[k].step.estimate.gps, &b = full.steps[k].step.estimate.gps;
+    ASSERT_EQ(a.initialised, b.initialised) << k;
+    ASSERT_EQ(a.estimate.p_NE_m, b.estimate.p_NE_m) << k;
+    ASSERT_EQ(a.estimate.v_NE_mps, b.estimate.v_NE_mps) << k;
+  }
+  EXPECT_TRUE(std::isnan(sc.time_in_state_s[0]));
+  EXPECT_TRUE(std::isnan(sc.t_landing_state_s));
+  EXPECT_EQ(sc.commands_compared, 0);
+  for (const auto& x : r.steps) ASSERT_EQ(x.step.command_W, Vec4::Zero());  // nothing to steer
+  const std::string j = scores_json({sc});
+  EXPECT_NE(j.find("\"mode\": \"estimator_only\""), std::string::npos);
+  EXPECT_NE(batch_csv({sc, sc}).find(",estimator_only,"), std::string::npos);
+  // The same replay from the in-memory dataset gives the same estimates (the files are exact).
+  Dataset m = io::dataset_from_world(s.rec, &s.out);
+  m.uav_nav.clear();
+  m.camera.clear();
+  m.commands.clear();
+  const ReplayResult rm = run_replay(s.sp, m);
+  ASSERT_EQ(rm.steps.size(), r.steps.size());
+  EXPECT_EQ(rm.scores.pos_rmse_NE_m, sc.pos_rmse_NE_m);
+  // Ours estimates the pad relative to the UAV: without UAV navigation it is refused, saying why.
+  stack::StackParams deck = s.sp;
+  deck.estimator_model = stack::EstimatorModel::Deck;
+  try {
+    run_replay(deck, d);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ffibvs import px4 --uav"), std::string::npos) << e.what();
+  }
 }
 
 // Estimator-only replay (for tuning): the same estimates as the full replay, every update's NIS,

@@ -1,5 +1,5 @@
 // ffibvs import: real flight logs to a dataset directory (lib/io/importers.hpp, docs/import.md).
-//   ffibvs import px4 --uav PREFIX [--ship PREFIX] --out DIR
+//   ffibvs import px4 --uav PREFIX|FILE.ulg [--ship PREFIX|FILE.ulg] --out DIR
 //   ffibvs import nmea FILE --out DIR
 //   ffibvs import detections FILE --out DIR
 // Several imports may fill one directory: DIR/import.json keeps the shared origin and clock.
@@ -123,11 +123,23 @@ std::string touchdown_json(const io::TouchdownLog& t) {
   return j.dump(2) + "\n";
 }
 
+/// meta.json of an imported dataset (docs/log-format.md): the format version, kind "import" and
+/// this ffibvs; no config (replay then uses --config or its defaults). Written with the first
+/// import into a directory; an existing meta.json (a recorded or simulated dataset's) is kept.
+void write_meta(io::OutputDir& out) {
+  if (fs::exists(out.path() / io::logfmt::kMetaFile)) return;
+  nlohmann::json j;
+  j["format_version"] = io::logfmt::kFormatVersion;
+  j["kind"] = "import";
+  j["tool_version"] = FFIBVS_VERSION;
+  out.update(io::logfmt::kMetaFile, j.dump(2) + "\n");
+}
+
 }  // namespace
 
 Verb import_verb() {
   return {"import", [](CLI::App& app) -> std::function<int()> {
-            auto* cmd = app.add_subcommand("import", "Convert flight logs (PX4 ulog2csv, NMEA 0183, detections CSV) "
+            auto* cmd = app.add_subcommand("import", "Convert flight logs (PX4 .ulg or ulog2csv, NMEA 0183, detections CSV) "
                                                      "into a dataset directory (docs/import.md)");
             cmd->require_subcommand(1);
             auto which = std::make_shared<std::string>();
@@ -139,9 +151,11 @@ Verb import_verb() {
               io::StreamFit fit;
             };
             auto px4 = std::make_shared<Px4>();
-            auto* p = cmd->add_subcommand("px4", "PX4 topics as written by pyulog's ulog2csv");
-            p->add_option("--uav", px4->uav, "UAV log prefix: files PREFIX_<topic>_<instance>.csv")->required();
-            p->add_option("--ship", px4->ship, "ship Pixhawk log prefix (the ship's GPS/INS)");
+            auto* p = cmd->add_subcommand("px4", "PX4 logs: a .ulg file, or the topics pyulog's ulog2csv wrote");
+            p->add_option("--uav", px4->uav,
+                          "UAV log: FILE.ulg, or a ulog2csv prefix (files PREFIX_<topic>_<instance>.csv)")
+                ->required();
+            p->add_option("--ship", px4->ship, "ship Pixhawk log (the ship's GPS/INS): FILE.ulg or a ulog2csv prefix");
             p->add_option("--instance", px4->instance, "topic instance")->capture_default_str();
             auto* offset_opt = p->add_option("--ship-clock-offset-s", px4->ship_clock_offset_s,
                                              "ship clock minus UAV clock [s] (default: from GPS time_utc_usec)")
@@ -212,6 +226,7 @@ Verb import_verb() {
                 if (opt.ship_prefix) out.write(io::logfmt::kShipNavFile, io::ship_nav_csv(r.ship_nav, "px4"));
                 if (r.touchdown) out.write(io::logfmt::kTouchdownFile, touchdown_json(*r.touchdown));
                 out.update(kImportFile, io::import_frame_json(frame));
+                write_meta(out);
                 print_stats("px4 uav", r.uav_stats);
                 if (opt.ship_prefix) print_stats("px4 ship", r.ship_stats);
               } else if (*which == "nmea") {
@@ -230,6 +245,7 @@ Verb import_verb() {
                 refit.check(frame, out.path(), files, "nmea");
                 out.write(io::logfmt::kShipNavFile, io::ship_nav_csv(v, "nmea"));
                 out.update(kImportFile, io::import_frame_json(frame));
+                write_meta(out);
                 print_stats("nmea", st);
               } else {
                 const std::vector<std::string> files{std::string(io::logfmt::kDetectionsFile)};
@@ -242,6 +258,7 @@ Verb import_verb() {
                 refit.check(frame, out.path(), files, "detections");
                 out.write(io::logfmt::kDetectionsFile, io::detections_csv(v));
                 out.update(kImportFile, io::import_frame_json(frame));
+                write_meta(out);
                 print_stats("detections", st);
               }
               return kExitOk;
