@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${1:-1000}
 FAULT_RUNS=${2:-100}
-BIN=build/bin/ffibvs
+BIN=${FFIBVS_BIN:-build/bin/ffibvs}
 OUT=reports/ours_vs_paper
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
