@@ -2,6 +2,7 @@
 // configs/ss4_waves.toml (model B).
 //   BM_OneLanding/<model>   one full landing (Rendezvous from the paper's start to touchdown);
 //                           counter realtime_x = simulated seconds per CPU second (one core).
+//   BM_OneLandingOurs       the same with ours' stack (configs/ours_ss4.toml).
 //   BM_OneLandingSundialsVectorOps  model A with SUNDIALS' own (unoptimised) vector kernels:
 //                           the baseline of ffibvs' kernels (sim/internal/serial_vector_ops.hpp).
 //   BM_ShipMotion/<model>   the ship alone over 600 s at 10 Hz: model B (CVODE) against model A.
@@ -62,6 +63,16 @@ void BM_OneLanding(benchmark::State& state) {
   one_landing(state, s.stack, s.world);
 }
 BENCHMARK(BM_OneLanding)->Arg(0)->Arg(1)->ArgName("modelB")->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// Ours (configs/ours_ss4.toml: the paper's world, the deck estimator and the terminal phase) beside
+// BM_OneLanding/modelB:0, the paper's stack on the same world and seeds (issue "Land every time":
+// >= 5000x real time per core).
+const Setup& ours() {
+  static const Setup s = load("ours_ss4.toml");
+  return s;
+}
+void BM_OneLandingOurs(benchmark::State& state) { one_landing(state, ours().stack, ours().world); }
+BENCHMARK(BM_OneLandingOurs)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 // Baseline of BM_OneLanding/modelB:0: the same landings with SUNDIALS' own serial vector kernels
 // (CvodeOptions::fast_vector_ops = false; Debian builds them without optimisation).
