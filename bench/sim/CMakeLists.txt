@@ -9,3 +9,9 @@ add_executable(sim_landings EXCLUDE_FROM_ALL sim_landings.cpp)
 add_dependencies(benchmarks sim_landings)
 target_link_libraries(sim_landings PRIVATE ffibvs_io ffibvs_sim ffibvs_warnings)
 target_compile_definitions(sim_landings PRIVATE FFIBVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# landing_timeline: one landing tick by tick (truth, ours' deck estimate and forecast, the terminal
+# phase's commits and wave-offs) as CSV, for scripts/plots/landing_timeline.py.
+add_executable(landing_timeline EXCLUDE_FROM_ALL landing_timeline.cpp)
+add_dependencies(benchmarks landing_timeline)
+target_link_libraries(landing_timeline PRIVATE ffibvs_io ffibvs_sim ffibvs_warnings)
