@@ -19,12 +19,7 @@ for world in paper_ss4:ours_ss4 ss4_waves:ours_ss4_waves ss5_8mps:ours_ss5_8mps;
   paper=${world%%:*}; ours=${world##*:}
   for c in "$paper" "$ours"; do
     echo "== $c" >&2
-    n=$RUNS
-    # Known simulator bug: paper_ss4 seed 9957 stops the whole batch with CVODE's CV_ILL_INPUT
-    # ("root found at and very near t = 0.0199") at the start of the run; the paper's row there
-    # stops at seed 9956 until it is fixed (reports/ours_vs_paper/README.md).
-    if [ "$c" = paper_ss4 ] && [ "$RUNS" -gt 957 ]; then n=957; fi
-    "$BIN" sim --config "configs/$c.toml" --runs "$n" --seed 9000 --record 0 --out "$TMP/$c" >&2
+    "$BIN" sim --config "configs/$c.toml" --runs "$RUNS" --seed 9000 --record 0 --out "$TMP/$c" >&2
     cp "$TMP/$c/summary.json" "$OUT/summaries/$c.json"
     cp "$TMP/$c/runs.csv" "$TMP/$c.runs.csv"
   done

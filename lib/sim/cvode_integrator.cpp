@@ -224,6 +224,12 @@ AdvanceResult CvodeCore::advance_to(double t_stop, StopMode mode) {
   return r;
 }
 
+void CvodeCore::set_root_directions(const int* directions) {
+  Impl& im = *impl_;
+  std::vector<int> d(directions, directions + im.n_roots);  // CVODE copies it (CVodeSetRootDirection)
+  im.check(CVodeSetRootDirection(im.mem, d.data()), "CVodeSetRootDirection");
+}
+
 void CvodeCore::reinit(double t_s, const double* y) {
   Impl& im = *impl_;
   check::finite("cvode", "t_s", t_s);

@@ -101,6 +101,7 @@ class CvodeCore {
 
   AdvanceResult advance_to(double t_stop_s, StopMode mode);
   void reinit(double t_s, const double* y);
+  void set_root_directions(const int* directions);
   double t_s() const;
   const double* y() const;
   int size() const;
@@ -165,6 +166,18 @@ class Cvode {
       throw std::invalid_argument("Cvode::reinit: state size " + std::to_string(y.size()) +
                                   ", expected " + std::to_string(core_.size()));
     core_.reinit(t_s, y.data());
+  }
+
+  /// Which crossings of each root function stop the integration: -1 falling only, +1 rising only,
+  /// 0 both (CVODE's default; CVodeSetRootDirection, kept across reinit). Crossings in the other
+  /// direction are neither reported nor revisited, which also spares CVODE's check after a root
+  /// return for a g that its own round-off keeps at exactly 0 (CV_ILL_INPUT "root found at and
+  /// very near t").
+  void set_root_directions(std::span<const int> directions) {
+    if (static_cast<int>(directions.size()) != core_.n_roots())
+      throw std::invalid_argument("Cvode::set_root_directions: " + std::to_string(directions.size()) +
+                                  " directions for " + std::to_string(core_.n_roots()) + " root functions");
+    core_.set_root_directions(directions.data());
   }
 
   double t_s() const { return core_.t_s(); }  ///< Current time [s].

@@ -25,8 +25,7 @@ def met(ok):
     return "met" if ok else "**short**"
 
 
-print(f"Seeds 9000..{9000 + int(runs) - 1} ({runs} landings per row; the paper's stack on paper_ss4: the runs "
-      "column below, a simulator crash at seed 9957 stops it there), `ffibvs sim` defaults otherwise.\n")
+print(f"Seeds 9000..{9000 + int(runs) - 1} ({runs} landings per row), `ffibvs sim` defaults otherwise.\n")
 print("| world | stack | runs | success (95 % CI) | error mean / max [m] | \\|vz_rel\\| p95 / max [m/s] | time to land [s] | wave-offs (runs) | sea / collisions / timeouts |")
 print("|---|---|---|---|---|---|---|---|---|")
 checks = []

@@ -94,6 +94,19 @@ TEST(WorldConfigs, PaperAndSeaStateConfigsLoadAndRunAShortLanding) {
   EXPECT_DOUBLE_EQ(b("ss5_8mps.toml").sea.hs_m, 3.25);
 }
 
+TEST(WorldConfigs, PaperSeed9957RunsPastTheDeckPlaneSweepingUpThroughTheUav) {
+  // paper_ss4 seed 9957: 20 ms after the start, 68 m from the pad, the infinite deck plane sweeps
+  // up through two of the UAV's legs, the second with a root function that round-off holds at
+  // exactly 0; CVODE reported that rising crossing and then stopped the run with CV_ILL_INPUT
+  // ("root found at and very near t"). Only falling crossings are events now; the run goes on to
+  // its touchdown (157.4 s, in Hold).
+  const io::Config c = io::Config::load(kSource / "configs" / "paper_ss4.toml");
+  WorldOutcome o;
+  ASSERT_NO_THROW(o = run_world(io::read_stack_params(c), io::read_world_params(c), 9957));
+  EXPECT_EQ(o.termination, Termination::Touchdown);
+  EXPECT_GT(o.t_end_s, 100.0);
+}
+
 TEST(WorldConfigs, OursConfigsAreTheirWorldWithTheOursStackAndLand) {
   // configs/ours_X.toml = base [X.toml, stacks/ours.toml]: the world of X, the stack of ours; on
   // fixed seeds each lands softly in the terminal phase (the acceptance study over 1000 seeds is

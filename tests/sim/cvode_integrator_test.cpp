@@ -166,6 +166,36 @@ INSTANTIATE_TEST_SUITE_P(AdamsAndBdf, CvodeMethods,
                                                                     : std::string("Bdf");
                          });
 
+TEST(Cvode, RootDirectionsReportOnlyTheChosenCrossingsAndLeaveTheSolutionAsItIs) {
+  // x = level crossed both ways; with direction -1 only the falling crossings stop the
+  // integration, at the same times as without, and the solution at every tick is the same bits.
+  OscillatorWithRoot osc;
+  CvodeOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  Cvode<OscillatorWithRoot> both(osc, std::array<double, 2>{0.0, 0.0}, 0.0, o);
+  Cvode<OscillatorWithRoot> falling(osc, std::array<double, 2>{0.0, 0.0}, 0.0, o);
+  falling.set_root_directions(std::array<int, 1>{-1});
+  std::vector<double> falls_both, falls_only;
+  int rises = 0;
+  for (int k = 1; k <= 400; ++k) {
+    const double t = k * 0.1;
+    for (AdvanceResult r; (r = both.advance_to(t)).root_found;) {
+      if (both.roots_found()[0] < 0) falls_both.push_back(r.t_s);
+      else ++rises;
+    }
+    for (AdvanceResult r; (r = falling.advance_to(t)).root_found;) {
+      EXPECT_EQ(falling.roots_found()[0], -1);
+      falls_only.push_back(r.t_s);
+    }
+    ASSERT_EQ(both.y()[0], falling.y()[0]) << t;
+  }
+  EXPECT_GE(rises, 3);
+  ASSERT_EQ(falls_only.size(), falls_both.size());
+  for (std::size_t i = 0; i < falls_only.size(); ++i) EXPECT_NEAR(falls_only[i], falls_both[i], 1e-9);
+  EXPECT_THROW(falling.set_root_directions(std::array<int, 2>{-1, -1}), std::invalid_argument);
+}
+
 /// Records the latest time at which the right-hand side was evaluated.
 struct Recording : ForcedOscillator {
   mutable double t_max = -1.0;
