@@ -1,6 +1,7 @@
 #include "replay/replay.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "core/error.hpp"
@@ -77,6 +78,109 @@ class TruthCursor {
   const std::vector<io::TruthRow>& t_;
   std::size_t i_ = 0;
 };
+
+/// The truth's pad down position [m] and deck roll, pitch [rad] at t_s (linear interpolation
+/// between rows, exact at a row's time); false outside the rows (kTickMatch_s tolerance).
+struct DeckTruth {
+  double d_m = 0.0, vd_mps = 0.0, roll_rad = 0.0, pitch_rad = 0.0;
+};
+bool deck_truth_at(const std::vector<io::TruthRow>& t, double t_s, DeckTruth& out) {
+  if (t.empty() || t_s < t.front().t_s - kTickMatch_s || t_s > t.back().t_s + kTickMatch_s) return false;
+  const auto it = std::lower_bound(t.begin(), t.end(), t_s, [](const io::TruthRow& r, double x) { return r.t_s < x; });
+  const auto take = [&out](const io::TruthRow& r) {
+    out = {r.p_W_pad_m.z(), r.v_W_pad_mps.z(), r.deck_attitude_rad.roll, r.deck_attitude_rad.pitch};
+  };
+  if (it == t.end()) {
+    take(t.back());
+    return true;
+  }
+  if (it == t.begin() || std::abs(it->t_s - t_s) <= 1e-12) {
+    take(*it);
+    return true;
+  }
+  const io::TruthRow& a = *(it - 1);
+  const io::TruthRow& b = *it;
+  const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
+  const auto lerp = [f](double x, double y) { return x + f * (y - x); };
+  const auto lerp_angle = [f](double x, double y) { return x + f * wrap_pi(y - x); };
+  out = {lerp(a.p_W_pad_m.z(), b.p_W_pad_m.z()), lerp(a.v_W_pad_mps.z(), b.v_W_pad_mps.z()),
+         lerp_angle(a.deck_attitude_rad.roll, b.deck_attitude_rad.roll),
+         lerp_angle(a.deck_attitude_rad.pitch, b.deck_attitude_rad.pitch)};
+  return true;
+}
+
+/// Deck scores (Scores::deck_*) of replayed steps against d.truth (docs/replay.md).
+void score_deck(const std::vector<ReplayStep>& steps, const Dataset& d, const ReplayOptions& o, Scores& s) {
+  for (const ReplayStep& r : steps) s.deck_active = s.deck_active || r.step.deck_active;
+  constexpr std::size_t kH = kDeckForecastHorizons_s.size();
+  for (std::size_t i = 0; i < kH; ++i) s.deck_forecast[i].h_s = kDeckForecastHorizons_s[i];
+  if (!s.deck_active || d.truth.empty() || steps.empty()) return;
+  s.deck_has_truth = true;
+  const double t_last = steps.back().step.t_s;
+  std::array<double, kH> se{}, se_pers{}, se_cv{}, sig_sum{};
+  std::array<int, kH> n{}, covered{};
+  double se_roll = 0.0, se_pitch = 0.0, se_vd = 0.0, nees_vd = 0.0;
+  int n_vd = 0, n_vd_nees = 0, vd_in = 0;
+  const auto band1 = chi_square_band(1, o.band_probability);
+  for (const ReplayStep& r : steps) {
+    const stack::StackStep& st = r.step;
+    if (!st.deck_active) continue;
+    const estimation::DeckEstimate& e = st.deck;
+    DeckTruth now;
+    if (!deck_truth_at(d.truth, st.t_s, now)) continue;
+    if (e.attitude_valid) {
+      ++s.deck_attitude_ticks;
+      se_roll += std::pow(wrap_pi(e.roll_rad - now.roll_rad), 2);
+      se_pitch += std::pow(wrap_pi(e.pitch_rad - now.pitch_rad), 2);
+    }
+    if (e.valid) {
+      const double err = e.vd_pad_mps - now.vd_mps;
+      se_vd += err * err;
+      ++n_vd;
+      if (e.var_vd_m2s2 > 0.0) {
+        const double nees = err * err / e.var_vd_m2s2;
+        nees_vd += nees;
+        ++n_vd_nees;
+        vd_in += nees >= band1[0] && nees <= band1[1];
+      }
+    }
+    for (std::size_t i = 0; i < kH; ++i) {
+      const double h = kDeckForecastHorizons_s[i];
+      const estimation::DeckForecast& f = r.deck_forecast[i];
+      DeckTruth later;
+      if (!f.valid || st.t_s + h > t_last + kTickMatch_s || !deck_truth_at(d.truth, st.t_s + h, later)) continue;
+      const double truth_disp = later.d_m - now.d_m;
+      const double err = (f.d_pad_m - e.d_pad_m) - truth_disp;
+      const double sigma = std::sqrt(std::max(0.0, f.sigma_d_m * f.sigma_d_m - e.var_d_m2));
+      se[i] += err * err;
+      se_pers[i] += truth_disp * truth_disp;
+      se_cv[i] += std::pow(e.vd_pad_mps * h - truth_disp, 2);
+      sig_sum[i] += sigma;
+      covered[i] += std::abs(err) <= 1.96 * sigma;
+      ++n[i];
+    }
+  }
+  for (std::size_t i = 0; i < kH; ++i) {
+    DeckForecastScore& f = s.deck_forecast[i];
+    f.ticks = n[i];
+    if (n[i] == 0) continue;
+    f.rmse_m = std::sqrt(se[i] / n[i]);
+    f.persistence_rmse_m = std::sqrt(se_pers[i] / n[i]);
+    f.const_velocity_rmse_m = std::sqrt(se_cv[i] / n[i]);
+    f.coverage_95 = static_cast<double>(covered[i]) / n[i];
+    f.sigma_mean_m = sig_sum[i] / n[i];
+  }
+  if (s.deck_attitude_ticks > 0) {
+    s.deck_roll_rmse_deg = rad2deg(std::sqrt(se_roll / s.deck_attitude_ticks));
+    s.deck_pitch_rmse_deg = rad2deg(std::sqrt(se_pitch / s.deck_attitude_ticks));
+  }
+  s.deck_vd_ticks = n_vd;
+  if (n_vd > 0) s.deck_vd_rmse_mps = std::sqrt(se_vd / n_vd);
+  if (n_vd_nees > 0) {
+    s.deck_vd_nees_mean = nees_vd / n_vd_nees;
+    s.deck_vd_nees_in_band_fraction = static_cast<double>(vd_in) / n_vd_nees;
+  }
+}
 
 /// Logged command at a tick (matched within kTickMatch_s).
 class CommandCursor {
@@ -168,7 +272,7 @@ void replay_loop(const stack::StackParams& params, const Dataset& d, const Repla
     const stack::StackStep st = stack.step(t);
     Vec2 p = Vec2::Zero(), v = Vec2::Zero();
     const bool has_truth = truth.at(t, p, v);
-    on_step(st, has_truth, p, v, cmds.at(t));
+    on_step(st, has_truth, p, v, cmds.at(t), stack);
   }
 }
 
@@ -269,7 +373,7 @@ ReplayResult run_replay(const stack::StackParams& params, const Dataset& d, cons
   res.steps.reserve(ticks.size());
   replay_loop(params, d, o, ticks,
               [&](const stack::StackStep& st, bool has_truth, const Vec2& p, const Vec2& v,
-                  const io::LoggedCommand* logged) {
+                  const io::LoggedCommand* logged, const stack::LandingStack& stk) {
                 ReplayStep r;
                 r.step = st;
                 r.has_truth = has_truth;
@@ -280,6 +384,9 @@ ReplayResult run_replay(const stack::StackParams& params, const Dataset& d, cons
                   r.logged_command_W = logged->command_W;
                   r.logged_state = logged->state;
                 }
+                if (st.deck_active)
+                  for (std::size_t i = 0; i < kDeckForecastHorizons_s.size(); ++i)
+                    r.deck_forecast[i] = stk.deck_estimator().forecast(kDeckForecastHorizons_s[i]);
                 res.steps.push_back(r);
               });
   res.scores = score_steps(res.steps, d, o);
@@ -369,6 +476,7 @@ Scores score_steps(const std::vector<ReplayStep>& steps, const Dataset& d, const
     s.t_touchdown_s = d.touchdown->t_s;
     s.touchdown_error_m = d.touchdown->error_m;
   }
+  score_deck(steps, d, o, s);
   return s;
 }
 
@@ -385,7 +493,7 @@ EstimatorReplay run_estimator_only(const stack::StackParams& params,
   tr.band = chi_square_band(4, o.band_probability);
   replay_loop(p, d, o, ticks,
               [&](const stack::StackStep& st, bool has_truth, const Vec2& pt, const Vec2& vt,
-                  const io::LoggedCommand*) {
+                  const io::LoggedCommand*, const stack::LandingStack&) {
                 const auto& e = st.estimate;
                 if (std::isfinite(e.gps.nis)) res.gps_nis.push_back({st.t_s, e.gps.nis, e.gps.nis_dof, e.gps.gated});
                 if (std::isfinite(e.camera.nis))

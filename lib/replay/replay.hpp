@@ -62,6 +62,30 @@ struct NisScore {
   double in_band_fraction = std::nan("");  ///< Share of NIS values inside [band_lo, band_hi].
 };
 
+/// Horizons at which replay scores the deck estimator's forecast [s] (scores.json
+/// `deck_forecast.h1`, `h2`, `h3`).
+inline constexpr std::array<double, 3> kDeckForecastHorizons_s{1.0, 2.0, 3.0};
+
+/// The deck forecast's error at one horizon h against truth (docs/replay.md). What is scored is
+/// the pad's heave displacement over the horizon, d(t + h) - d(t) (W down, metres), not its
+/// absolute down position: the estimate's absolute down position carries the GPS receivers'
+/// common, slowly varying error, which is no error of the forecast and would swamp it. The
+/// forecast's displacement is DeckForecast::d_pad_m - DeckEstimate::d_pad_m, the truth's
+/// truth.d(t + h) - truth.d(t). Scored ticks: the deck estimator ran, its forecast at h is
+/// valid, and truth exists at t and at t + h with t + h no later than the last tick. NaN: none.
+struct DeckForecastScore {
+  double h_s = 0.0;                   ///< the horizon [s]
+  int ticks = 0;                      ///< scored ticks
+  double rmse_m = std::nan("");       ///< RMSE of the forecast displacement [m]
+  double persistence_rmse_m = std::nan("");      ///< of the h = 0 forecast (displacement 0) [m]
+  double const_velocity_rmse_m = std::nan("");   ///< of vd(t) * h, vd the estimate at t [m]
+  /// Share of scored ticks with |forecast - truth| <= 1.96 sigma, sigma the forecast's own
+  /// displacement standard deviation sqrt(sigma_d^2 - var_d) (DeckForecast::sigma_d_m without
+  /// the now-estimate's variance, which cancels in a displacement) [-].
+  double coverage_95 = std::nan("");
+  double sigma_mean_m = std::nan("");  ///< mean of that sigma over the scored ticks [m]
+};
+
 /// Everything replay measures (docs/replay.md defines each number). NaN: not available.
 struct Scores {
   std::string name;             ///< Dataset name.
@@ -103,6 +127,23 @@ struct Scores {
   Vec4 command_max_abs_diff = Vec4::Constant(std::nan(""));  ///< Max |diff| per component.
   Vec4 command_rms_diff = Vec4::Constant(std::nan(""));      ///< RMS diff per component.
   int state_mismatches = 0;       ///< Ticks whose replayed state differs from the logged one.
+
+  // Ours (estimator.model = "deck"), with truth; NaN / 0 otherwise:
+  bool deck_active = false;       ///< The deck estimator ran (StackStep::deck_active at a tick).
+  bool deck_has_truth = false;    ///< deck_active and the log has truth rows: deck scores computed.
+  /// Forecast scores at kDeckForecastHorizons_s (see DeckForecastScore).
+  std::array<DeckForecastScore, kDeckForecastHorizons_s.size()> deck_forecast{};
+  /// Deck roll and pitch estimate (DeckEstimate) minus truth (truth.csv deck attitude), over
+  /// ticks where DeckEstimate::attitude_valid and truth exists: count and RMSE [deg].
+  int deck_attitude_ticks = 0;
+  double deck_roll_rmse_deg = std::nan(""), deck_pitch_rmse_deg = std::nan("");
+  /// The pad's down velocity estimate (DeckEstimate::vd_pad_mps) against truth over ticks where
+  /// the deck estimate is valid: count, RMSE [m/s], mean NEES (1 dof, with var_vd_m2s2) and the
+  /// share inside the two-sided chi-square(1) band (ReplayOptions::band_probability).
+  int deck_vd_ticks = 0;
+  double deck_vd_rmse_mps = std::nan("");
+  double deck_vd_nees_mean = std::nan("");
+  double deck_vd_nees_in_band_fraction = std::nan("");
 };
 
 /// One replayed tick: the stack's decision plus the truth it is scored against.
@@ -115,6 +156,9 @@ struct ReplayStep {
   Vec4 logged_command_W = Vec4::Constant(std::nan(""));
   bool has_logged = false;                                  ///< The log has this tick.
   mission::State logged_state = mission::State::Rendezvous;  ///< Its logged state.
+  /// Ours: the deck estimator's forecast at t + kDeckForecastHorizons_s[i], asked right after
+  /// this tick's step (meaningful when step.deck_active; DeckForecast::valid otherwise false).
+  std::array<estimation::DeckForecast, kDeckForecastHorizons_s.size()> deck_forecast{};
 };
 
 /// The replay of one dataset.
@@ -131,7 +175,8 @@ ReplayResult run_replay(const stack::StackParams& params, const Dataset& d,
                         const ReplayOptions& options = {});
 
 /// Scores of replayed steps (run_replay calls it; exposed to score hand-made steps): every
-/// number of Scores from `steps` alone, plus the logged touchdown of `d` and d's name and mode.
+/// number of Scores from `steps` alone, plus the logged touchdown of `d`, d's name and mode, and
+/// d.truth for the deck scores (the truth at t + h of a forecast).
 Scores score_steps(const std::vector<ReplayStep>& steps, const Dataset& d, const ReplayOptions& options = {});
 
 /// The control tick times replay uses for `d` under `options` [s].

@@ -40,6 +40,39 @@ nlohmann::json nis_json(const NisScore& n) {
           {"in_band_fraction", json_number(n.in_band_fraction)}};
 }
 
+/// The deck estimator's scores (keys deck_forecast, deck_attitude_rmse_deg, deck_vd; null
+/// without truth). Only for a replay that ran the deck estimator.
+nlohmann::json deck_json(const Scores& s) {
+  nlohmann::json j;
+  if (!s.deck_has_truth) {
+    j["deck_forecast"] = nullptr;
+    j["deck_attitude_rmse_deg"] = nullptr;
+    j["deck_vd"] = nullptr;
+    return j;
+  }
+  nlohmann::json fc;
+  for (std::size_t i = 0; i < s.deck_forecast.size(); ++i) {
+    const DeckForecastScore& f = s.deck_forecast[i];
+    fc["h" + std::to_string(std::lround(f.h_s))] = {{"h_s", f.h_s},
+                                       {"ticks", f.ticks},
+                                       {"rmse_m", json_number(f.rmse_m)},
+                                       {"persistence_rmse_m", json_number(f.persistence_rmse_m)},
+                                       {"const_velocity_rmse_m", json_number(f.const_velocity_rmse_m)},
+                                       {"coverage_95", json_number(f.coverage_95)},
+                                       {"sigma_mean_m", json_number(f.sigma_mean_m)}};
+  }
+  j["deck_forecast"] = fc;
+  j["deck_attitude_rmse_deg"] = {{"ticks", s.deck_attitude_ticks},
+                                 {"roll", json_number(s.deck_roll_rmse_deg)},
+                                 {"pitch", json_number(s.deck_pitch_rmse_deg)}};
+  j["deck_vd"] = {{"ticks", s.deck_vd_ticks},
+                  {"rmse_mps", json_number(s.deck_vd_rmse_mps)},
+                  {"nees_mean", json_number(s.deck_vd_nees_mean)},
+                  {"nees_dof", 1},
+                  {"nees_in_band_fraction", json_number(s.deck_vd_nees_in_band_fraction)}};
+  return j;
+}
+
 nlohmann::json one_json(const Scores& s) {
   nlohmann::json j;
   j["name"] = s.name;
@@ -81,6 +114,7 @@ nlohmann::json one_json(const Scores& s) {
   j["command_max_abs_diff"] = mx;
   j["command_rms_diff"] = rms;
   j["state_mismatches"] = s.state_mismatches;
+  if (s.deck_active) j.update(deck_json(s));  // the paper's stack: no deck keys at all
   return j;
 }
 

@@ -138,6 +138,9 @@ class LandingStack {
   void start_in(double t_s, mission::State state) { machine_.reset(t_s, state); }
 
   const StackParams& params() const { return p_; }
+  /// Ours: the deck estimator (meaningful when params().estimator_model == Deck; replay asks
+  /// it for forecasts after step(), lib/replay). Read-only.
+  const estimation::DeckEstimator& deck_estimator() const { return deck_; }
   /// Desired square side of a level in the virtual image [px].
   double desired_side_px(int level) const { return desired_side_px_[static_cast<std::size_t>(level - 1)]; }
 

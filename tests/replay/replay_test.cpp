@@ -8,9 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "io/config.hpp"
 #include "io/dataset_reader.hpp"
 #include "io/dataset_writer.hpp"
 #include "io/log_format.hpp"
+#include "io/params_io.hpp"
+#include "io/world_io.hpp"
 #include "replay/replay.hpp"
 #include "replay/replay_io.hpp"
 #include "sim/world.hpp"
@@ -409,6 +412,47 @@ TEST(ReplayCsv, HeaderAndRowWidth) {
             io::logfmt::kReplayColumns.size());
   const std::string row = csv.substr(first.size() + 1, csv.find('\n', first.size() + 1) - first.size() - 1);
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), std::count(first.begin(), first.end(), ','));
+}
+
+// Ours (configs/ours_ss4.toml: the deck estimator on the paper's world), one simulated landing
+// replayed from its record: the deck keys are scored against the sim's truth, and the forecast
+// beats the baselines at h = 2 s; the paper's stack on the same log has no deck keys.
+TEST(RunReplay, OursSs4LandingScoresTheDeckForecastAgainstTruth) {
+  const io::Config c = io::Config::load(fs::path(FFIBVS_SOURCE_DIR) / "configs" / "ours_ss4.toml");
+  const stack::StackParams sp = io::read_stack_params(c);
+  const sim::WorldParams wp = io::read_world_params(c);
+  ASSERT_EQ(sp.estimator_model, stack::EstimatorModel::Deck);
+  sim::WorldRecord rec;
+  const sim::WorldOutcome out = sim::run_world(sp, wp, 9000, &rec);
+  const Dataset d = io::dataset_from_world(rec, &out, "ours_ss4_9000");
+  const ReplayResult r = run_replay(sp, d);
+  const Scores& s = r.scores;
+  ASSERT_TRUE(s.deck_active);
+  ASSERT_TRUE(s.deck_has_truth);
+  for (std::size_t i = 0; i < kDeckForecastHorizons_s.size(); ++i) {
+    SCOPED_TRACE(i);
+    const DeckForecastScore& f = s.deck_forecast[i];
+    EXPECT_GT(f.ticks, 100);
+    EXPECT_GT(f.rmse_m, 0.0);
+    EXPECT_LT(f.rmse_m, f.persistence_rmse_m);  // the forecast knows more than "no motion"
+    EXPECT_GE(f.coverage_95, 0.0);
+    EXPECT_LE(f.coverage_95, 1.0);
+    if (i > 0) EXPECT_GT(f.ticks, 0);
+  }
+  EXPECT_LT(s.deck_forecast[1].rmse_m, s.deck_forecast[1].const_velocity_rmse_m);
+  // The horizons shrink the scored set (t + h inside the log).
+  EXPECT_GT(s.deck_forecast[0].ticks, s.deck_forecast[2].ticks);
+  EXPECT_GT(s.deck_attitude_ticks, 100);
+  EXPECT_LT(s.deck_roll_rmse_deg, 1.0);
+  EXPECT_LT(s.deck_pitch_rmse_deg, 1.0);
+  EXPECT_GT(s.deck_vd_ticks, 100);
+  EXPECT_LT(s.deck_vd_rmse_mps, 0.2);
+  const std::string j = scores_json({s});
+  EXPECT_NE(j.find("\"deck_forecast\": {"), std::string::npos);
+  // The same log through the paper's stack: no deck estimator, no deck keys.
+  const Scores paper = run_replay(stack::StackParams{}, d).scores;
+  EXPECT_FALSE(paper.deck_active);
+  EXPECT_EQ(scores_json({paper}).find("deck_"), std::string::npos);
 }
 
 }  // namespace

@@ -144,3 +144,125 @@ TEST(ScoreSteps, CameraOnlyAndNoTruth) {
 
 }  // namespace
 }  // namespace ffibvs::replay
+
+// ---------------------------------------------------------------------------------------------
+// Deck scores (issue 18 item 4) on a hand-made log whose answer is known by hand.
+
+namespace deck_hand {
+constexpr double kV = 0.5;            // the deck sinks at a constant 0.5 m/s (down +)
+constexpr double kOffset_m = 3.0;     // the estimate's absolute down error (a GPS common error)
+constexpr double kSigma_m = 0.1;      // the forecast's own displacement sigma
+constexpr double kVarD_m2 = 4.0;      // the now-estimate's down variance
+double d_true(double t) { return 2.0 + kV * t; }
+double roll_true(double t) { return 0.1 - 0.02 * t; }
+double pitch_true(double t) { return 0.01 * t; }
+
+// Truth rows every 0.2 s from 0 to 8 s (beyond the last tick: t + h past 5 s must not be scored).
+Dataset dataset() {
+  Dataset d;
+  d.name = "deck_hand";
+  d.has_ship_nav = true;
+  d.ship_nav.push_back({});
+  d.uav_nav.push_back({});
+  for (int k = 0; k <= 40; ++k) {
+    io::TruthRow r;
+    r.t_s = 0.2 * k;
+    r.p_W_pad_m = Vec3(0.0, 0.0, d_true(r.t_s));
+    r.v_W_pad_mps = Vec3(0.0, 0.0, kV);
+    r.deck_attitude_rad.roll = roll_true(r.t_s);
+    r.deck_attitude_rad.pitch = pitch_true(r.t_s);
+    d.truth.push_back(r);
+  }
+  return d;
+}
+
+// 51 ticks at 0.1 s (0..5 s). Estimate: d + 3 m, vd exact; forecast displacement v h plus an error
+// of +0.1 m at even ticks (inside 1.96 sigma = 0.196 m) and -0.3 m at odd ones (outside); tick 5
+// has no valid forecast; attitude valid for k < 30 with errors +1 deg roll, -2 deg pitch, then
+// +10 deg while not valid (not scored).
+std::vector<ReplayStep> steps() {
+  std::vector<ReplayStep> v(51);
+  for (int k = 0; k <= 50; ++k) {
+    ReplayStep& r = v[static_cast<std::size_t>(k)];
+    const double t = 0.1 * k;
+    r.step.t_s = t;
+    r.step.deck_active = true;
+    auto& e = r.step.deck;
+    e.t_s = t;
+    e.valid = true;
+    e.d_pad_m = d_true(t) + kOffset_m;
+    e.vd_pad_mps = kV;
+    e.var_d_m2 = kVarD_m2;
+    e.var_vd_m2s2 = 0.01;
+    e.attitude_valid = k < 30;
+    const double att_err = e.attitude_valid ? 1.0 : 10.0;
+    e.roll_rad = roll_true(t) + deg2rad(att_err);
+    e.pitch_rad = pitch_true(t) - deg2rad(2.0 * att_err);
+    for (std::size_t i = 0; i < kDeckForecastHorizons_s.size(); ++i) {
+      const double h = kDeckForecastHorizons_s[i];
+      estimation::DeckForecast& f = r.deck_forecast[i];
+      f.valid = k != 5;
+      f.h_s = h;
+      f.d_pad_m = e.d_pad_m + kV * h + (k % 2 == 0 ? 0.1 : -0.3);
+      f.sigma_d_m = std::sqrt(kVarD_m2 + kSigma_m * kSigma_m);
+    }
+  }
+  return v;
+}
+}  // namespace deck_hand
+
+TEST(ScoreSteps, DeckForecastAndAttitudeOnAConstantSpeedDeck) {
+  const Scores s = score_steps(deck_hand::steps(), deck_hand::dataset());
+  EXPECT_TRUE(s.deck_active);
+  EXPECT_TRUE(s.deck_has_truth);
+  // Scored ticks k with t_k + h <= 5 s, k != 5: h = 1: k = 0..40 (21 even, 19 odd without k = 5);
+  // h = 2: k = 0..30 (16 even, 14 odd); h = 3: k = 0..20 (11 even, 9 odd).
+  const int even[3] = {21, 16, 11}, odd[3] = {19, 14, 9};
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    const DeckForecastScore& f = s.deck_forecast[static_cast<std::size_t>(i)];
+    const double h = i + 1.0;
+    const int n = even[i] + odd[i];
+    EXPECT_DOUBLE_EQ(f.h_s, h);
+    EXPECT_EQ(f.ticks, n);
+    // The 3 m absolute offset cancels in the displacement: only the +0.1 / -0.3 errors remain.
+    EXPECT_NEAR(f.rmse_m, std::sqrt((even[i] * 0.01 + odd[i] * 0.09) / n), 1e-9);
+    EXPECT_NEAR(f.persistence_rmse_m, deck_hand::kV * h, 1e-9);  // displacement 0: error v h
+    EXPECT_NEAR(f.const_velocity_rmse_m, 0.0, 1e-9);             // vd h is exact
+    EXPECT_NEAR(f.coverage_95, static_cast<double>(even[i]) / n, 1e-12);
+    EXPECT_NEAR(f.sigma_mean_m, deck_hand::kSigma_m, 1e-9);      // var_d taken out
+  }
+  EXPECT_EQ(s.deck_attitude_ticks, 30);
+  EXPECT_NEAR(s.deck_roll_rmse_deg, 1.0, 1e-9);
+  EXPECT_NEAR(s.deck_pitch_rmse_deg, 2.0, 1e-9);
+  EXPECT_EQ(s.deck_vd_ticks, 51);
+  EXPECT_NEAR(s.deck_vd_rmse_mps, 0.0, 1e-12);
+  EXPECT_NEAR(s.deck_vd_nees_mean, 0.0, 1e-12);
+
+  const std::string j = scores_json({s});
+  EXPECT_NE(j.find("\"deck_forecast\": {"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"h2\": {"), std::string::npos);
+  EXPECT_NE(j.find("\"const_velocity_rmse_m\": 0"), std::string::npos);
+  EXPECT_NE(j.find("\"deck_attitude_rmse_deg\": {"), std::string::npos);
+}
+
+TEST(ScoreSteps, DeckKeysAbsentForThePaperStackAndNullWithoutTruth) {
+  // The paper's stack (deck_active false): no deck key at all (its scores.json is unchanged).
+  std::vector<ReplayStep> paper = deck_hand::steps();
+  for (auto& r : paper) r.step.deck_active = false;
+  const Scores p = score_steps(paper, deck_hand::dataset());
+  EXPECT_FALSE(p.deck_active);
+  EXPECT_EQ(p.deck_forecast[1].ticks, 0);
+  EXPECT_TRUE(std::isnan(p.deck_forecast[1].rmse_m));
+  EXPECT_EQ(scores_json({p}).find("deck_"), std::string::npos);
+  // The deck estimator without truth: the keys are there and null.
+  Dataset no_truth = deck_hand::dataset();
+  no_truth.truth.clear();
+  const Scores n = score_steps(deck_hand::steps(), no_truth);
+  EXPECT_TRUE(n.deck_active);
+  EXPECT_FALSE(n.deck_has_truth);
+  EXPECT_TRUE(std::isnan(n.deck_roll_rmse_deg));
+  const std::string j = scores_json({n});
+  EXPECT_NE(j.find("\"deck_forecast\": null"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"deck_attitude_rmse_deg\": null"), std::string::npos);
+}
