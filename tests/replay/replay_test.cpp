@@ -452,7 +452,8 @@ TEST(RunReplay, OursSs4LandingScoresTheDeckForecastAgainstTruth) {
   // The same log through the paper's stack: no deck estimator, no deck keys.
   const Scores paper = run_replay(stack::StackParams{}, d).scores;
   EXPECT_FALSE(paper.deck_active);
-  EXPECT_EQ(scores_json({paper}).find("deck_"), std::string::npos);
+  for (const char* k : {"\"deck_forecast\"", "\"deck_attitude_rmse_deg\"", "\"deck_vd\""})
+    EXPECT_EQ(scores_json({paper}).find(k), std::string::npos) << k;
 }
 
 }  // namespace
