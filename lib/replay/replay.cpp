@@ -79,11 +79,12 @@ class TruthCursor {
   std::size_t i_ = 0;
 };
 
-/// The truth's pad down position [m] and deck roll, pitch [rad] at t_s (linear interpolation
-/// between rows, exact at a row's time); false outside the rows (kTickMatch_s tolerance).
+/// The truth's pad down position [m], down velocity [m/s] and deck roll, pitch [rad] (W, NED).
 struct DeckTruth {
   double d_m = 0.0, vd_mps = 0.0, roll_rad = 0.0, pitch_rad = 0.0;
 };
+/// DeckTruth at t_s from truth rows in time order (linear interpolation between rows, angles
+/// along the shorter arc, exact at a row's time); false outside the rows (kTickMatch_s tolerance).
 bool deck_truth_at(const std::vector<io::TruthRow>& t, double t_s, DeckTruth& out) {
   if (t.empty() || t_s < t.front().t_s - kTickMatch_s || t_s > t.back().t_s + kTickMatch_s) return false;
   const auto it = std::lower_bound(t.begin(), t.end(), t_s, [](const io::TruthRow& r, double x) { return r.t_s < x; });

@@ -435,16 +435,17 @@ TEST(RunReplay, OursSs4LandingScoresTheDeckForecastAgainstTruth) {
     EXPECT_GT(f.ticks, 100);
     EXPECT_GT(f.rmse_m, 0.0);
     EXPECT_LT(f.rmse_m, f.persistence_rmse_m);  // the forecast knows more than "no motion"
-    EXPECT_GE(f.coverage_95, 0.0);
+    EXPECT_GE(f.coverage_95, 0.8);  // a 95 % interval near its name (0.97 / 0.98 / 0.96 here)
     EXPECT_LE(f.coverage_95, 1.0);
-    if (i > 0) EXPECT_GT(f.ticks, 0);
   }
-  EXPECT_LT(s.deck_forecast[1].rmse_m, s.deck_forecast[1].const_velocity_rmse_m);
+  // Issue 18's target on model A: at 2 s at most 0.3 x the constant-velocity baseline (0.08 here).
+  EXPECT_LT(s.deck_forecast[1].rmse_m, 0.3 * s.deck_forecast[1].const_velocity_rmse_m);
   // The horizons shrink the scored set (t + h inside the log).
   EXPECT_GT(s.deck_forecast[0].ticks, s.deck_forecast[2].ticks);
   EXPECT_GT(s.deck_attitude_ticks, 100);
-  EXPECT_LT(s.deck_roll_rmse_deg, 1.0);
-  EXPECT_LT(s.deck_pitch_rmse_deg, 1.0);
+  // With the INS/MRU attitude (in memory: dataset_from_world keeps it): 0.07 / 0.10 deg here.
+  EXPECT_LT(s.deck_roll_rmse_deg, 0.5);
+  EXPECT_LT(s.deck_pitch_rmse_deg, 0.5);
   EXPECT_GT(s.deck_vd_ticks, 100);
   EXPECT_LT(s.deck_vd_rmse_mps, 0.2);
   const std::string j = scores_json({s});
