@@ -19,6 +19,8 @@ inline constexpr double kPosition_m = 2e7;    ///< |n|, |e| of a local position 
 inline constexpr double kDown_m = 1e5;        ///< |d| of a position [m]
 inline constexpr double kSpeed_mps = 340.0;   ///< |velocity component| [m/s] (ships and multirotors are subsonic)
 inline constexpr double kAngle_rad = 1e3;     ///< |angle| [rad] (an unwrapped yaw may count turns)
+/// |deck roll| and |deck pitch| (ZYX) of an INS/MRU [rad]: a deck tilted beyond 90 degrees is no deck
+inline constexpr double kTilt_rad = 1.5707963267948966;
 inline constexpr double kRate_radps = 100.0;  ///< |angular rate| [rad/s] (16 turns a second)
 inline constexpr double kPixel_px = 1e5;      ///< |image coordinate| [px]
 inline constexpr double kLatency_s = 10.0;    ///< a reception delay or clock latency [s], in [0, this]

@@ -67,7 +67,16 @@ template <class R> double speed(const R& r, std::size_t c, CellRule rule = CellR
 }
 
 void read_ship_nav(const fs::path& file, Dataset& d) {
-  CsvReader<logfmt::kShipNavColumns.size()> r(file, logfmt::kShipNavColumns);
+  // The trailing INS columns (roll_rad, pitch_rad) may be absent; the others are required.
+  CsvReader<logfmt::kShipNavColumns.size()> r(file, logfmt::kShipNavColumns, false, true);
+  for (std::size_t c = 0; c < logfmt::kShipNavRequiredColumns; ++c)
+    if (!r.has_column(c)) throw CsvError(file.string(), 1, std::string(logfmt::kShipNavColumns[c]), "missing column in header");
+  constexpr std::size_t kRoll = logfmt::kShipNavRequiredColumns, kPitch = kRoll + 1;
+  if (r.has_column(kRoll) != r.has_column(kPitch)) {
+    const std::size_t absent = r.has_column(kRoll) ? kPitch : kRoll;
+    throw CsvError(file.string(), 1, std::string(logfmt::kShipNavColumns[absent]),
+                   "missing column in header (roll_rad and pitch_rad come together, or neither)");
+  }
   TimeCheck tc;
   while (r.next_row()) {
     stack::Received<stack::ShipNavSample> x;
@@ -79,6 +88,9 @@ void read_ship_nav(const fs::path& file, Dataset& d) {
                      bounded(r, 4, plausible::kDown_m, "m", CellRule::FiniteOrEmpty));
     x.m.v_W_mps = velocity(r, 5);
     x.m.heading_rad = bounded(r, 8, plausible::kAngle_rad, "rad", CellRule::FiniteOrEmpty);
+    // The deck INS/MRU's attitude: empty cells (or no columns) = none, NaN.
+    x.m.roll_rad = bounded(r, kRoll, plausible::kTilt_rad, "rad", CellRule::FiniteOrEmpty);
+    x.m.pitch_rad = bounded(r, kPitch, plausible::kTilt_rad, "rad", CellRule::FiniteOrEmpty);
     d.ship_nav.push_back(x);
   }
 }

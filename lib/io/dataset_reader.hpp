@@ -72,7 +72,9 @@ struct Dataset {
 /// no empty numeric cell (except where the format allows one), no NaN/Inf, times finite,
 /// t_s strictly increasing per stream (per frame for detections: a frame's rows are consecutive
 /// and share t_s and t_rx_s), t_rx_s non-decreasing and >= t_s, tag ids within [0, 1000) or -1
-/// for a frame without tags, at most pad::kMaxTags tags per frame. Throws CsvError (file, line,
+/// for a frame without tags, at most pad::kMaxTags tags per frame; ship_nav.csv with or without
+/// its trailing roll_rad, pitch_rad columns (both or neither; empty cell or no column: NaN, no
+/// INS attitude; a value within |angle| <= pi/2, plausible::kTilt_rad). Throws CsvError (file, line,
 /// column) or InputError. With require_detections = false a missing detections.csv gives no
 /// camera frames (the caller fills them, e.g. from images: vision::detect_images).
 Dataset read_dataset(const std::filesystem::path& dir, bool require_detections = true);

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "io/importers.hpp"
 #include "io/log_format.hpp"
 
 namespace ffibvs::io {
@@ -46,15 +47,12 @@ void write_text(const fs::path& file, const std::string& text) {
   if (!f.flush()) throw InputError(file.string() + ": write failed");
 }
 
-std::string ship_nav_csv(const std::vector<sim::Delivered<stack::ShipNavSample>>& rows) {
-  std::string s = header(logfmt::kShipNavColumns);
-  for (const auto& d : rows) {
-    const auto& m = d.m;
-    s += num(m.t_s) + ',' + num(d.t_rx_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
-         ',' + num(m.p_W_m.z()) + ',' + num(m.v_W_mps.x()) + ',' + num(m.v_W_mps.y()) + ',' +
-         num(m.v_W_mps.z()) + ',' + num(m.heading_rad) + ",sim\n";
-  }
-  return s;
+/// ship_nav.csv of a simulated run through the one writer of the file (io::ship_nav_csv).
+std::string sim_ship_nav_csv(const std::vector<sim::Delivered<stack::ShipNavSample>>& rows) {
+  std::vector<stack::Received<stack::ShipNavSample>> v;
+  v.reserve(rows.size());
+  for (const auto& d : rows) v.push_back({d.t_rx_s, d.m});
+  return ship_nav_csv(v, "sim");
 }
 
 /// One truth.csv row; u == nullptr leaves the UAV columns empty.
@@ -105,7 +103,7 @@ void write_file_atomic(const fs::path& file, const std::string& text) {
 void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
                          const sim::WorldOutcome& out, const DatasetMeta& meta) {
   const fs::path tmp = begin_dataset(dir);
-  write_text(tmp / logfmt::kShipNavFile, ship_nav_csv(rec.ship_nav));
+  write_text(tmp / logfmt::kShipNavFile, sim_ship_nav_csv(rec.ship_nav));
   {
     std::string s = header(logfmt::kUavNavColumns);
     for (const auto& d : rec.uav_nav) {
@@ -188,7 +186,7 @@ void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
 void write_synth_dataset(const fs::path& dir, const sim::SynthRecord& rec, const DatasetMeta& meta,
                          const SynthMeta& synth) {
   const fs::path tmp = begin_dataset(dir);
-  write_text(tmp / logfmt::kShipNavFile, ship_nav_csv(rec.ship_nav));
+  write_text(tmp / logfmt::kShipNavFile, sim_ship_nav_csv(rec.ship_nav));
   std::string t = header(logfmt::kTruthColumns);
   std::string k = header(logfmt::kShipTrackColumns);
   for (const sim::SynthTruth& r : rec.truth) {

@@ -1236,6 +1236,8 @@ std::string ship_nav_csv(const std::vector<stack::Received<stack::ShipNavSample>
     putc(s, x.m.heading_rad);
     s += ',';
     s += source;
+    putc(s, x.m.roll_rad);  // the deck INS/MRU (NaN without one: empty)
+    putc(s, x.m.pitch_rad);
     s += '\n';
   }
   return s;

@@ -276,7 +276,10 @@ std::vector<stack::Received<stack::CameraFrame>> import_detections(const std::fi
 // Dataset files
 
 /// ship_nav.csv / uav_nav.csv / detections.csv text (columns of io/log_format.hpp, 17 digits;
-/// a NaN value, "not available", is an empty cell).
+/// a NaN value, "not available", is an empty cell). ship_nav_csv is the one writer of ship_nav.csv
+/// (the simulator's and synth's datasets, write_world_dataset / write_synth_dataset, use it too);
+/// `source` is its source cell ("sim", "nmea", "px4"); a sample's roll_rad / pitch_rad (NaN when the
+/// source has no INS attitude, as the importers') go to the last two columns.
 std::string ship_nav_csv(const std::vector<stack::Received<stack::ShipNavSample>>& v,
                          std::string_view source);
 std::string uav_nav_csv(const std::vector<stack::Received<stack::UavNavSample>>& v);

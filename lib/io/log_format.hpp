@@ -5,6 +5,7 @@
 /// readers both use it.
 
 #include <array>
+#include <cstddef>
 #include <string_view>
 
 namespace ffibvs::io::logfmt {
@@ -14,8 +15,14 @@ inline constexpr int kFormatVersion = 1;
 /// Times: `t_s` is the time of validity of a measurement (exposure, GNSS epoch); `t_rx_s` the time
 /// it reached the landing stack (after latency and link). Replay feeds each row at its `t_rx_s`.
 inline constexpr std::string_view kShipNavFile = "ship_nav.csv";
-inline constexpr std::array<std::string_view, 10> kShipNavColumns{
-    "t_s", "t_rx_s", "n_m", "e_m", "d_m", "vn_mps", "ve_mps", "vd_mps", "heading_rad", "source"};
+/// The deck INS/MRU's roll_rad, pitch_rad (D in W, ZYX) come last, after `source`, so the first
+/// kShipNavRequiredColumns keep the positions files written before them have; a file may lack
+/// both (its samples then have no attitude, NaN), never only one.
+inline constexpr std::array<std::string_view, 12> kShipNavColumns{
+    "t_s", "t_rx_s", "n_m", "e_m", "d_m", "vn_mps", "ve_mps", "vd_mps", "heading_rad", "source",
+    "roll_rad", "pitch_rad"};
+/// The columns every ship_nav.csv header has (the leading ones of kShipNavColumns).
+inline constexpr std::size_t kShipNavRequiredColumns = 10;
 
 inline constexpr std::string_view kUavNavFile = "uav_nav.csv";
 inline constexpr std::array<std::string_view, 11> kUavNavColumns{

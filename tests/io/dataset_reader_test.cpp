@@ -212,6 +212,72 @@ TEST(ReadDataset, ShipNavEmptyDownAndHeadingAreNotAvailable) {
                "not plausible");
 }
 
+// The deck INS/MRU's roll_rad, pitch_rad (issue 18): trailing optional columns. A file without
+// them (written before them, or by hand) reads with NaN attitude; with them, values and empty
+// cells (no INS) read as written; only one of the two, a non-number, NaN/Inf text or a tilt beyond
+// pi/2 is a CsvError naming file, line and column.
+TEST(ReadDataset, ShipNavInsRollPitchOptionalColumns) {
+  // Without the columns (valid_files' ship_nav.csv has the 10 leading ones only).
+  {
+    const fs::path dir = write_dataset("ship_ins_absent", valid_files());
+    const Dataset d = read_dataset(dir);
+    fs::remove_all(dir);
+    ASSERT_EQ(d.ship_nav.size(), 2u);
+    for (const auto& x : d.ship_nav) {
+      EXPECT_TRUE(std::isnan(x.m.roll_rad));
+      EXPECT_TRUE(std::isnan(x.m.pitch_rad));
+    }
+  }
+  const std::string h = "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,source,roll_rad,pitch_rad\n";
+  {
+    auto files = valid_files();
+    files["ship_nav.csv"] = h + "0,0.05,0,0,0,5,0,0,0,sim,0.012345678901234567,-0.03\n0.1,0.15,0.5,0,0,5,0,0,0,nmea,,\n";
+    const fs::path dir = write_dataset("ship_ins_present", files);
+    const Dataset d = read_dataset(dir);
+    fs::remove_all(dir);
+    ASSERT_EQ(d.ship_nav.size(), 2u);
+    EXPECT_EQ(d.ship_nav[0].m.roll_rad, 0.012345678901234567);
+    EXPECT_EQ(d.ship_nav[0].m.pitch_rad, -0.03);
+    EXPECT_TRUE(std::isnan(d.ship_nav[1].m.roll_rad));
+    EXPECT_TRUE(std::isnan(d.ship_nav[1].m.pitch_rad));
+    EXPECT_EQ(d.ship_nav[1].m.p_W_m.x(), 0.5);  // the other columns unchanged by the extra two
+  }
+  {  // any column order (the reader finds columns by name)
+    auto files = valid_files();
+    files["ship_nav.csv"] =
+        "pitch_rad,t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,roll_rad,source\n"
+        "0.2,0,0.05,0,0,0,5,0,0,0,0.1,sim\n";
+    const fs::path dir = write_dataset("ship_ins_order", files);
+    const Dataset d = read_dataset(dir);
+    fs::remove_all(dir);
+    ASSERT_EQ(d.ship_nav.size(), 1u);
+    EXPECT_EQ(d.ship_nav[0].m.roll_rad, 0.1);
+    EXPECT_EQ(d.ship_nav[0].m.pitch_rad, 0.2);
+  }
+  const std::string h10 = "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,source";
+  expect_error("ship_ins_roll_only", "ship_nav.csv", h10 + ",roll_rad\n0,0,0,0,0,5,0,0,0,sim,0.1\n", 1, "pitch_rad",
+               "come together");
+  expect_error("ship_ins_pitch_only", "ship_nav.csv", h10 + ",pitch_rad\n0,0,0,0,0,5,0,0,0,sim,0.1\n", 1, "roll_rad",
+               "come together");
+  expect_error("ship_ins_no_source", "ship_nav.csv",
+               "t_s,t_rx_s,n_m,e_m,d_m,vn_mps,ve_mps,vd_mps,heading_rad,roll_rad,pitch_rad\n0,0,0,0,0,5,0,0,0,0,0\n", 1,
+               "source", "missing column");
+  expect_error("ship_ins_roll_tilt", "ship_nav.csv", h + "0,0,0,0,0,5,0,0,0,sim,1.6,0\n", 2, "roll_rad",
+               "not plausible");
+  expect_error("ship_ins_pitch_tilt", "ship_nav.csv", h + "0,0,0,0,0,5,0,0,0,sim,0,-1.6\n", 2, "pitch_rad",
+               "not plausible");
+  expect_error("ship_ins_nan", "ship_nav.csv", h + "0,0,0,0,0,5,0,0,0,sim,nan,0\n", 2, "roll_rad", "NaN");
+  expect_error("ship_ins_inf", "ship_nav.csv", h + "0,0,0,0,0,5,0,0,0,sim,0,inf\n", 2, "pitch_rad", "Inf");
+  expect_error("ship_ins_text", "ship_nav.csv", h + "0,0,0,0,0,5,0,0,0,sim,0.1x,0\n", 2, "roll_rad", "not a number");
+  expect_error("ship_ins_short_row", "ship_nav.csv", h + "0,0,0,0,0,5,0,0,0,sim,0.1\n", 2, "", "too few cells");
+  // pi/2 itself is plausible (the bound is inclusive).
+  auto files = valid_files();
+  files["ship_nav.csv"] = h + "0,0.05,0,0,0,5,0,0,0,sim,1.5707963267948966,-1.5707963267948966\n";
+  const fs::path dir = write_dataset("ship_ins_bound", files);
+  EXPECT_NO_THROW(read_dataset(dir));
+  fs::remove_all(dir);
+}
+
 TEST(ReadDataset, NanOrInfNotAllowed) {
   expect_error("nan", "uav_nav.csv", std::string(kUavHeader) + "0,0,1,2,3,4,5,6,nan,8,9\n", 2, "roll_rad", "NaN");
   expect_error("inf", "ship_nav.csv",

@@ -245,6 +245,9 @@ TEST(DatasetCsv, ImportedStreamsReadBack) {
   ASSERT_EQ(d.camera.size(), det.size());
   EXPECT_EQ(d.uav_nav[3].m.attitude_rad.yaw, r.uav_nav[3].m.attitude_rad.yaw);  // exact round trip
   EXPECT_EQ(d.ship_nav[2].m.p_W_m, r.ship_nav[2].m.p_W_m);
+  // The PX4 ship importer gives no deck attitude: empty roll_rad / pitch_rad cells, NaN read back.
+  ASSERT_FALSE(d.ship_nav.empty());
+  for (const auto& x : d.ship_nav) EXPECT_TRUE(std::isnan(x.m.roll_rad) && std::isnan(x.m.pitch_rad));
   EXPECT_EQ(d.camera[0].m.detections[1].corners_px[2], det[0].m.detections[1].corners_px[2]);
   fs::remove_all(dir);
   const ImportFrame back = [&] {

@@ -180,7 +180,8 @@ TEST(ImportNmea, EmptyHeadingStaysNotAvailable) {
   std::istringstream lines(csv);
   std::string l;
   for (int i = 0; i < 5; ++i) std::getline(lines, l);  // header + samples 0..3
-  EXPECT_EQ(l.substr(l.size() - 6), ",,nmea") << l;
+  // (heading_rad empty before the source; roll_rad, pitch_rad empty after it: NMEA has no INS attitude)
+  EXPECT_EQ(l.substr(l.size() - 8), ",,nmea,,") << l;
   // Explicit fallback: the course.
   NmeaOptions o;
   o.heading_from_course = true;

@@ -417,14 +417,24 @@ TEST(ReplayCsv, HeaderAndRowWidth) {
 // Ours (configs/ours_ss4.toml: the deck estimator on the paper's world), one simulated landing
 // replayed from its record: the deck keys are scored against the sim's truth, and the forecast
 // beats the baselines at h = 2 s; the paper's stack on the same log has no deck keys.
+/// One ours_ss4 landing (seed 9000), simulated once for the tests below.
+const SimRun& ours_run() {
+  static const SimRun r = [] {
+    const io::Config c = io::Config::load(fs::path(FFIBVS_SOURCE_DIR) / "configs" / "ours_ss4.toml");
+    SimRun s;
+    s.sp = io::read_stack_params(c);
+    s.wp = io::read_world_params(c);
+    s.out = sim::run_world(s.sp, s.wp, 9000, &s.rec);
+    return s;
+  }();
+  return r;
+}
+
 TEST(RunReplay, OursSs4LandingScoresTheDeckForecastAgainstTruth) {
-  const io::Config c = io::Config::load(fs::path(FFIBVS_SOURCE_DIR) / "configs" / "ours_ss4.toml");
-  const stack::StackParams sp = io::read_stack_params(c);
-  const sim::WorldParams wp = io::read_world_params(c);
+  const SimRun& run = ours_run();
+  const stack::StackParams& sp = run.sp;
   ASSERT_EQ(sp.estimator_model, stack::EstimatorModel::Deck);
-  sim::WorldRecord rec;
-  const sim::WorldOutcome out = sim::run_world(sp, wp, 9000, &rec);
-  const Dataset d = io::dataset_from_world(rec, &out, "ours_ss4_9000");
+  const Dataset d = io::dataset_from_world(run.rec, &run.out, "ours_ss4_9000");
   const ReplayResult r = run_replay(sp, d);
   const Scores& s = r.scores;
   ASSERT_TRUE(s.deck_active);
@@ -455,6 +465,73 @@ TEST(RunReplay, OursSs4LandingScoresTheDeckForecastAgainstTruth) {
   EXPECT_FALSE(paper.deck_active);
   for (const char* k : {"\"deck_forecast\"", "\"deck_attitude_rmse_deg\"", "\"deck_vd\""})
     EXPECT_EQ(scores_json({paper}).find(k), std::string::npos) << k;
+}
+
+// Issue 18 item 1: ship_nav.csv carries the deck INS/MRU's roll and pitch, so a replay of an ours
+// dataset from its files gives the simulation's deck estimate at every tick, bit for bit (it
+// estimated the attitude from the camera alone before: replayed roll rmse 1.45 deg against 0.067
+// deg in memory). The same files without the two columns (a file of the old format) give another
+// estimate: the check can fail.
+TEST(RunReplay, OursSs4DatasetFilesReproduceTheSimulatedDeckEstimate) {
+  const SimRun& run = ours_run();
+  ASSERT_GT(run.rec.ticks.size(), 100u);
+  const fs::path dir = fs::temp_directory_path() / "ffibvs_replay_test_ours_ins";
+  fs::remove_all(dir);
+  io::write_world_dataset(dir, run.rec, run.out, io::DatasetMeta{});
+  const Dataset d = io::read_dataset(dir);
+  // The INS attitude round-trips exactly (17 digits), the sim fills every sample (INS enabled).
+  ASSERT_EQ(d.ship_nav.size(), run.rec.ship_nav.size());
+  int ins_samples = 0;
+  for (std::size_t i = 0; i < d.ship_nav.size(); ++i) {
+    const auto& a = d.ship_nav[i].m;
+    const auto& b = run.rec.ship_nav[i].m;
+    ASSERT_EQ(std::isnan(a.roll_rad), std::isnan(b.roll_rad)) << "row " << i;
+    if (std::isnan(b.roll_rad)) continue;
+    ASSERT_EQ(a.roll_rad, b.roll_rad) << "row " << i;
+    ASSERT_EQ(a.pitch_rad, b.pitch_rad) << "row " << i;
+    ++ins_samples;
+  }
+  EXPECT_EQ(ins_samples, static_cast<int>(d.ship_nav.size()));
+
+  const ReplayResult r = run_replay(run.sp, d);
+  ASSERT_EQ(r.steps.size(), run.rec.ticks.size());
+  int attitude_ticks = 0;
+  for (std::size_t k = 0; k < r.steps.size(); ++k) {
+    const stack::StackStep& a = r.steps[k].step;
+    const stack::StackStep& b = run.rec.ticks[k].step;
+    ASSERT_TRUE(a.deck_active);
+    ASSERT_EQ(a.deck.attitude_valid, b.deck.attitude_valid) << "tick " << k;
+    ASSERT_EQ(a.deck.roll_rad, b.deck.roll_rad) << "tick " << k;
+    ASSERT_EQ(a.deck.pitch_rad, b.deck.pitch_rad) << "tick " << k;
+    ASSERT_EQ(a.deck.d_pad_m, b.deck.d_pad_m) << "tick " << k;
+    attitude_ticks += a.deck.attitude_valid;
+  }
+  EXPECT_GT(attitude_ticks, 100);
+  EXPECT_EQ(r.scores.state_mismatches, 0);
+  EXPECT_EQ(r.scores.command_max_abs_diff.maxCoeff(), 0.0);
+  EXPECT_LT(r.scores.deck_roll_rmse_deg, 0.5);  // with the INS (0.07 deg in memory)
+
+  // The old format: the two columns cut off the same file.
+  {
+    std::ifstream in(dir / io::logfmt::kShipNavFile);
+    std::string text, line;
+    while (std::getline(in, line)) {
+      for (int k = 0; k < 2; ++k) line.erase(line.rfind(','));
+      text += line + '\n';
+    }
+    in.close();
+    std::ofstream(dir / io::logfmt::kShipNavFile, std::ios::binary) << text;
+  }
+  const Dataset old = io::read_dataset(dir);
+  fs::remove_all(dir);
+  ASSERT_EQ(old.ship_nav.size(), d.ship_nav.size());
+  for (const auto& x : old.ship_nav) ASSERT_TRUE(std::isnan(x.m.roll_rad) && std::isnan(x.m.pitch_rad));
+  const ReplayResult o = run_replay(run.sp, old);
+  int differ = 0;
+  for (std::size_t k = 0; k < o.steps.size() && k < run.rec.ticks.size(); ++k)
+    differ += o.steps[k].step.deck.roll_rad != run.rec.ticks[k].step.deck.roll_rad;
+  EXPECT_GT(differ, 100);
+  EXPECT_GT(o.scores.deck_roll_rmse_deg, r.scores.deck_roll_rmse_deg);
 }
 
 }  // namespace
