@@ -53,7 +53,9 @@ nlohmann::json deck_json(const Scores& s) {
   nlohmann::json fc;
   for (std::size_t i = 0; i < s.deck_forecast.size(); ++i) {
     const DeckForecastScore& f = s.deck_forecast[i];
-    fc["h" + std::to_string(std::lround(f.h_s))] = {{"h_s", f.h_s},
+    std::string key = "h";  // (not "h" + to_string: GCC 12 warns falsely, -Wrestrict)
+    key += std::to_string(std::lround(f.h_s));
+    fc[key] = {{"h_s", f.h_s},
                                        {"ticks", f.ticks},
                                        {"rmse_m", json_number(f.rmse_m)},
                                        {"persistence_rmse_m", json_number(f.persistence_rmse_m)},
