@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <cstdint>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <array>
@@ -21,7 +22,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Smallest ratio of the two principal second moments of a point set (deck plane or normalised
 /// image) below which it counts as collinear: an extent ratio of 1e-5.
 constexpr double kMinSpreadRatio = 1e-10;
-/// Smallest ratio of the information matrix's eigenvalues: below it the pose is unobservable.
+/// Smallest ratio of the information matrix's eigenvalues: below it the pose is unobservable
+/// (tested through the bound trace(H) trace(H^-1) >= lambda_max / lambda_min).
 constexpr double kMinInformationRatio = 1e-14;
 /// Two refined candidates closer than this (rotation [rad], translation relative) are one.
 constexpr double kSameSolution = 1e-6;
@@ -44,6 +46,7 @@ struct Candidate {
   bool converged = false;
   double cost = std::numeric_limits<double>::infinity();  ///< sum of squared residuals [px^2]
   int iterations = 0;
+  Mat6 H = Mat6::Zero();  ///< J^T J at (R, t) (the information matrix / sigma^-2 once converged)
 };
 
 /// Ratio of the smaller to the larger eigenvalue of a point set's 2x2 second moment about its
@@ -93,7 +96,7 @@ bool evaluate(const Points& P, const camera::PinholeCamera& cam, const Mat3& R, 
 /// Levenberg-Marquardt from c's pose; fills cost, iterations, converged.
 void refine(const Points& P, const camera::PinholeCamera& cam, const PadPoseOptions& opt,
             Candidate& c) {
-  Mat6 H;
+  Mat6& H = c.H;
   Vec6 g;
   c.refined = evaluate(P, cam, c.R, c.t, c.cost, &H, &g);
   if (!c.refined) {
@@ -195,6 +198,41 @@ bool ippe_rotations(const Mat3& H, std::array<Mat3, 2>& R_out) {
   return true;
 }
 
+/// Step 5 of estimate_pad_pose: copies candidate c into out, then the rejections and the
+/// covariance sigma^2 (J^T J)^-1 from c.H (J^T J at c's pose).
+void finish(const Points& P, const PadPoseOptions& opt, const Candidate& c, PadPose& out) {
+  out.R_C_D = c.R;
+  out.p_C_pad_m = c.t;
+  out.iterations = c.iterations;
+  out.rms_px = std::sqrt(c.cost / (2.0 * P.n));
+  if (!c.converged) {
+    out.status = PadPoseStatus::kNotConverged;
+    return;
+  }
+  if (out.p_D_cam_m().z() >= 0.0) {
+    out.status = PadPoseStatus::kBackSide;
+    return;
+  }
+  // Unobservable when the information's condition number exceeds 1 / kMinInformationRatio,
+  // bounded from above by trace(H) trace(H^-1) (at most 36 times the condition number).
+  const Eigen::LLT<Mat6> llt(c.H);
+  const Mat6 H_inv = llt.solve(Mat6::Identity());
+  const double cond_bound = c.H.trace() * H_inv.trace();
+  if (llt.info() != Eigen::Success || !H_inv.allFinite() ||
+      !(cond_bound > 0.0 && cond_bound * kMinInformationRatio < 1.0)) {
+    out.status = PadPoseStatus::kDegenerate;
+    return;
+  }
+  if (!(out.rms_px <= opt.max_rms_px)) {
+    out.status = PadPoseStatus::kResidualTooLarge;
+    return;
+  }
+  const double s2 = opt.corner_sigma_px * opt.corner_sigma_px;
+  out.cov_w_p = s2 * 0.5 * (H_inv + H_inv.transpose());
+  out.valid = true;
+  out.status = PadPoseStatus::kOk;
+}
+
 }  // namespace
 
 void PadPoseOptions::validate(std::string_view prefix) const {
@@ -204,6 +242,9 @@ void PadPoseOptions::validate(std::string_view prefix) const {
   check::positive(prefix, "step_tolerance", step_tolerance);
   check::closed(prefix, "step_tolerance", step_tolerance, 0.0, 1e-2);
   check::non_negative(prefix, "ambiguity_chi2", ambiguity_chi2);
+  check::closed(prefix, "warm_max_iterations", warm_max_iterations, 0, 1000);
+  check::positive(prefix, "warm_max_rms_sigma", warm_max_rms_sigma);
+  check::closed(prefix, "warm_refresh_frames", warm_refresh_frames, 0, 1000000);
 }
 
 const char* to_string(PadPoseStatus s) {
@@ -267,11 +308,14 @@ Mat3 homography_dlt(const Vec2* src, const Vec2* dst, int n) {
 
 PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam,
                           const CameraFrame& frame, const PadPoseOptions& opt,
-                          const std::optional<Vec3>& z_D_in_C_prior) {
+                          const std::optional<Vec3>& z_D_in_C_prior,
+                          const PadPoseWarmStart* warm) {
   PadPose out;
   // 1. Gather the corners of every known tag once, in D and in the image.
   Points P;
   std::array<int, kMaxTags> used_ids{};
+  std::uint64_t mask = 0;
+  bool mask_ok = true;
   for (int k = 0; k < frame.count && k < kMaxTags; ++k) {
     const Detection& d = frame.detections[static_cast<std::size_t>(k)];
     const int ti = pad.find(d.id);
@@ -285,6 +329,8 @@ PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam
       continue;
     }
     used_ids[static_cast<std::size_t>(out.tags++)] = d.id;
+    mask = ti < 64 && mask_ok ? mask | (std::uint64_t{1} << ti) : 0;
+    mask_ok = mask_ok && ti < 64;
     const std::array<Vec2, 4> c_D = tag_corners_D_m(pad.tags[static_cast<std::size_t>(ti)]);
     for (std::size_t j = 0; j < 4; ++j) {
       const auto i = static_cast<std::size_t>(P.n++);
@@ -294,6 +340,7 @@ PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam
     }
   }
   out.points = P.n;
+  out.tag_mask = mask;
   if (P.n < 4) {
     out.status = PadPoseStatus::kTooFewPoints;
     return out;
@@ -304,6 +351,24 @@ PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam
       spread_ratio(P.xn.data(), P.n, centre_xn) < kMinSpreadRatio) {
     out.status = PadPoseStatus::kDegenerate;
     return out;
+  }
+  const double s2 = opt.corner_sigma_px * opt.corner_sigma_px;
+  // 3w. Warm start: one candidate from the previous pose on the same tags, kept when it
+  //     converges fast to a cost at the noise level, seen from above.
+  if (warm && opt.warm_max_iterations > 0 && mask != 0 && warm->tag_mask == mask) {
+    Candidate w;
+    w.R = warm->R_C_D;
+    w.t = warm->p_C_pad_m;
+    PadPoseOptions o = opt;
+    o.max_iterations = opt.warm_max_iterations;
+    refine(P, cam, o, w);
+    const double max_cost = 2.0 * P.n * s2 * opt.warm_max_rms_sigma * opt.warm_max_rms_sigma;
+    if (w.refined && w.converged && w.cost <= max_cost &&
+        (w.R.transpose() * w.t).z() > 0.0 /* p_D_cam z < 0 */) {
+      out.warm = true;
+      finish(P, opt, w, out);
+      return out;
+    }
   }
   // 3. The homography from the deck plane (about the corners' centroid) to the normalised image,
   //    its two IPPE rotations, a translation for each, then Levenberg-Marquardt from both.
@@ -335,7 +400,6 @@ PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam
                           (b.t - other.t).norm() > kSameSolution * b.t.norm();
     if (distinct) {
       out.alt_rms_px = std::sqrt(other.cost / (2.0 * P.n));
-      const double s2 = opt.corner_sigma_px * opt.corner_sigma_px;
       out.ambiguous = b.converged && other.cost - b.cost < opt.ambiguity_chi2 * s2;
       if (out.ambiguous && z_D_in_C_prior &&
           other.R.col(2).dot(*z_D_in_C_prior) > b.R.col(2).dot(*z_D_in_C_prior)) {
@@ -344,40 +408,19 @@ PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam
       }
     }
   }
-  const Candidate& c = cand[best];
-  out.R_C_D = c.R;
-  out.p_C_pad_m = c.t;
-  out.iterations = c.iterations;
-  out.rms_px = std::sqrt(c.cost / (2.0 * P.n));
-  // 5. Rejections, then the covariance sigma^2 (J^T J)^-1.
-  if (!c.converged) {
-    out.status = PadPoseStatus::kNotConverged;
-    return out;
-  }
-  if (out.p_D_cam_m().z() >= 0.0) {
-    out.status = PadPoseStatus::kBackSide;
-    return out;
-  }
-  Mat6 info;
-  Vec6 g;
-  double cost = 0.0;
-  evaluate(P, cam, c.R, c.t, cost, &info, &g);
-  const Eigen::SelfAdjointEigenSolver<Mat6> es(info);
-  const Vec6& lambda = es.eigenvalues();
-  if (es.info() != Eigen::Success || !(lambda(0) > kMinInformationRatio * lambda(5))) {
-    out.status = PadPoseStatus::kDegenerate;
-    return out;
-  }
-  if (!(out.rms_px <= opt.max_rms_px)) {
-    out.status = PadPoseStatus::kResidualTooLarge;
-    return out;
-  }
-  const double s2 = opt.corner_sigma_px * opt.corner_sigma_px;
-  out.cov_w_p = s2 * es.eigenvectors() * lambda.cwiseInverse().asDiagonal() *
-                es.eigenvectors().transpose();
-  out.valid = true;
-  out.status = PadPoseStatus::kOk;
+  finish(P, opt, cand[best], out);
   return out;
+}
+
+PadPose PadPoseTracker::estimate(const PadLayout& pad, const camera::PinholeCamera& cam,
+                                 const CameraFrame& frame, const PadPoseOptions& opt,
+                                 const std::optional<Vec3>& z_D_in_C_prior) {
+  const bool use_warm = have_warm_ && warm_in_a_row_ < opt.warm_refresh_frames;
+  const PadPose p = estimate_pad_pose(pad, cam, frame, opt, z_D_in_C_prior, use_warm ? &warm_ : nullptr);
+  have_warm_ = p.valid && (p.warm || !p.ambiguous);
+  warm_in_a_row_ = p.warm ? warm_in_a_row_ + 1 : 0;
+  warm_ = PadPoseWarmStart{p.R_C_D, p.p_C_pad_m, p.tag_mask};
+  return p;
 }
 
 }  // namespace ffibvs::pad

@@ -47,9 +47,19 @@ struct PadPoseOptions {
   /// The two planar solutions count as ambiguous when their costs (sum of squared residuals)
   /// differ by less than ambiguity_chi2 * corner_sigma_px^2 (dimensionless, >= 0).
   double ambiguity_chi2 = 4.0;
+  /// Warm start (PadPoseWarmStart): Levenberg-Marquardt iterations allowed from the previous
+  /// pose before falling back to the full two-candidate solve; 0 disables the warm start.
+  int warm_max_iterations = 5;
+  /// A warm-started pose is kept only when its rms residual is at the noise level: at most this
+  /// many corner_sigma_px (dimensionless); otherwise the full solve runs.
+  double warm_max_rms_sigma = 1.5;
+  /// PadPoseTracker: at most this many warm-started frames in a row, then a full solve (which
+  /// re-checks the planar ambiguity), >= 0.
+  int warm_refresh_frames = 10;
 
   /// corner_sigma_px > 0, max_rms_px > 0, max_iterations in [1, 1000], step_tolerance in
-  /// (0, 1e-2], ambiguity_chi2 >= 0. Throws InvalidParameter naming prefix + "." + field.
+  /// (0, 1e-2], ambiguity_chi2 >= 0, warm_max_iterations in [0, 1000], warm_max_rms_sigma > 0,
+  /// warm_refresh_frames in [0, 1000000]. Throws InvalidParameter naming prefix + "." + field.
   void validate(std::string_view prefix) const;
 };
 
@@ -86,10 +96,23 @@ struct PadPose {
   int iterations = 0;      ///< LM iterations of the chosen candidate.
   bool ambiguous = false;  ///< The other planar solution fits within ambiguity_chi2 sigma^2.
   double alt_rms_px = -1;  ///< rms of the other planar solution [px]; -1 when none was found
-                           ///< distinct from the chosen one.
+                           ///< distinct from the chosen one, or not sought (warm).
+  /// Refined from the warm start alone (no homography, one candidate): the other planar
+  /// solution was not sought, so ambiguous is false and alt_rms_px -1. PadPoseTracker warm-starts
+  /// only from a pose whose last full solve, on the same tags, was not ambiguous.
+  bool warm = false;
+  /// Layout indices of the tags used (bit i: pad.tags[i]; 0 when a used tag's index is >= 64).
+  std::uint64_t tag_mask = 0;
 
   /// The camera's optical centre in D [m] (z < 0: above the deck).
   Vec3 p_D_cam_m() const { return -(R_C_D.transpose() * p_C_pad_m); }
+};
+
+/// A previous frame's pose to warm-start estimate_pad_pose from.
+struct PadPoseWarmStart {
+  Mat3 R_C_D = Mat3::Identity();  ///< Maps D coordinates to C.
+  Vec3 p_C_pad_m = Vec3::Zero();  ///< Pad centre in C [m].
+  std::uint64_t tag_mask = 0;     ///< PadPose::tag_mask of that pose.
 };
 
 /// The pad's pose from the corners of every tag of `pad` detected in `frame`. Unknown ids are
@@ -98,9 +121,37 @@ struct PadPose {
 /// of D) expressed in C, e.g. R_C_W e_z (world down) from the UAV attitude and a level deck, or
 /// the previous pose's R_C_D.col(2): it only decides between two ambiguous planar solutions.
 /// `opt` must be valid (validate() it once where it is read). Allocation-free.
+///
+/// `warm`, when given (and opt.warm_max_iterations > 0), is a previous frame's pose on the same
+/// tags (warm->tag_mask equal to this frame's, non-zero): Levenberg-Marquardt runs from it alone
+/// for at most warm_max_iterations; the result is kept (`warm` set) when it converged, sees the
+/// deck from above and its rms is at most warm_max_rms_sigma corner_sigma_px. Otherwise, or when
+/// the tag set differs, the full solve runs as without a warm start. The warm result is the
+/// local minimum nearest the previous pose: the caller must only pass one that was not
+/// ambiguous (PadPoseTracker does this).
 PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam,
                           const CameraFrame& frame, const PadPoseOptions& opt,
-                          const std::optional<Vec3>& z_D_in_C_prior = std::nullopt);
+                          const std::optional<Vec3>& z_D_in_C_prior = std::nullopt,
+                          const PadPoseWarmStart* warm = nullptr);
+
+/// Frame-to-frame pad pose: estimate_pad_pose warm-started from the previous frame's valid pose
+/// when that pose (or the full solve it descends from) was not ambiguous, with at most
+/// opt.warm_refresh_frames warm frames in a row before a full solve.
+/// After an invalid pose or an ambiguous full solve the next frame gets a full solve; a changed
+/// tag set gets one at once (estimate_pad_pose compares the tag masks). Pure (no clock, no I/O), allocation-free; one tracker per camera.
+class PadPoseTracker {
+ public:
+  /// The pose of `frame` (arguments as estimate_pad_pose's); updates the warm-start state.
+  PadPose estimate(const PadLayout& pad, const camera::PinholeCamera& cam, const CameraFrame& frame,
+                   const PadPoseOptions& opt, const std::optional<Vec3>& z_D_in_C_prior = std::nullopt);
+  /// Forgets the previous pose: the next estimate is a full solve.
+  void reset() { have_warm_ = false; }
+
+ private:
+  bool have_warm_ = false;
+  int warm_in_a_row_ = 0;
+  PadPoseWarmStart warm_{};
+};
 
 /// The plane-to-image homography H (3x3, defined up to scale, normalised to |H|_F = 1) with
 /// dst_i ~ H (src_i, 1), by the normalised DLT (Hartley: both point sets centred and scaled to

@@ -105,8 +105,9 @@ void LandingStack::add(const UavNavSample& s) {
 }
 
 void LandingStack::observe_pose(const CameraFrame& f, const Mat3& R_W_C) {
-  // The deck normal in C for a level deck decides between two ambiguous planar solutions.
-  const pad::PadPose pose = pad::estimate_pad_pose(p_.pad, cam_, f, p_.deck.pose, Vec3(R_W_C.row(2).transpose()));
+  // The deck normal in C for a level deck decides between two ambiguous planar solutions; the
+  // tracker warm-starts from the previous frame's pose (pad_pose.hpp, PadPoseTracker).
+  const pad::PadPose pose = pose_tracker_.estimate(p_.pad, cam_, f, p_.deck.pose, Vec3(R_W_C.row(2).transpose()));
   pose_valid_ = pose.valid;
   if (!pose.valid) return;
   t_pose_s_ = f.t_s;

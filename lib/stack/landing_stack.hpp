@@ -167,6 +167,7 @@ class LandingStack {
   mission::TerminalPhase terminal_;
   bool in_terminal_ = false;
   bool pose_valid_ = false;
+  pad::PadPoseTracker pose_tracker_;  ///< the camera's pad pose, warm-started frame to frame
   double t_pose_s_ = -std::numeric_limits<double>::infinity();  ///< exposure of the last valid pose
 };
 
