@@ -25,8 +25,10 @@ constexpr double kMinSpreadRatio = 1e-10;
 /// Smallest ratio of the information matrix's eigenvalues: below it the pose is unobservable
 /// (tested through the bound trace(H) trace(H^-1) >= lambda_max / lambda_min).
 constexpr double kMinInformationRatio = 1e-14;
-/// Two refined candidates closer than this (rotation [rad], translation relative) are one.
-constexpr double kSameSolution = 1e-6;
+/// Two converged candidates closer than this many step_tolerance, in standard deviations of the
+/// pose (Mahalanobis under sigma^2 H^-1 of the better one), are one minimum: each stops within
+/// about step_tolerance sigma of it.
+constexpr double kSameSolutionSteps = 100.0;
 /// Levenberg-Marquardt damping (Marquardt's scaling: (H + mu diag H) d = -g).
 constexpr double kMuStart = 1e-4, kMuMin = 1e-12, kMuMax = 1e12;
 
@@ -396,8 +398,11 @@ PadPose estimate_pad_pose(const PadLayout& pad, const camera::PinholeCamera& cam
   const Candidate& other = cand[1 - best];
   if (other.refined && other.converged) {
     const Candidate& b = cand[best];
-    const bool distinct = so3_log(b.R.transpose() * other.R).norm() > kSameSolution ||
-                          (b.t - other.t).norm() > kSameSolution * b.t.norm();
+    Vec6 d;
+    d.head<3>() = so3_log(b.R.transpose() * other.R);
+    d.tail<3>() = other.t - b.t;
+    const double d_sigma = std::sqrt(std::max(0.0, d.dot(b.H * d))) / opt.corner_sigma_px;
+    const bool distinct = !(d_sigma <= kSameSolutionSteps * opt.step_tolerance);
     if (distinct) {
       out.alt_rms_px = std::sqrt(other.cost / (2.0 * P.n));
       out.ambiguous = b.converged && other.cost - b.cost < opt.ambiguity_chi2 * s2;

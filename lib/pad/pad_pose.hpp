@@ -43,7 +43,7 @@ struct PadPoseOptions {
   /// Converged when a step is shorter than this many standard deviations of the pose
   /// (dimensionless: sqrt(d^T J^T J d) / corner_sigma_px, d = (dw, dp)). With noise, Gauss-Newton
   /// converges linearly, so the criterion is relative to the pose's own uncertainty.
-  double step_tolerance = 1e-6;
+  double step_tolerance = 1e-3;
   /// The two planar solutions count as ambiguous when their costs (sum of squared residuals)
   /// differ by less than ambiguity_chi2 * corner_sigma_px^2 (dimensionless, >= 0).
   double ambiguity_chi2 = 4.0;
