@@ -75,22 +75,35 @@ double spread_ratio(const Vec2* p, int n, Vec2& mean) {
 bool evaluate(const Points& P, const camera::PinholeCamera& cam, const Mat3& R, const Vec3& t,
               double& cost, Mat6* H = nullptr, Vec6* g = nullptr) {
   cost = 0.0;
-  if (H) H->setZero();
+  Mat6 H_acc;  // upper triangle accumulated, mirrored at the end
+  if (H) H_acc.setZero();
   if (g) g->setZero();
   Eigen::Matrix<double, 2, 3> J_px_p;
   for (int i = 0; i < P.n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    const Vec3 q(P.D[k].x(), P.D[k].y(), 0.0);
+    const double x = P.D[k].x(), y = P.D[k].y();  // q = (x, y, 0)
     Vec2 px;
-    if (!cam.project(R * q + t, px, H ? &J_px_p : nullptr)) return false;
+    if (!cam.project(R.col(0) * x + R.col(1) * y + t, px, H ? &J_px_p : nullptr)) return false;
     const Vec2 r = px - P.px[k];
     cost += r.squaredNorm();
     if (!H) continue;
+    // d p_C / d w = -R [q]x; row m of J_px_p R times -[q]x is q x m (q = (x, y, 0)).
+    const Eigen::Matrix<double, 2, 3> M = J_px_p * R;
     Eigen::Matrix<double, 2, 6> J;
-    J.leftCols<3>() = -J_px_p * R * skew(q);  // d p_C / d w = -R [q]x
+    for (int row = 0; row < 2; ++row) {
+      J(row, 0) = y * M(row, 2);
+      J(row, 1) = -x * M(row, 2);
+      J(row, 2) = x * M(row, 1) - y * M(row, 0);
+    }
     J.rightCols<3>() = J_px_p;
-    H->noalias() += J.transpose() * J;
+    for (int a = 0; a < 6; ++a)
+      for (int b = a; b < 6; ++b) H_acc(a, b) += J(0, a) * J(0, b) + J(1, a) * J(1, b);
     g->noalias() += J.transpose() * r;
+  }
+  if (H) {
+    for (int a = 0; a < 6; ++a)
+      for (int b = 0; b < a; ++b) H_acc(a, b) = H_acc(b, a);
+    *H = H_acc;
   }
   return true;
 }
