@@ -193,6 +193,9 @@ void read_deck(const Config& c, stack::StackParams& s) {
   read(c, "estimator.camera_pose.max_iterations", d.pose.max_iterations);
   read(c, "estimator.camera_pose.step_tolerance", d.pose.step_tolerance);
   read(c, "estimator.camera_pose.ambiguity_chi2", d.pose.ambiguity_chi2);
+  read(c, "estimator.camera_pose.warm_max_iterations", d.pose.warm_max_iterations);
+  read(c, "estimator.camera_pose.warm_max_rms_sigma", d.pose.warm_max_rms_sigma);
+  read(c, "estimator.camera_pose.warm_refresh_frames", d.pose.warm_refresh_frames);
   c.validated([&] { d.validate("estimator"); });
 }
 

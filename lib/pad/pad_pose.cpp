@@ -28,7 +28,7 @@ constexpr double kMinInformationRatio = 1e-14;
 /// Two converged candidates closer than this many step_tolerance, in standard deviations of the
 /// pose (Mahalanobis under sigma^2 H^-1 of the better one), are one minimum: each stops within
 /// about step_tolerance sigma of it.
-constexpr double kSameSolutionSteps = 100.0;
+constexpr double kSameSolutionSteps = 30.0;
 /// Levenberg-Marquardt damping (Marquardt's scaling: (H + mu diag H) d = -g).
 constexpr double kMuStart = 1e-4, kMuMin = 1e-12, kMuMax = 1e12;
 

@@ -42,14 +42,15 @@ struct PadPoseOptions {
   int max_iterations = 50;
   /// Converged when a step is shorter than this many standard deviations of the pose
   /// (dimensionless: sqrt(d^T J^T J d) / corner_sigma_px, d = (dw, dp)). With noise, Gauss-Newton
-  /// converges linearly, so the criterion is relative to the pose's own uncertainty.
-  double step_tolerance = 1e-3;
+  /// converges linearly, so the criterion is relative to the pose's own uncertainty; 1e-2 leaves
+  /// an error of about a hundredth of the noise's (and costs 1-2 iterations less than 1e-6).
+  double step_tolerance = 1e-2;
   /// The two planar solutions count as ambiguous when their costs (sum of squared residuals)
   /// differ by less than ambiguity_chi2 * corner_sigma_px^2 (dimensionless, >= 0).
   double ambiguity_chi2 = 4.0;
   /// Warm start (PadPoseWarmStart): Levenberg-Marquardt iterations allowed from the previous
   /// pose before falling back to the full two-candidate solve; 0 disables the warm start.
-  int warm_max_iterations = 5;
+  int warm_max_iterations = 8;
   /// A warm-started pose is kept only when its rms residual is at the noise level: at most this
   /// many corner_sigma_px (dimensionless); otherwise the full solve runs.
   double warm_max_rms_sigma = 1.5;

@@ -492,6 +492,9 @@ TEST(PadPoseOptions, ValidateNamesTheKey) {
   expect_key([](PadPoseOptions& o) { o.step_tolerance = 0.02; }, "step_tolerance");
   expect_key([](PadPoseOptions& o) { o.ambiguity_chi2 = -0.5; }, "ambiguity_chi2");
   expect_key([&](PadPoseOptions& o) { o.ambiguity_chi2 = nan; }, "ambiguity_chi2");
+  expect_key([](PadPoseOptions& o) { o.warm_max_iterations = -1; }, "warm_max_iterations");
+  expect_key([](PadPoseOptions& o) { o.warm_max_rms_sigma = 0.0; }, "warm_max_rms_sigma");
+  expect_key([](PadPoseOptions& o) { o.warm_refresh_frames = -1; }, "warm_refresh_frames");
 }
 
 // ---------------------------------------------------------------------------------------------
