@@ -581,3 +581,134 @@ TEST(PadPose, OnRenderedAndDetectedImagesIsWithinItsCovariance) {
   }
   EXPECT_GE(views, 5);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The warm start (PadPoseWarmStart, PadPoseTracker).
+
+namespace {
+// Mahalanobis distance between two poses under a's covariance [sigma].
+double pose_distance_sigma(const PadPose& a, const PadPose& b) {
+  Vec6 e;
+  e.head<3>() = so3_log(a.R_C_D.transpose() * b.R_C_D);
+  e.tail<3>() = b.p_C_pad_m - a.p_C_pad_m;
+  return std::sqrt(e.dot(a.cov_w_p.ldlt().solve(e)));
+}
+}  // namespace
+
+TEST(PadPoseWarm, TrackerGivesTheColdPoseOnASequenceAndRefreshesPeriodically) {
+  // A descent from 10 m to 1 m over 300 frames (15 Hz, 20 s), the UAV swaying and the deck
+  // rolling, 0.5 px noise; tags enter and leave the image as it goes. Every frame: the tracker's
+  // pose and the cold solve of the same frame agree to a small fraction of sigma.
+  std::mt19937_64 rng(21);
+  const PadPoseOptions opt;
+  PadPoseTracker tracker;
+  int warm = 0, full = 0, valid = 0, warm_in_a_row = 0, max_in_a_row = 0;
+  double worst = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    const double s = k / 299.0, t = k / 15.0;
+    const vision::ViewPose v =
+        view_at(10.0 - 9.0 * s, 0.8 * std::sin(0.4 * t), 0.5 * std::cos(0.3 * t),
+                Euler{0.15 * std::sin(1.1 * t), 0.1 * std::cos(0.9 * t), 0.3 + 0.02 * t},
+                Euler{deg2rad(8) * std::sin(0.7 * t), deg2rad(4) * std::sin(0.5 * t), 0.0});
+    CameraFrame f = vision::project_pad(kCam, kPad, v, 0.0, 15.0);
+    add_noise(f, 0.5, rng);
+    const PadPose cold = estimate_pad_pose(kPad, kCam, f, opt);
+    const PadPose p = tracker.estimate(kPad, kCam, f, opt);
+    ASSERT_EQ(p.valid, cold.valid) << "frame " << k << ": " << to_string(p.status);
+    EXPECT_FALSE(cold.warm);
+    if (!p.valid) continue;
+    ++valid;
+    const double d = pose_distance_sigma(cold, p);
+    worst = std::max(worst, d);
+    EXPECT_LT(d, 0.05) << "frame " << k << (p.warm ? " (warm)" : " (full)");
+    EXPECT_NEAR(p.rms_px, cold.rms_px, 1e-3 * cold.rms_px);
+    EXPECT_LT((p.cov_w_p - cold.cov_w_p).norm(), 0.05 * cold.cov_w_p.norm());
+    EXPECT_LT(pose_error(p, v).dot(p.cov_w_p.ldlt().solve(pose_error(p, v))), 40.0);
+    if (p.warm) {
+      ++warm;
+      EXPECT_FALSE(p.ambiguous);
+      EXPECT_EQ(p.alt_rms_px, -1.0);
+      max_in_a_row = std::max(max_in_a_row, ++warm_in_a_row);
+    } else {
+      ++full;
+      warm_in_a_row = 0;
+    }
+  }
+  EXPECT_GT(valid, 250);
+  EXPECT_GT(warm, valid / 2) << "the warm start is the common case";
+  EXPECT_GE(full, valid / (opt.warm_refresh_frames + 1));
+  EXPECT_EQ(max_in_a_row, opt.warm_refresh_frames);  // then a full solve
+  RecordProperty("worst_warm_vs_cold_sigma", std::to_string(worst));
+}
+
+TEST(PadPoseWarm, FallsBackToTheFullSolveFromAFarOffPriorOrAnotherTagSet) {
+  std::mt19937_64 rng(22);
+  const PadPoseOptions opt;
+  CameraFrame f = vision::project_pad(kCam, kPad, kView, 0.0);
+  add_noise(f, 0.5, rng);
+  const PadPose cold = estimate_pad_pose(kPad, kCam, f, opt);
+  ASSERT_TRUE(cold.valid);
+  ASSERT_NE(cold.tag_mask, 0u);
+  // A prior near the truth: warm, the same pose.
+  PadPoseWarmStart near{kView.R_C_D() * so3_exp(Vec3(0.01, -0.02, 0.01)),
+                        kView.p_C_pad_m() + Vec3(0.05, -0.03, 0.1), cold.tag_mask};
+  PadPose p = estimate_pad_pose(kPad, kCam, f, opt, std::nullopt, &near);
+  ASSERT_TRUE(p.valid);
+  EXPECT_TRUE(p.warm);
+  EXPECT_LT(pose_distance_sigma(cold, p), 0.05);
+  // Far off: the deck seen from below and 90 deg turned, 5 m away, or 40 m off; or another tag
+  // set (not even tried). Whenever the warm refinement does not converge to the noise level the
+  // full solve runs and gives the cold pose bit for bit; when LM does find the minimum from there,
+  // it is the cold one. With one warm iteration allowed, the far priors must fall back.
+  const std::array<PadPoseWarmStart, 3> bad{{
+      {kView.R_C_D() * rot_x(kPi) * rot_z(kPi / 2), kView.p_C_pad_m() + Vec3(3.0, -4.0, 0.0), cold.tag_mask},
+      {near.R_C_D, near.p_C_pad_m, cold.tag_mask ^ 1u},
+      {rot_x(deg2rad(80)), Vec3(0.0, 0.0, 40.0), cold.tag_mask},
+  }};
+  PadPoseOptions one = opt;
+  one.warm_max_iterations = 1;
+  for (std::size_t i = 0; i < 2 * bad.size(); ++i) {
+    p = estimate_pad_pose(kPad, kCam, f, i < bad.size() ? opt : one, std::nullopt, &bad[i % bad.size()]);
+    ASSERT_TRUE(p.valid) << to_string(p.status);
+    if (i == 1 || i >= bad.size()) EXPECT_FALSE(p.warm) << "prior " << i;
+    if (p.warm) {
+      EXPECT_LT(pose_distance_sigma(cold, p), 0.05) << "prior " << i;
+      continue;
+    }
+    EXPECT_EQ(p.R_C_D, cold.R_C_D) << "prior " << i;
+    EXPECT_EQ(p.p_C_pad_m, cold.p_C_pad_m) << "prior " << i;
+    EXPECT_EQ(p.cov_w_p, cold.cov_w_p) << "prior " << i;
+    EXPECT_EQ(p.iterations, cold.iterations) << "prior " << i;
+  }
+  // warm_max_iterations = 0 disables it.
+  PadPoseOptions off = opt;
+  off.warm_max_iterations = 0;
+  EXPECT_FALSE(estimate_pad_pose(kPad, kCam, f, off, std::nullopt, &near).warm);
+}
+
+TEST(PadPoseWarm, TrackerDoesNotWarmStartFromAnAmbiguousPose) {
+  // The small target of the ambiguity test: after a full solve flagged ambiguous, the next
+  // frame is a full solve too (so `ambiguous` is re-decided), and a warm pose is never flagged.
+  const vision::ViewPose v = view_at(4.0, 0.2, 0.1, Euler{0.0, 0.0, 0.3}, Euler{deg2rad(20), 0.0, 0.0});
+  const CameraFrame exact = subset(vision::project_pad(kCam, kPad, v, 0.0), [](const Tag& t) { return t.level == 3; });
+  std::mt19937_64 rng(23);
+  PadPoseTracker tracker;
+  bool last_ambiguous = false, last_valid = false;
+  int ambiguous = 0, after_ambiguous = 0;
+  for (int k = 0; k < 200; ++k) {
+    CameraFrame f = exact;
+    add_noise(f, 0.5, rng);
+    const PadPose p = tracker.estimate(kPad, kCam, f, PadPoseOptions{}, v.R_C_D().col(2));
+    ASSERT_TRUE(p.valid);
+    if (last_valid && last_ambiguous) {
+      EXPECT_FALSE(p.warm) << "frame " << k;
+      ++after_ambiguous;
+    }
+    if (p.warm) EXPECT_FALSE(p.ambiguous);
+    ambiguous += p.ambiguous ? 1 : 0;
+    last_ambiguous = p.ambiguous;
+    last_valid = p.valid;
+  }
+  EXPECT_GT(ambiguous, 20);
+  EXPECT_GT(after_ambiguous, 20);
+}
