@@ -670,7 +670,9 @@ TEST(PadPoseWarm, FallsBackToTheFullSolveFromAFarOffPriorOrAnotherTagSet) {
   for (std::size_t i = 0; i < 2 * bad.size(); ++i) {
     p = estimate_pad_pose(kPad, kCam, f, i < bad.size() ? opt : one, std::nullopt, &bad[i % bad.size()]);
     ASSERT_TRUE(p.valid) << to_string(p.status);
-    if (i == 1 || i >= bad.size()) EXPECT_FALSE(p.warm) << "prior " << i;
+    if (i == 1 || i >= bad.size()) {
+      EXPECT_FALSE(p.warm) << "prior " << i;
+    }
     if (p.warm) {
       EXPECT_LT(pose_distance_sigma(cold, p), 0.05) << "prior " << i;
       continue;
@@ -704,7 +706,9 @@ TEST(PadPoseWarm, TrackerDoesNotWarmStartFromAnAmbiguousPose) {
       EXPECT_FALSE(p.warm) << "frame " << k;
       ++after_ambiguous;
     }
-    if (p.warm) EXPECT_FALSE(p.ambiguous);
+    if (p.warm) {
+      EXPECT_FALSE(p.ambiguous);
+    }
     ambiguous += p.ambiguous ? 1 : 0;
     last_ambiguous = p.ambiguous;
     last_valid = p.valid;
