@@ -54,23 +54,46 @@ double chi2_quantile(int dof, double p) {
   return 0.5 * (lo + hi);
 }
 
-/// Truth at tick times (linear interpolation between rows; exact at a row's time).
+/// The truth rows around t_s, the one rule of every truth lookup: a = the last row at or before
+/// t_s (the first row before the first), b = the row after it and f in [0, 1) the fraction
+/// between them; b = a (f = 0) at a row's time, before the first row or past the last. False
+/// outside the rows by more than kTickMatch_s. `i` is a search hint (the last answer's a), so a
+/// sequence of non-decreasing queries walks the rows once.
+struct TruthBracket {
+  const io::TruthRow* a = nullptr;
+  const io::TruthRow* b = nullptr;
+  double f = 0.0;
+};
+bool bracket_truth(const std::vector<io::TruthRow>& t, double t_s, std::size_t& i, TruthBracket& out) {
+  if (t.empty() || t_s < t.front().t_s - kTickMatch_s || t_s > t.back().t_s + kTickMatch_s) return false;
+  if (i >= t.size() || t[i].t_s > t_s) i = 0;
+  while (i + 1 < t.size() && t[i + 1].t_s <= t_s) ++i;
+  const io::TruthRow& a = t[i];
+  if (i + 1 >= t.size() || std::abs(t_s - a.t_s) <= 1e-12 || t_s <= a.t_s) {
+    out = {&a, &a, 0.0};
+    return true;
+  }
+  const io::TruthRow& b = t[i + 1];
+  out = {&a, &b, (t_s - a.t_s) / (b.t_s - a.t_s)};
+  return true;
+}
+
+/// Truth at tick times: the pad's north/east position and velocity.
 class TruthCursor {
  public:
   explicit TruthCursor(const std::vector<io::TruthRow>& t) : t_(t) {}
   bool at(double t_s, Vec2& p, Vec2& v) {
-    if (t_.empty() || t_s < t_.front().t_s - kTickMatch_s || t_s > t_.back().t_s + kTickMatch_s) return false;
-    while (i_ + 1 < t_.size() && t_[i_ + 1].t_s <= t_s) ++i_;
-    const io::TruthRow& a = t_[i_];
-    if (i_ + 1 >= t_.size() || std::abs(t_s - a.t_s) <= 1e-12 || t_s <= a.t_s) {
+    TruthBracket k;
+    if (!bracket_truth(t_, t_s, i_, k)) return false;
+    const io::TruthRow& a = *k.a;
+    const io::TruthRow& b = *k.b;
+    if (k.a == k.b) {
       p = a.p_W_pad_m.head<2>();
       v = a.v_W_pad_mps.head<2>();
       return true;
     }
-    const io::TruthRow& b = t_[i_ + 1];
-    const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
-    p = (a.p_W_pad_m + f * (b.p_W_pad_m - a.p_W_pad_m)).head<2>();
-    v = (a.v_W_pad_mps + f * (b.v_W_pad_mps - a.v_W_pad_mps)).head<2>();
+    p = (a.p_W_pad_m + k.f * (b.p_W_pad_m - a.p_W_pad_m)).head<2>();
+    v = (a.v_W_pad_mps + k.f * (b.v_W_pad_mps - a.v_W_pad_mps)).head<2>();
     return true;
   }
 
@@ -83,25 +106,13 @@ class TruthCursor {
 struct DeckTruth {
   double d_m = 0.0, vd_mps = 0.0, roll_rad = 0.0, pitch_rad = 0.0;
 };
-/// DeckTruth at t_s from truth rows in time order (linear interpolation between rows, angles
-/// along the shorter arc, exact at a row's time); false outside the rows (kTickMatch_s tolerance).
-bool deck_truth_at(const std::vector<io::TruthRow>& t, double t_s, DeckTruth& out) {
-  if (t.empty() || t_s < t.front().t_s - kTickMatch_s || t_s > t.back().t_s + kTickMatch_s) return false;
-  const auto it = std::lower_bound(t.begin(), t.end(), t_s, [](const io::TruthRow& r, double x) { return r.t_s < x; });
-  const auto take = [&out](const io::TruthRow& r) {
-    out = {r.p_W_pad_m.z(), r.v_W_pad_mps.z(), r.deck_attitude_rad.roll, r.deck_attitude_rad.pitch};
-  };
-  if (it == t.end()) {
-    take(t.back());
-    return true;
-  }
-  if (it == t.begin() || std::abs(it->t_s - t_s) <= 1e-12) {
-    take(*it);
-    return true;
-  }
-  const io::TruthRow& a = *(it - 1);
-  const io::TruthRow& b = *it;
-  const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
+/// DeckTruth at t_s (bracket_truth; angles interpolated along the shorter arc).
+bool deck_truth_at(const std::vector<io::TruthRow>& t, double t_s, std::size_t& hint, DeckTruth& out) {
+  TruthBracket k;
+  if (!bracket_truth(t, t_s, hint, k)) return false;
+  const io::TruthRow& a = *k.a;
+  const io::TruthRow& b = *k.b;
+  const double f = k.f;
   const auto lerp = [f](double x, double y) { return x + f * (y - x); };
   const auto lerp_angle = [f](double x, double y) { return x + f * wrap_pi(y - x); };
   out = {lerp(a.p_W_pad_m.z(), b.p_W_pad_m.z()), lerp(a.v_W_pad_mps.z(), b.v_W_pad_mps.z()),
@@ -123,12 +134,14 @@ void score_deck(const std::vector<ReplayStep>& steps, const Dataset& d, const Re
   double se_roll = 0.0, se_pitch = 0.0, se_vd = 0.0, nees_vd = 0.0;
   int n_vd = 0, n_vd_nees = 0, vd_in = 0;
   const auto band1 = chi_square_band(1, o.band_probability);
+  std::size_t hint_now = 0;
+  std::array<std::size_t, kH> hint_later{};
   for (const ReplayStep& r : steps) {
     const stack::StackStep& st = r.step;
     if (!st.deck_active) continue;
     const estimation::DeckEstimate& e = st.deck;
     DeckTruth now;
-    if (!deck_truth_at(d.truth, st.t_s, now)) continue;
+    if (!deck_truth_at(d.truth, st.t_s, hint_now, now)) continue;
     if (e.attitude_valid) {
       ++s.deck_attitude_ticks;
       se_roll += std::pow(wrap_pi(e.roll_rad - now.roll_rad), 2);
@@ -149,7 +162,7 @@ void score_deck(const std::vector<ReplayStep>& steps, const Dataset& d, const Re
       const double h = kDeckForecastHorizons_s[i];
       const estimation::DeckForecast& f = r.deck_forecast[i];
       DeckTruth later;
-      if (!f.valid || st.t_s + h > t_last + kTickMatch_s || !deck_truth_at(d.truth, st.t_s + h, later)) continue;
+      if (!f.valid || st.t_s + h > t_last + kTickMatch_s || !deck_truth_at(d.truth, st.t_s + h, hint_later[i], later)) continue;
       const double truth_disp = later.d_m - now.d_m;
       const double err = (f.d_pad_m - e.d_pad_m) - truth_disp;
       const double sigma = std::sqrt(std::max(0.0, f.sigma_d_m * f.sigma_d_m - e.var_d_m2));

@@ -1,7 +1,7 @@
 #include "sim/world.hpp"
 
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -349,14 +349,14 @@ struct WorldPlant::Impl {
     sys.input.command_W.head<3>() = p.v_start_W_mps;
     std::vector<double> z0(y0.size());
     sys.to_scaled(y0.data(), z0.data());
-    Cvode<WorldSystem> ode_(std::move(sys), z0, 0.0, p.cvode);
+    Cvode<WorldSystem> made(std::move(sys), z0, 0.0, p.cvode);
     // Only falling crossings are events (a leg going below the deck plane, the centre below the
     // sea); a rising one was never a contact. Far from the pad the infinite deck plane can sweep
     // through the UAV upwards with a g that round-off holds at exactly 0, which CVODE refused
     // after reporting it (paper_ss4 seed 9957).
     const std::array<int, kRoots> falling{-1, -1, -1, -1, -1};
-    ode_.set_root_directions(falling);
-    return ode_;
+    made.set_root_directions(falling);
+    return made;
   }
 
   const WorldSystem& sys() const { return ode.system(); }

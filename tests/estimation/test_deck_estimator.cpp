@@ -244,7 +244,7 @@ TEST(DeckEstimator, AnOutageOfEveryAttitudeSourceIsAGapNotAPrediction) {
   SyntheticWorld w(7);
   DeckEstimator est;
   const double dt = 0.1;
-  double worst_sigma_after = 0.0, worst_err_after = 0.0, sigma_before = 0.0;
+  double worst_sigma_after = 0.0, worst_err_after = 0.0, sigma_before = 0.0, sigma_free_1s = 0.0;
   bool valid_in_outage = false;
   for (int k = 0; k * dt <= 160.0 + 1e-9; ++k) {
     const double t = k * dt;
@@ -260,6 +260,7 @@ TEST(DeckEstimator, AnOutageOfEveryAttitudeSourceIsAGapNotAPrediction) {
     }
     const DeckEstimate e = est.step(t);
     if (t >= 101.5 && t < 103.0) valid_in_outage = valid_in_outage || e.attitude_valid;
+    if (std::abs(t - 101.0) < 1e-9) sigma_free_1s = std::sqrt(e.var_attitude_rad2);  // the free prediction
     const DeckForecast f = est.forecast(2.0);
     if (t > 99.0 && t < 100.0 && f.attitude_valid) sigma_before = std::max(sigma_before, f.sigma_attitude_rad);
     if (t >= 105.0 && t <= 155.0) {
@@ -270,8 +271,10 @@ TEST(DeckEstimator, AnOutageOfEveryAttitudeSourceIsAGapNotAPrediction) {
   }
   EXPECT_FALSE(valid_in_outage);
   ASSERT_GT(sigma_before, 0.0);
+  std::printf("attitude filter 1.1 s after the last INS sample: sigma %.1f deg (free prediction)\n", rad2deg(sigma_free_1s));
   std::printf("attitude forecast at 2 s: sigma %.2f deg before the outage, at most %.2f after; worst error after %.2f deg\n",
               rad2deg(sigma_before), rad2deg(worst_sigma_after), rad2deg(worst_err_after));
+  EXPECT_GT(rad2deg(sigma_free_1s), 10.0);  // what the gap rule keeps out of the forecasters
   // The bridge's error enters the calibration honestly (about 1 deg here); a free prediction fed
   // in made it ~100 deg, and pushed the forecasts out of their range (invalid) for a window.
   EXPECT_LT(rad2deg(worst_sigma_after), 2.0);
