@@ -13,6 +13,7 @@ packages=(
   libfccp-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
+  slurm-wlm munge  # scripts/slurm_selftest.sh: a single-node Slurm cluster (docs/cluster.md)
   "$@"
 )
 

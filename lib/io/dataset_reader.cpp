@@ -254,6 +254,12 @@ std::string stream_producer(std::string_view file) {
   return "";
 }
 
+std::vector<stack::Received<stack::CameraFrame>> read_detections_csv(const fs::path& file) {
+  Dataset d;
+  read_detections(file, d);
+  return std::move(d.camera);
+}
+
 Dataset read_dataset(const fs::path& dir, bool require_detections) {
   return read_dataset(dir, DatasetNeeds{true, require_detections});
 }

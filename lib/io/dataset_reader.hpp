@@ -79,6 +79,11 @@ struct Dataset {
 /// camera frames (the caller fills them, e.g. from images: vision::detect_images).
 Dataset read_dataset(const std::filesystem::path& dir, bool require_detections = true);
 
+/// Reads one detections.csv (docs/log-format.md) by the rules read_dataset applies to it: the one
+/// parser of the file (`ffibvs detect` writes it with io::detections_csv). Throws CsvError (file,
+/// line, column) or InputError.
+std::vector<stack::Received<stack::CameraFrame>> read_detections_csv(const std::filesystem::path& file);
+
 /// Which streams read_dataset requires; the others are read when present.
 struct DatasetNeeds {
   bool uav_nav = true;     ///< uav_nav.csv (`ffibvs import px4 --uav`)

@@ -47,12 +47,14 @@ void write_text(const fs::path& file, const std::string& text) {
   if (!f.flush()) throw InputError(file.string() + ": write failed");
 }
 
-/// ship_nav.csv of a simulated run through the one writer of the file (io::ship_nav_csv).
-std::string sim_ship_nav_csv(const std::vector<sim::Delivered<stack::ShipNavSample>>& rows) {
-  std::vector<stack::Received<stack::ShipNavSample>> v;
+/// A simulated run's delivered samples as received samples (what the one writer of each
+/// measurement file takes: io::ship_nav_csv, uav_nav_csv, detections_csv).
+template <class M>
+std::vector<stack::Received<M>> received(const std::vector<sim::Delivered<M>>& rows) {
+  std::vector<stack::Received<M>> v;
   v.reserve(rows.size());
   for (const auto& d : rows) v.push_back({d.t_rx_s, d.m});
-  return ship_nav_csv(v, "sim");
+  return v;
 }
 
 /// One truth.csv row; u == nullptr leaves the UAV columns empty.
@@ -103,33 +105,9 @@ void write_file_atomic(const fs::path& file, const std::string& text) {
 void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
                          const sim::WorldOutcome& out, const DatasetMeta& meta) {
   const fs::path tmp = begin_dataset(dir);
-  write_text(tmp / logfmt::kShipNavFile, sim_ship_nav_csv(rec.ship_nav));
-  {
-    std::string s = header(logfmt::kUavNavColumns);
-    for (const auto& d : rec.uav_nav) {
-      const auto& m = d.m;
-      s += num(m.t_s) + ',' + num(d.t_rx_s) + ',' + num(m.p_W_m.x()) + ',' + num(m.p_W_m.y()) +
-           ',' + num(m.p_W_m.z()) + ',' + num(m.v_W_mps.x()) + ',' + num(m.v_W_mps.y()) + ',' +
-           num(m.v_W_mps.z()) + ',' + num(m.attitude_rad.roll) + ',' + num(m.attitude_rad.pitch) +
-           ',' + num(m.attitude_rad.yaw) + '\n';
-    }
-    write_text(tmp / logfmt::kUavNavFile, s);
-  }
-  {
-    std::string s = header(logfmt::kDetectionsColumns);
-    for (const auto& d : rec.camera) {
-      const auto& f = d.m;
-      const std::string t = num(f.t_s) + ',' + num(d.t_rx_s) + ',';
-      if (f.count == 0) s += t + "-1,,,,,,,,\n";
-      for (int k = 0; k < f.count; ++k) {
-        const auto& det = f.detections[static_cast<std::size_t>(k)];
-        s += t + std::to_string(det.id);
-        for (const auto& c : det.corners_px) s += ',' + num(c.x()) + ',' + num(c.y());
-        s += '\n';
-      }
-    }
-    write_text(tmp / logfmt::kDetectionsFile, s);
-  }
+  write_text(tmp / logfmt::kShipNavFile, ship_nav_csv(received(rec.ship_nav), "sim"));
+  write_text(tmp / logfmt::kUavNavFile, uav_nav_csv(received(rec.uav_nav)));
+  write_text(tmp / logfmt::kDetectionsFile, detections_csv(received(rec.camera)));
   {
     std::string s = header(logfmt::kCommandsColumns);
     std::string t = header(logfmt::kTruthColumns);
@@ -186,7 +164,7 @@ void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
 void write_synth_dataset(const fs::path& dir, const sim::SynthRecord& rec, const DatasetMeta& meta,
                          const SynthMeta& synth) {
   const fs::path tmp = begin_dataset(dir);
-  write_text(tmp / logfmt::kShipNavFile, sim_ship_nav_csv(rec.ship_nav));
+  write_text(tmp / logfmt::kShipNavFile, ship_nav_csv(received(rec.ship_nav), "sim"));
   std::string t = header(logfmt::kTruthColumns);
   std::string k = header(logfmt::kShipTrackColumns);
   for (const sim::SynthTruth& r : rec.truth) {

@@ -497,12 +497,6 @@ class Fifo {
   std::size_t head_ = 0, n_ = 0;
 };
 
-template <class M>
-struct InFlight {
-  double t_arrival_s = 0.0;
-  M m{};
-};
-
 /// The common part of the two receivers' GPS errors (sensors.hpp).
 using CommonModeGps = CommonGpsError;
 
@@ -578,10 +572,10 @@ class ClosedLoop {
   UavNavSensor uav_gps_;
   CommonModeGps common_;
   std::uniform_real_distribution<double> u01_{0.0, 1.0};
-  Fifo<InFlight<stack::ShipNavSample>> q_ship_;
-  Fifo<InFlight<stack::UavNavSample>> q_uav_;
-  Fifo<InFlight<stack::CameraFrame>> q_cam_;
-  Fifo<InFlight<Vec4>> q_cmd_;
+  Fifo<stack::Received<stack::ShipNavSample>> q_ship_;
+  Fifo<stack::Received<stack::UavNavSample>> q_uav_;
+  Fifo<stack::Received<stack::CameraFrame>> q_cam_;
+  Fifo<stack::Received<Vec4>> q_cmd_;
   pad::CameraFrame frame_{};
   mission::State state_ = mission::State::Rendezvous;
   StateEntryTimes entry_{};  // first entry into each state (fault windows with a trigger)
@@ -594,7 +588,7 @@ void ClosedLoop::sample_ship(double t) {
   const bool lost = u01_(rng_link_) < p_.link.loss_probability;
   if (lost || in_any(p_.ship_nav.dropouts, t, entry_)) return;
   auto& slot = q_ship_.push_slot();
-  slot.t_arrival_s = t + p_.ship_nav.gps.latency_s + p_.link.latency_s;
+  slot.t_rx_s = t + p_.ship_nav.gps.latency_s + p_.link.latency_s;
   slot.m = m;
   if (in_any(p_.ship_nav.nan_windows, t, entry_)) poison(slot.m);
 }
@@ -604,7 +598,7 @@ void ClosedLoop::sample_uav(double t) {
   const stack::UavNavSample m = uav_gps_.sample(t, u.p_W_m, u.v_W_mps, u.attitude_rad, common_);
   if (in_any(p_.uav_nav.dropouts, t, entry_)) return;
   auto& slot = q_uav_.push_slot();
-  slot.t_arrival_s = t + p_.uav_nav.gps.latency_s;
+  slot.t_rx_s = t + p_.uav_nav.gps.latency_s;
   slot.m = m;
 }
 
@@ -633,28 +627,28 @@ void ClosedLoop::sample_camera(double t) {
   if (in_any(p_.camera.dropouts, t, entry_)) return;  // camera lost (drawn all the same, above)
   if (in_any(p_.camera.nan_corner_windows, t, entry_)) poison_first_corner(frame_);
   auto& slot = q_cam_.push_slot();
-  slot.t_arrival_s = t + p_.camera.camera.latency_s;
+  slot.t_rx_s = t + p_.camera.camera.latency_s;
   slot.m = frame_;
 }
 
 void ClosedLoop::deliver(double t) {
   // The delivery rule shared with replay (stack/feed.hpp): arrival order; ties ship, camera, UAV.
   stack::feed_due(
-      t, q_ship_, q_uav_, q_cam_, [](const auto& x) { return x.t_arrival_s; },
+      t, q_ship_, q_uav_, q_cam_, [](const auto& x) { return x.t_rx_s; },
       stack::Overloaded{
-          [&](const InFlight<stack::ShipNavSample>& x) {
+          [&](const stack::Received<stack::ShipNavSample>& x) {
             stack_.add(x.m);
-            if (rec_) rec_->ship_nav.push_back({t, x.t_arrival_s, x.m});
+            if (rec_) rec_->ship_nav.push_back({t, x.t_rx_s, x.m});
             ++out_.ship_samples_delivered;
           },
-          [&](const InFlight<stack::UavNavSample>& x) {
+          [&](const stack::Received<stack::UavNavSample>& x) {
             stack_.add(x.m);
-            if (rec_) rec_->uav_nav.push_back({t, x.t_arrival_s, x.m});
+            if (rec_) rec_->uav_nav.push_back({t, x.t_rx_s, x.m});
             ++out_.uav_samples_delivered;
           },
-          [&](const InFlight<stack::CameraFrame>& x) {
+          [&](const stack::Received<stack::CameraFrame>& x) {
             stack_.add(x.m);
-            if (rec_) rec_->camera.push_back({t, x.t_arrival_s, x.m});
+            if (rec_) rec_->camera.push_back({t, x.t_rx_s, x.m});
             ++out_.frames_delivered;
           }});
 }
@@ -691,7 +685,7 @@ void ClosedLoop::tick(double t) {
     rec_->ticks.push_back(r);
   }
   auto& slot = q_cmd_.push_slot();
-  slot.t_arrival_s = t + p_.command_latency_s;
+  slot.t_rx_s = t + p_.command_latency_s;
   slot.m = st.command_W;
 }
 
@@ -729,7 +723,7 @@ WorldOutcome ClosedLoop::run() {
     const double t_uav = at(n_uav, p_.uav_nav.gps.rate_hz);
     const double t_cam = at(n_cam, p_.camera.camera.rate_hz);
     const double t_gust = at(n_gust, p_.wind.gust_update_rate_hz);
-    const double t_cmd = q_cmd_.empty() ? kInf : q_cmd_.front().t_arrival_s;
+    const double t_cmd = q_cmd_.empty() ? kInf : q_cmd_.front().t_rx_s;
     const double t = std::min({t_ctrl, t_ship, t_uav, t_cam, t_gust, t_cmd, T});
     // The input jumps at gust updates and command arrivals: CVODE must stop exactly there.
     // Commands reach the vehicle by the stack's delivery rule (stack::is_due).
@@ -754,7 +748,7 @@ WorldOutcome ClosedLoop::run() {
       ++n_gust;
       changed = true;
     }
-    while (!q_cmd_.empty() && stack::is_due(q_cmd_.front().t_arrival_s, t)) {
+    while (!q_cmd_.empty() && stack::is_due(q_cmd_.front().t_rx_s, t)) {
       u.command_W = q_cmd_.front().m;
       q_cmd_.pop();
       changed = true;

@@ -15,7 +15,6 @@
 
 #include "core/file_kind.hpp"
 #include "core/plausible.hpp"
-#include "io/log_format.hpp"  // header only: the detections columns (no link dependency)
 
 namespace ffibvs::vision {
 
@@ -56,16 +55,6 @@ double parse_number(const std::string& s, const std::string& file, int line, con
   return v;
 }
 
-int parse_int(const std::string& s, const std::string& file, int line, const std::string& field) {
-  if (s.empty()) throw InputError(where(file, line) + ": " + field + ": missing");
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (end != s.c_str() + s.size() || errno == ERANGE || v < -1000000 || v > 1000000)
-    throw InputError(where(file, line) + ": " + field + ": \"" + s + "\" is not an integer");
-  return static_cast<int>(v);
-}
-
 std::string read_text(const fs::path& file, const char* what) {
   if (const std::string why = file_kind::problem(file, what); !why.empty()) throw InputError(file.string() + ": " + why);
   std::ifstream f(file, std::ios::binary);
@@ -99,19 +88,6 @@ bool is_image_file(const fs::path& p) {
   for (const char* x : {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"})
     if (e == x) return true;
   return false;
-}
-
-namespace logfmt = io::logfmt;
-constexpr std::size_t kCols = logfmt::kDetectionsColumns.size();
-
-/// "t_s,t_rx_s,tag_id,u0_px,...,v3_px".
-std::string detections_header() {
-  std::string h;
-  for (const auto c : logfmt::kDetectionsColumns) {
-    if (!h.empty()) h += ',';
-    h += c;
-  }
-  return h;
 }
 
 }  // namespace
@@ -289,11 +265,11 @@ std::vector<LoggedFrame> detect_sequence(ImageSequence& seq, const pad::PadLayou
     f.t_rx_s = times.t_rx_s.empty() ? t + latency_s : times.t_rx_s[i];
     DetectStats st;
     if (full_frame) {
-      det.detector().detect_full(img, t, f.frame);
+      det.detector().detect_full(img, t, f.m);
       st.regions = 1;
       st.pixels = static_cast<double>(img.total());
     } else {
-      st = det.detect(img, t, f.frame);
+      st = det.detect(img, t, f.m);
     }
     if (on_frame) on_frame(name, f, st);
     out.push_back(f);
@@ -306,104 +282,6 @@ std::vector<LoggedFrame> detect_images(const fs::path& images, const fs::path& t
                                        bool full_frame, double latency_s) {
   ImageSequence seq(images, times, cam.width_px, cam.height_px);
   return detect_sequence(seq, pad, params, full_frame, latency_s);
-}
-
-std::string detections_csv(const std::vector<LoggedFrame>& frames) {
-  std::string s = detections_header() + "\n";
-  char buf[320];
-  for (const LoggedFrame& lf : frames) {
-    const pad::CameraFrame& f = lf.frame;
-    if (f.count == 0) {
-      std::snprintf(buf, sizeof buf, "%.6f,%.6f,-1,,,,,,,,\n", f.t_s, lf.t_rx_s);
-      s += buf;
-    }
-    for (int i = 0; i < f.count; ++i) {
-      const pad::Detection& d = f.detections[static_cast<std::size_t>(i)];
-      const auto& c = d.corners_px;
-      std::snprintf(buf, sizeof buf, "%.6f,%.6f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", f.t_s, lf.t_rx_s,
-                    d.id, c[0].x(), c[0].y(), c[1].x(), c[1].y(), c[2].x(), c[2].y(), c[3].x(), c[3].y());
-      s += buf;
-    }
-  }
-  return s;
-}
-
-void write_file_atomic(const fs::path& file, const std::string& bytes) {
-  const fs::path tmp = file.string() + ".partial";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw InputError(tmp.string() + ": cannot open for writing");
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!f.flush()) throw InputError(tmp.string() + ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, file, ec);
-  if (ec) throw InputError(file.string() + ": cannot rename " + tmp.string() + " to it: " + ec.message());
-}
-
-void write_detections_csv(const fs::path& file, const std::vector<LoggedFrame>& frames) {
-  write_file_atomic(file, detections_csv(frames));
-}
-
-std::vector<LoggedFrame> parse_detections_csv(const std::string& text, const std::string& src) {
-  const auto lines = data_lines(text);
-  const std::string header = detections_header();
-  if (lines.empty() || trim(lines[0].second) != header)
-    throw InputError(src + (lines.empty() ? "" : ":" + std::to_string(lines[0].first)) +
-                     ": expected the header \"" + header + "\"");
-  const auto name = [](std::size_t j) { return std::string(logfmt::kDetectionsColumns[j]); };
-  std::vector<LoggedFrame> out;
-  bool open = false;  // the last frame may still receive rows
-  for (std::size_t k = 1; k < lines.size(); ++k) {
-    const int ln = lines[k].first;
-    const auto f = split(lines[k].second);
-    if (f.size() != kCols)
-      throw InputError(where(src, ln) + ": " + std::to_string(f.size()) + " fields, expected " +
-                       std::to_string(kCols) + " (" + header + ")");
-    const double t = parse_number(f[0], src, ln, "t_s");
-    const double t_rx = parse_number(f[1], src, ln, "t_rx_s");
-    const int id = parse_int(f[2], src, ln, "tag_id");
-    if (id < -1) throw InputError(where(src, ln) + ": tag_id: " + f[2] + ": allowed -1 (no tag) or >= 0");
-    if (!out.empty() && t < out.back().frame.t_s)
-      throw InputError(where(src, ln) + ": t_s: " + f[0] + " is before the previous frame's " +
-                       check::fmt(out.back().frame.t_s));
-    const bool same = !out.empty() && t == out.back().frame.t_s;
-    if (same && (!open || id < 0))
-      throw InputError(where(src, ln) + ": tag_id: " + f[2] + ": a frame with tag_id -1 has no other rows (t_s " +
-                       f[0] + ")");
-    if (same && t_rx != out.back().t_rx_s)
-      throw InputError(where(src, ln) + ": t_rx_s: " + f[1] + " differs from the frame's " +
-                       check::fmt(out.back().t_rx_s) + " (rows of a frame share t_s and t_rx_s)");
-    if (!same) {
-      out.emplace_back();
-      out.back().frame.t_s = t;
-      out.back().t_rx_s = t_rx;
-    }
-    pad::CameraFrame& fr = out.back().frame;
-    open = id >= 0;
-    if (id < 0) {
-      for (std::size_t j = 3; j < kCols; ++j)
-        if (!f[j].empty()) throw InputError(where(src, ln) + ": " + name(j) + ": must be empty when tag_id is -1");
-      continue;
-    }
-    pad::Detection d;
-    d.id = id;
-    for (std::size_t j = 0; j < 4; ++j)
-      d.corners_px[j] = Vec2(parse_number(f[3 + 2 * j], src, ln, name(3 + 2 * j)),
-                             parse_number(f[4 + 2 * j], src, ln, name(4 + 2 * j)));
-    for (int i = 0; i < fr.count; ++i)
-      if (fr.detections[static_cast<std::size_t>(i)].id == id)
-        throw InputError(where(src, ln) + ": tag_id: " + f[2] + " appears twice in the frame at t_s " + f[0]);
-    if (fr.count >= pad::kMaxTags)
-      throw InputError(where(src, ln) + ": tag_id: more than " + std::to_string(pad::kMaxTags) +
-                       " tags in the frame at t_s " + f[0]);
-    fr.add(d);
-  }
-  return out;
-}
-
-std::vector<LoggedFrame> read_detections_csv(const fs::path& file) {
-  return parse_detections_csv(read_text(file, "detections file"), file.string());
 }
 
 }  // namespace ffibvs::vision

@@ -1,21 +1,16 @@
 #pragma once
 /// \file vision_io.hpp
 /// The files of the vision front end (the only file I/O in ffibvs_vision): image sequences
-/// (a directory of images or a video) with their timestamps, and the camera-detections CSV.
-/// Every error is an InputError naming the file (and the line and field when there is one).
+/// (a directory of images or a video) with their timestamps. Every error is an InputError naming
+/// the file (and the line and field when there is one). The detections the front end produces
+/// are written and read by the dataset format's one writer and reader (io::detections_csv,
+/// io::read_detections_csv; docs/log-format.md).
 ///
 /// times.csv: a header line naming the columns, then one row per image. Column `t_s` (exposure
 /// time [s], required, finite, non-decreasing); optional column `image` (file name inside the
 /// image directory); optional column `t_rx_s` (when the frame reached the landing stack [s],
 /// finite). Without `image`, rows go to the images in sorted file-name order (or to the video's
 /// frames in order). Lines starting with '#' and blank lines are skipped.
-///
-/// Detections CSV: the dataset format's detections.csv (io/log_format.hpp kDetectionsColumns,
-/// docs/log-format.md, docs/vision.md): header
-///   t_s,t_rx_s,tag_id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px
-/// one row per detected tag, corners TL, TR, BR, BL in the project's pixel convention; a frame
-/// without any tag is one row with tag_id -1 and empty corner fields; rows of a frame are
-/// consecutive and share t_s and t_rx_s.
 
 #include <filesystem>
 #include <functional>
@@ -26,6 +21,8 @@
 
 #include "camera/pinhole.hpp"
 #include "pad/pad.hpp"
+#include "stack/feed.hpp"
+#include "stack/measurements.hpp"
 #include "vision/detector.hpp"
 
 namespace ffibvs::vision {
@@ -43,12 +40,10 @@ struct FrameTimes {
 /// column, or a file that cannot be read.
 FrameTimes read_frame_times(const std::filesystem::path& file);
 
-/// One camera frame as logged: its detections (frame.t_s = exposure time [s]) and the time they
-/// reached the landing stack [s] (the detections format's t_rx_s; replay feeds the frame then).
-struct LoggedFrame {
-  pad::CameraFrame frame;
-  double t_rx_s = 0.0;
-};
+/// One camera frame as logged: its detections (m.t_s = exposure time [s]) and the time they
+/// reached the landing stack (t_rx_s [s], the detections format's column; replay feeds the frame
+/// then). The one "sample plus when it arrived" type (stack/feed.hpp).
+using LoggedFrame = stack::Received<stack::CameraFrame>;
 
 /// A timed sequence of grayscale images: a directory of image files (.png .jpg .jpeg .bmp .tif
 /// .tiff .pgm .ppm, sorted by name) or a video file, paired with a times.csv.
@@ -95,18 +90,5 @@ std::vector<LoggedFrame> detect_images(const std::filesystem::path& images, cons
                                        const pad::PadLayout& pad, const camera::PinholeParams& cam,
                                        const DetectorParams& params = {}, bool full_frame = false,
                                        double latency_s = 0.0);
-
-/// The detections CSV text of `frames` (header included): t_s and t_rx_s with 6 decimals,
-/// corners with 4.
-std::string detections_csv(const std::vector<LoggedFrame>& frames);
-/// Writes detections_csv(frames) to `file` through a temporary name renamed on success.
-void write_detections_csv(const std::filesystem::path& file, const std::vector<LoggedFrame>& frames);
-/// Parses detections CSV text; `source` names it in messages ("<source>:<line>: <field>: ...").
-std::vector<LoggedFrame> parse_detections_csv(const std::string& text, const std::string& source);
-/// Reads a detections CSV file.
-std::vector<LoggedFrame> read_detections_csv(const std::filesystem::path& file);
-
-/// Writes `bytes` to `file` through a temporary name renamed on success (InputError on failure).
-void write_file_atomic(const std::filesystem::path& file, const std::string& bytes);
 
 }  // namespace ffibvs::vision

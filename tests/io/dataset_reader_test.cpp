@@ -6,9 +6,11 @@
 #include <fstream>
 #include <map>
 #include <vector>
+#include <unistd.h>
 
 #include "io/csv_reader.hpp"
 #include "io/dataset_reader.hpp"
+#include "io/importers.hpp"
 #include "io/log_format.hpp"
 
 namespace ffibvs::io {
@@ -313,6 +315,52 @@ TEST(ReadDataset, DetectionRules) {
   expect_error("det_id", "detections.csv", h + "0,0,3.5,1,1,2,1,2,2,1,2\n", 2, "tag_id", "not an integer");
   expect_error("det_rx", "detections.csv", h + "0,0,3,1,1,2,1,2,2,1,2\n0,0.1,4,1,1,2,1,2,2,1,2\n", 3, "t_rx_s",
                "differ");
+}
+
+// detections.csv has one writer (io::detections_csv: import, detect, the simulator's datasets) and
+// one reader (read_detections_csv, also inside read_dataset): frames with and without tags, odd
+// corner values and reception times round-trip exactly (17 significant digits).
+TEST(DetectionsCsv, OneWriterAndOneReaderRoundTripExactly) {
+  std::vector<stack::Received<stack::CameraFrame>> in(4);
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    in[i].m.t_s = 0.1 * static_cast<double>(i) + 1.0 / 3.0;
+    in[i].t_rx_s = in[i].m.t_s + 0.047;
+    const int tags = i == 1 || i == 3 ? 0 : static_cast<int>(i) + 2;  // frames 1 and 3: no tag seen
+    for (int k = 0; k < tags; ++k) {
+      pad::Detection d;
+      d.id = 7 * k + static_cast<int>(i);
+      for (std::size_t c = 0; c < 4; ++c)
+        d.corners_px[c] = Vec2(100.0 / 7.0 * (k + 1) + std::sqrt(2.0) * c, 1536.0 - std::exp(1.0) * (c + i));
+      in[i].m.add(d);
+    }
+  }
+  const std::string text = detections_csv(in);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "t_s,t_rx_s,tag_id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px");
+  const fs::path dir = fs::temp_directory_path() / ("ffibvs_det_roundtrip_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "detections.csv", std::ios::binary) << text;
+  const auto out = read_detections_csv(dir / "detections.csv");
+  ASSERT_EQ(out.size(), in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    EXPECT_EQ(out[i].m.t_s, in[i].m.t_s);
+    EXPECT_EQ(out[i].t_rx_s, in[i].t_rx_s);
+    ASSERT_EQ(out[i].m.count, in[i].m.count) << i;
+    for (int k = 0; k < in[i].m.count; ++k) {
+      const auto& a = out[i].m.detections[static_cast<std::size_t>(k)];
+      const auto& b = in[i].m.detections[static_cast<std::size_t>(k)];
+      EXPECT_EQ(a.id, b.id);
+      for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(a.corners_px[c], b.corners_px[c]);
+    }
+  }
+  // Written again from what was read: the same bytes.
+  EXPECT_EQ(detections_csv(out), text);
+  fs::remove_all(dir);
+  try {
+    read_detections_csv("/nonexistent/detections.csv");
+    ADD_FAILURE() << "no throw";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/detections.csv"), std::string::npos) << e.what();
+  }
 }
 
 // Finite but absurd numbers (docs/verbs.md, "Plausible inputs") are refused in every stream the

@@ -66,3 +66,19 @@ foreach(case item01_replay_bounds item02_unknown_keys item03_importers_write_wha
                    ${CMAKE_CURRENT_BINARY_DIR}/contract)
   set_tests_properties(Cli.Contract.${case} PROPERTIES PASS_REGULAR_EXPRESSION "${case}: ok" TIMEOUT 120)
 endforeach()
+
+# The layer rule of lib/ (cmake/check_layers.cmake): an include of a later module is reported as
+# file:line and fails; the same tree with the modules in the other order passes.
+set(_layers ${CMAKE_CURRENT_SOURCE_DIR}/data/layers/lib)
+add_test(NAME Layers.IncludeOfALaterModuleFails
+         COMMAND ${CMAKE_COMMAND} -DLIB_DIR=${_layers} -DMODULES=core,low,high -DSTAMP=${CMAKE_CURRENT_BINARY_DIR}/layers_bad.ok
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(Layers.IncludeOfALaterModuleFails PROPERTIES WILL_FAIL TRUE)
+add_test(NAME Layers.IncludeOfALaterModuleNamesFileAndLine
+         COMMAND ${CMAKE_COMMAND} -DLIB_DIR=${_layers} -DMODULES=core,low,high -DSTAMP=${CMAKE_CURRENT_BINARY_DIR}/layers_bad2.ok
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(Layers.IncludeOfALaterModuleNamesFileAndLine PROPERTIES
+                     PASS_REGULAR_EXPRESSION "lib/low/l.hpp:4: lib/low includes \"high/...\"")
+add_test(NAME Layers.RightOrderPasses
+         COMMAND ${CMAKE_COMMAND} -DLIB_DIR=${_layers} -DMODULES=core,high,low -DSTAMP=${CMAKE_CURRENT_BINARY_DIR}/layers_ok.ok
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)

@@ -4,7 +4,7 @@ ffibvs_add_test(test_vision_pad SOURCES pad_print_test.cpp bands_test.cpp LIBS f
 ffibvs_add_test(test_vision_render SOURCES renderer_test.cpp LIBS ffibvs_vision ffibvs_sim)
 ffibvs_add_test(test_vision_detect SOURCES detector_test.cpp LIBS ffibvs_vision)
 ffibvs_add_test(test_vision_sequence SOURCES sequence_test.cpp LIBS ffibvs_vision)
-ffibvs_add_test(test_vision_io SOURCES vision_io_test.cpp LIBS ffibvs_vision)
+ffibvs_add_test(test_vision_io SOURCES vision_io_test.cpp LIBS ffibvs_vision ffibvs_io)
 ffibvs_add_test(test_vision_camera SOURCES image_camera_test.cpp LIBS ffibvs_vision ffibvs_sim)
 
 # Command line: ffibvs pad / bands / detect, exit codes and messages naming the file or the key.

@@ -1,11 +1,13 @@
-// Image sequences, times.csv and the detections CSV: round trips, and every bad input reported
-// with the file (line, field) it comes from.
+// Image sequences and times.csv: round trips, and every bad input reported with the file (line,
+// field) it comes from; detections through the dataset format's one writer and reader (lib/io).
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "io/dataset_reader.hpp"
+#include "io/importers.hpp"
 #include "vision/renderer.hpp"
 #include "vision/vision_io.hpp"
 
@@ -36,70 +38,7 @@ std::string error_of(F&& f) {
   return "(no throw)";
 }
 
-LoggedFrame frame(double t, std::initializer_list<int> ids) {
-  LoggedFrame lf;
-  lf.t_rx_s = t + 0.05;
-  pad::CameraFrame& f = lf.frame;
-  f.t_s = t;
-  for (int id : ids) {
-    pad::Detection d;
-    d.id = id;
-    for (std::size_t k = 0; k < 4; ++k) d.corners_px[k] = Vec2(100.25 * id + 10.5 * k, 7.125 + 3.0625 * k + t);
-    f.add(d);
-  }
-  return lf;
-}
-
 }  // namespace
-
-TEST(DetectionsCsv, RoundTripsFramesIncludingEmptyOnes) {
-  const std::vector<LoggedFrame> in{frame(0.0, {0, 1, 2, 3, 8}), frame(0.1, {}), frame(0.2, {4}), frame(0.3, {})};
-  const std::string text = detections_csv(in);
-  // The dataset format's columns (io/log_format.hpp), in order.
-  EXPECT_EQ(text.substr(0, text.find('\n')), "t_s,t_rx_s,tag_id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px");
-  EXPECT_NE(text.find("\n0.100000,0.150000,-1,,,,,,,,\n"), std::string::npos);
-  const auto out = parse_detections_csv(text, "x.csv");
-  ASSERT_EQ(out.size(), in.size());
-  for (std::size_t i = 0; i < in.size(); ++i) {
-    EXPECT_DOUBLE_EQ(out[i].frame.t_s, in[i].frame.t_s);
-    EXPECT_NEAR(out[i].t_rx_s, in[i].t_rx_s, 1e-9);
-    ASSERT_EQ(out[i].frame.count, in[i].frame.count);
-    for (int j = 0; j < in[i].frame.count; ++j) {
-      const auto& a = out[i].frame.detections[static_cast<std::size_t>(j)];
-      const auto& b = in[i].frame.detections[static_cast<std::size_t>(j)];
-      EXPECT_EQ(a.id, b.id);
-      for (std::size_t k = 0; k < 4; ++k) EXPECT_LT((a.corners_px[k] - b.corners_px[k]).norm(), 1e-4);
-    }
-  }
-  const fs::path d = fresh_dir("roundtrip");
-  write_detections_csv(d / "det.csv", in);
-  EXPECT_FALSE(fs::exists(d / "det.csv.partial"));
-  EXPECT_EQ(read_detections_csv(d / "det.csv").size(), in.size());
-}
-
-TEST(DetectionsCsv, NamesTheLineAndFieldOfABadRow) {
-  const std::string h = "t_s,t_rx_s,tag_id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px\n";
-  const std::string ok = "0.1,0.15,3,1,2,3,4,5,6,7,8\n";
-  auto err = [&](const std::string& body) { return error_of([&] { parse_detections_csv(h + body, "d.csv"); }); };
-  EXPECT_EQ(err(ok), "(no throw)");
-  EXPECT_NE(err("0.1,0.15,3,1,2,3,4,x,6,7,8\n").find("d.csv:2: u2_px: \"x\" is not a number"), std::string::npos);
-  EXPECT_NE(err(ok + "0.2,0.25,3,1,2,3,4,5,6,7\n").find("d.csv:3: 10 fields, expected 11"), std::string::npos);
-  EXPECT_NE(err("0.1,0.15,-2,1,2,3,4,5,6,7,8\n").find("d.csv:2: tag_id"), std::string::npos);
-  EXPECT_NE(err(ok + "0.05,0.1,1,1,2,3,4,5,6,7,8\n").find("d.csv:3: t_s: 0.05 is before"), std::string::npos);
-  EXPECT_NE(err(ok + "0.1,0.15,3,1,2,3,4,5,6,7,8\n").find("d.csv:3: tag_id: 3 appears twice"), std::string::npos);
-  EXPECT_NE(err(ok + "0.1,0.2,4,1,2,3,4,5,6,7,8\n").find("d.csv:3: t_rx_s: 0.2 differs"), std::string::npos);
-  EXPECT_NE(err("0.1,0.15,-1,,,,,5,,,\n").find("d.csv:2: u2_px: must be empty"), std::string::npos);
-  EXPECT_NE(err("0.1,0.15,-1,,,,,,,,\n0.1,0.15,2,1,2,3,4,5,6,7,8\n").find("d.csv:3: tag_id"), std::string::npos);
-  EXPECT_NE(err(",0.15,3,1,2,3,4,5,6,7,8\n").find("d.csv:2: t_s: missing"), std::string::npos);
-  EXPECT_NE(err("0.1,,3,1,2,3,4,5,6,7,8\n").find("d.csv:2: t_rx_s: missing"), std::string::npos);
-  EXPECT_NE(err("nan,0.15,3,1,2,3,4,5,6,7,8\n").find("d.csv:2: t_s: nan is not finite"), std::string::npos);
-  EXPECT_NE(error_of([] { parse_detections_csv("t,id\n", "d.csv"); }).find("d.csv:1: expected the header"), std::string::npos);
-  // The previous (pre-dataset) header is refused, not misread.
-  EXPECT_NE(error_of([] { parse_detections_csv("t_s,id,u0_px,v0_px,u1_px,v1_px,u2_px,v2_px,u3_px,v3_px\n", "d.csv"); })
-                .find("d.csv:1: expected the header"),
-            std::string::npos);
-  EXPECT_NE(error_of([] { read_detections_csv("/nonexistent/d.csv"); }).find("/nonexistent/d.csv: no such"), std::string::npos);
-}
 
 TEST(ReadFrameTimes, NamesTheLineOfAMissingOrBadTime) {
   const fs::path d = fresh_dir("times");
@@ -198,26 +137,33 @@ TEST(DetectSequence, DetectsRenderedFramesFromADirectoryAndAVideo) {
   const auto frames = detect_sequence(s, p, DetectorParams{}, false, 0.05,
                                       [&](const std::string& name, const LoggedFrame& f, const DetectStats&) {
                                         EXPECT_NE(name.find(std::string("f").append(std::to_string(seen)).append(".png")), std::string::npos);
-                                        EXPECT_NEAR(f.frame.t_s, 0.1 * seen, 1e-9);
+                                        EXPECT_NEAR(f.m.t_s, 0.1 * seen, 1e-9);
                                         EXPECT_NEAR(f.t_rx_s, 0.1 * seen + 0.05, 1e-9);
                                         ++seen;
                                       });
   ASSERT_EQ(frames.size(), 4u);
   for (const auto& f : frames) {
-    const auto lv = pad::extract_features(p, f.frame);
-    EXPECT_TRUE(lv[1].complete && lv[2].complete) << f.frame.t_s;
+    const auto lv = pad::extract_features(p, f.m);
+    EXPECT_TRUE(lv[1].complete && lv[2].complete) << f.m.t_s;
   }
-  // The CSV of the detections reads back to the same frames.
-  write_detections_csv(d / "det.csv", frames);
-  const auto back = read_detections_csv(d / "det.csv");
+  // The detections, through the dataset format's one writer and reader, read back unchanged.
+  write(d / "det.csv", io::detections_csv(frames));
+  const auto back = io::read_detections_csv(d / "det.csv");
   ASSERT_EQ(back.size(), frames.size());
-  for (std::size_t i = 0; i < frames.size(); ++i) EXPECT_EQ(back[i].frame.count, frames[i].frame.count);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    EXPECT_EQ(back[i].m.t_s, frames[i].m.t_s);
+    EXPECT_EQ(back[i].t_rx_s, frames[i].t_rx_s);
+    ASSERT_EQ(back[i].m.count, frames[i].m.count);
+    for (int j = 0; j < frames[i].m.count; ++j)
+      for (std::size_t k = 0; k < 4; ++k)
+        EXPECT_EQ(back[i].m.detections[j].corners_px[k], frames[i].m.detections[j].corners_px[k]);
+  }
   // The one-call form replay uses: same detections, and a size check against the camera.
   const auto again = detect_images(d, d / "times.csv", p, cam);
   ASSERT_EQ(again.size(), frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    EXPECT_EQ(again[i].frame.count, frames[i].frame.count);
-    EXPECT_DOUBLE_EQ(again[i].t_rx_s, again[i].frame.t_s);
+    EXPECT_EQ(again[i].m.count, frames[i].m.count);
+    EXPECT_DOUBLE_EQ(again[i].t_rx_s, again[i].m.t_s);
   }
   EXPECT_NE(error_of([&] { detect_images(d, d / "times.csv", p, camera::pinhole_from_hfov(1.2, 800, 600)); })
                 .find("f0.png: image 640x480 px, expected 800x600 px"),
@@ -227,7 +173,7 @@ TEST(DetectSequence, DetectsRenderedFramesFromADirectoryAndAVideo) {
   ImageSequence vs(d / "v.avi", d / "vtimes.csv", 640, 480);
   const auto vframes = detect_sequence(vs, p, DetectorParams{}, true);
   ASSERT_EQ(vframes.size(), 4u);
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(vframes[i].frame.count, frames[i].frame.count) << i;
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(vframes[i].m.count, frames[i].m.count) << i;
   write(d / "vtimes3.csv", "t_s\n0.0\n0.1\n0.2\n");
   ImageSequence vs3(d / "v.avi", d / "vtimes3.csv", 640, 480);
   EXPECT_NE(error_of([&] { detect_sequence(vs3, p, DetectorParams{}, true); }).find("v.avi#3: no timestamp in"),

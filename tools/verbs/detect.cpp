@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "io/importers.hpp"  // io::detections_csv, the one writer of detections.csv
 #include "io/output_dir.hpp"
 #include "io/scenario_io.hpp"
 #include "core/plausible.hpp"
@@ -45,7 +46,7 @@ Verb detect_verb() {
               const auto frames = vision::detect_sequence(
                   seq, v.stack.pad, v.vision.detector, o->full, o->latency_s,
                   [&](const std::string& name, const vision::LoggedFrame& lf, const vision::DetectStats& st) {
-                    const pad::CameraFrame& f = lf.frame;
+                    const pad::CameraFrame& f = lf.m;
                     const auto lv = pad::extract_features(v.stack.pad, f);
                     for (std::size_t l = 0; l < 3; ++l) complete[l] += lv[l].complete;
                     fallbacks += st.fell_back;
@@ -56,7 +57,7 @@ Verb detect_verb() {
                                   st.fell_back ? "  (full-frame fallback)" : "");
                   });
               const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-              out.write(o->out, vision::detections_csv(frames));
+              out.write(o->out, io::detections_csv(frames));
               const double n = std::max<std::size_t>(frames.size(), 1);
               std::printf("detect: %zu frames from %s -> %s (%s)\n", frames.size(), o->images.c_str(), o->out.c_str(),
                           o->full ? "full frame" : "fast path");

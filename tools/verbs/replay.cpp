@@ -112,7 +112,7 @@ Verb replay_verb() {
                   for (const auto& f : frames) {
                     if (!d.camera.empty() && f.t_rx_s < d.camera.back().t_rx_s)
                       throw InputError(times.string() + ": frame reception times go backwards");
-                    d.camera.push_back({f.t_rx_s, f.frame});
+                    d.camera.push_back(f);
                   }
                 }
                 if (!o->quiet) {

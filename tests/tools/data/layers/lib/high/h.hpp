@@ -1,0 +1,2 @@
+#pragma once
+#include "core/error.hpp"  // core comes first in both orders the tests use
