@@ -10,7 +10,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
-bash scripts/build.sh
+TARGETS=ffibvs bash scripts/build.sh  # only what the demo runs (the test suite: scripts/test.sh)
 BUILD_DIR=${BUILD_DIR:-build}
 ffibvs="$BUILD_DIR/bin/ffibvs"
 out=${DEMO_OUT:-$BUILD_DIR/demo}
