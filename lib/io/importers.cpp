@@ -965,7 +965,17 @@ Px4Import import_px4_csv(const Px4Options& o, ImportFrame& frame) {
       x.m.p_W_m = ltp.ned_m(r.g);
       min_dist_m = std::min(min_dist_m, x.m.p_W_m.head<2>().norm());
       x.m.v_W_mps = r.v_ned;
-      x.m.heading_rad = attitude_at(ship_att, r.t_us, ia).yaw;
+      // The ship log's vehicle_attitude is the deck's attitude (D in W, ZYX; docs/import.md):
+      // heading, and the deck INS's roll_rad / pitch_rad columns of ship_nav.csv.
+      const Euler& e = attitude_at(ship_att, r.t_us, ia);
+      if (!(std::abs(e.roll) <= plausible::kTilt_rad && std::abs(e.pitch) <= plausible::kTilt_rad))
+        throw InputError(gfile->string() + ": timestamp " + std::to_string(r.t_us) + " us: the ship's attitude (roll " +
+                         check::fmt(e.roll) + " rad, pitch " + check::fmt(e.pitch) +
+                         " rad, vehicle_attitude) is beyond the plausible deck tilt of " +
+                         check::fmt(plausible::kTilt_rad) + " rad");
+      x.m.heading_rad = e.yaw;
+      x.m.roll_rad = e.roll;
+      x.m.pitch_rad = e.pitch;
       res.ship_nav.push_back(x);
       ++res.ship_stats.used;
     }

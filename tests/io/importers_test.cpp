@@ -159,6 +159,12 @@ TEST(ImportPx4, UavAndShipTopics) {
   EXPECT_NEAR(r.ship_nav[1].m.p_W_m.x(), (meridian_radius(48.1173 + 0.00045) + 545.4) * 0.0009 * kDegRad, 2e-3);
   EXPECT_EQ(r.ship_nav[1].m.v_W_mps, Vec3(5.0, 0.1, 0.0));
   EXPECT_NEAR(r.ship_nav[1].m.heading_rad, kPi / 4, 1e-12);
+  // The ship log's vehicle_attitude gives the deck's roll and pitch too: the fixture's quaternion
+  // is ZYX (roll, pitch, yaw) = (0.01, 0, pi/4) rad.
+  for (const auto& x : r.ship_nav) {
+    EXPECT_NEAR(x.m.roll_rad, 0.01, 1e-12);
+    EXPECT_NEAR(x.m.pitch_rad, 0.0, 1e-12);
+  }
   // Touchdown: landed at 1.3 s on the UAV clock; the last valid target position (0.3, -0.4).
   ASSERT_TRUE(r.touchdown);
   EXPECT_NEAR(r.touchdown->t_s, 0.305, 1e-12);
