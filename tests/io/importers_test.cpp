@@ -251,9 +251,13 @@ TEST(DatasetCsv, ImportedStreamsReadBack) {
   ASSERT_EQ(d.camera.size(), det.size());
   EXPECT_EQ(d.uav_nav[3].m.attitude_rad.yaw, r.uav_nav[3].m.attitude_rad.yaw);  // exact round trip
   EXPECT_EQ(d.ship_nav[2].m.p_W_m, r.ship_nav[2].m.p_W_m);
-  // The PX4 ship importer gives no deck attitude: empty roll_rad / pitch_rad cells, NaN read back.
-  ASSERT_FALSE(d.ship_nav.empty());
-  for (const auto& x : d.ship_nav) EXPECT_TRUE(std::isnan(x.m.roll_rad) && std::isnan(x.m.pitch_rad));
+  // The PX4 ship importer's deck attitude (vehicle_attitude) round-trips exactly through the
+  // roll_rad / pitch_rad columns.
+  ASSERT_EQ(d.ship_nav.size(), r.ship_nav.size());
+  for (std::size_t i = 0; i < d.ship_nav.size(); ++i) {
+    EXPECT_EQ(d.ship_nav[i].m.roll_rad, r.ship_nav[i].m.roll_rad);
+    EXPECT_EQ(d.ship_nav[i].m.pitch_rad, r.ship_nav[i].m.pitch_rad);
+  }
   EXPECT_EQ(d.camera[0].m.detections[1].corners_px[2], det[0].m.detections[1].corners_px[2]);
   fs::remove_all(dir);
   const ImportFrame back = [&] {
