@@ -46,6 +46,7 @@ void TerminalParams::validate(std::string_view prefix) const {
   check::non_negative(prefix, "committed_gap_m", committed_gap_m);
   check::positive(prefix, "horizontal_gain_per_s", horizontal_gain_per_s);
   check::closed(prefix, "horizontal_lead_s", horizontal_lead_s, 0.0, 2.0);
+  check::closed(prefix, "camera_only_horizontal_lead_s", camera_only_horizontal_lead_s, 0.0, 2.0);
   check::positive(prefix, "max_horizontal_correction_mps", max_horizontal_correction_mps);
 }
 
@@ -179,7 +180,8 @@ TerminalOutput TerminalPhase::step(const TerminalInput& in) {
   Vec2 corr = p_.horizontal_gain_per_s * in.pad_from_uav_NE_m;
   const double n = corr.norm();
   if (n > p_.max_horizontal_correction_mps) corr *= p_.max_horizontal_correction_mps / n;
-  const Vec2 v_ne = in.v_pad_NE_mps + p_.horizontal_lead_s * in.a_pad_NE_mps2 + corr;
+  const double lead = std::max(p_.camera_only_horizontal_lead_s, p_.horizontal_lead_s - in.pad_velocity_age_s);
+  const Vec2 v_ne = in.v_pad_NE_mps + lead * in.a_pad_NE_mps2 + corr;
   out.command_W = Vec4(v_ne.x(), v_ne.y(), v_down, 0.0);
   out.state = state_;
   out.wave_offs = wave_offs_;

@@ -18,8 +18,10 @@
 ///   Descend:         v_close = min(max_closing_speed_mps, touchdown_speed_mps + closing_gain_per_s g)
 /// so the gap obeys g' = -v_close whatever the deck does (to the vehicle's tracking): contact at
 /// touchdown_speed_mps relative to the deck.
-/// Horizontal: v_NE = v_pad + horizontal_lead_s a_pad + sat(horizontal_gain_per_s r, max_correction),
-/// r = pad position relative to the UAV (camera-pinned).
+/// Horizontal: v_NE = v_pad + lead a_pad + sat(horizontal_gain_per_s r, max_correction),
+/// r = pad position relative to the UAV (camera-pinned), lead = max(camera_only_horizontal_lead_s,
+/// horizontal_lead_s - pad_velocity_age_s): a_pad predicts the pad's sway only as far as its
+/// measurement is fresh (ship GPS/INS late by its age, or lost: camera-only, too noisy to lead by).
 ///
 /// Commit rule (evaluate_commit): from the present gap the closing law gives the contact time t_c;
 /// the deck outlook (forecast at fixed horizons) must show, with the forecasts' uncertainty
@@ -65,6 +67,10 @@ struct TerminalInput {
   Vec2 a_pad_NE_mps2 = Vec2::Zero();      ///< pad acceleration [m/s^2]
   double vd_pad_mps = 0.0;        ///< the pad's down velocity now (the feed-forward without a forecast) [m/s]
   bool camera_live = false;       ///< a camera fix of the pad within camera_timeout_s
+  /// Age of the newest ship GPS/INS sample, the measurement of the pad's velocity
+  /// (DeckEstimate::ship.age_s) [s]; +inf when the ship GPS/INS is not live (the estimate is then
+  /// camera-only). It shortens the horizontal lead (TerminalParams::horizontal_lead_s).
+  double pad_velocity_age_s = 0.0;
   DeckOutlook outlook{};
 };
 
@@ -111,6 +117,9 @@ struct TerminalParams {
   double committed_gap_m = 0.3;         ///< no wave-off once the gap is below this [m] >= 0
   double horizontal_gain_per_s = 2.0;   ///< horizontal position gain [1/s] > 0
   double horizontal_lead_s = 0.6;       ///< pad-acceleration feed-forward lead [s] in [0, 2]
+  /// The least lead, and the lead while the pad's velocity is not measured (ship GPS/INS lost:
+  /// the estimate is camera-only) [s] in [0, 2].
+  double camera_only_horizontal_lead_s = 0.0;
   double max_horizontal_correction_mps = 4.0;  ///< norm limit of the position correction [m/s] > 0
 
   void validate(std::string_view prefix) const;

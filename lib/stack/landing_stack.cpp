@@ -326,6 +326,7 @@ StackStep LandingStack::step(double t_s) {
         in.a_pad_NE_mps2 = out.deck.a_pad_NE_mps2;
         in.vd_pad_mps = out.deck.vd_pad_mps;
         in.camera_live = have_frame_ && t_s - t_pose_s_ <= p_.terminal.camera_timeout_s;
+        in.pad_velocity_age_s = out.deck.ship.live ? out.deck.ship.age_s : std::numeric_limits<double>::infinity();
         in.outlook = outlook();
         out.terminal = terminal_.step(in);
         out.terminal_active = true;

@@ -42,7 +42,8 @@ double* field(stack::StackParams& p, std::string_view key) {
                          {"max_deck_speed_mps", &t.max_deck_speed_mps}, {"max_deck_accel_mps2", &t.max_deck_accel_mps2},
                          {"confidence_sigmas", &t.confidence_sigmas}, {"max_horizontal_error_m", &t.max_horizontal_error_m},
                          {"abort_horizontal_error_m", &t.abort_horizontal_error_m},
-                         {"horizontal_gain_per_s", &t.horizontal_gain_per_s}, {"horizontal_lead_s", &t.horizontal_lead_s}})
+                         {"horizontal_gain_per_s", &t.horizontal_gain_per_s}, {"horizontal_lead_s", &t.horizontal_lead_s},
+                         {"camera_only_horizontal_lead_s", &t.camera_only_horizontal_lead_s}})
     if (key == std::string("stack.terminal.") + name) return v;
   return nullptr;
 }
@@ -93,6 +94,7 @@ const std::vector<TunableKey>& tunable_keys() {
       {"stack.terminal.abort_horizontal_error_m", 0.0, true},
       {"stack.terminal.horizontal_gain_per_s", 0.0, true},
       {"stack.terminal.horizontal_lead_s", 0.0, false},
+      {"stack.terminal.camera_only_horizontal_lead_s", 0.0, false},
   };
   return keys;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 #include "mission/terminal_phase.hpp"
@@ -215,6 +216,44 @@ TEST(TerminalPhase, ClosingLawOnAKinematicHeavingDeckTouchesDownAtTheTouchdownSp
   EXPECT_LT(std::abs(vd(t)), p.max_deck_speed_mps + 0.05);  // it landed in a window
 }
 
+// The horizontal law, closed form: v_NE = v_pad + lead a_pad + sat(gain r), lead =
+// max(camera_only_horizontal_lead_s, horizontal_lead_s - age of the ship GPS/INS sample): the full
+// lead on a fresh sample, shortened by a late one, the least one camera-only (age +inf); the
+// correction saturates at its norm limit.
+TEST(TerminalPhase, HorizontalLawLeadsByTheMeasuredPadAccelerationOnly) {
+  TerminalParams p;
+  p.horizontal_lead_s = 0.6;
+  p.camera_only_horizontal_lead_s = 0.1;
+  TerminalPhase tp(p);
+  tp.reset(0.0);
+  TerminalInput in = at_hover(p, 0.0);
+  in.outlook = outlook_of([](double) { return 0.0; }, 0.0);
+  in.v_pad_NE_mps = Vec2(5.0, -0.5);
+  in.a_pad_NE_mps2 = Vec2(0.4, 2.0);
+  in.pad_from_uav_NE_m = Vec2(0.1, -0.2);
+  const Vec2 corr = p.horizontal_gain_per_s * in.pad_from_uav_NE_m;  // 0.45 m/s: below the limit
+  ASSERT_LT(corr.norm(), p.max_horizontal_correction_mps);
+  in.pad_velocity_age_s = 0.0;
+  Vec4 c = tp.step(in).command_W;
+  EXPECT_NEAR(c[0], 5.0 + 0.6 * 0.4 + corr.x(), 1e-12);
+  EXPECT_NEAR(c[1], -0.5 + 0.6 * 2.0 + corr.y(), 1e-12);
+  in.pad_velocity_age_s = 0.3;  // a sample 0.3 s old: lead 0.3 s
+  c = tp.step(in).command_W;
+  EXPECT_NEAR(c[0], 5.0 + 0.3 * 0.4 + corr.x(), 1e-12);
+  EXPECT_NEAR(c[1], -0.5 + 0.3 * 2.0 + corr.y(), 1e-12);
+  in.pad_velocity_age_s = 0.55;  // 0.05 s of lead left, below the least lead
+  c = tp.step(in).command_W;
+  EXPECT_NEAR(c[1], -0.5 + 0.1 * 2.0 + corr.y(), 1e-12);
+  in.pad_velocity_age_s = std::numeric_limits<double>::infinity();  // camera-only: the least lead
+  c = tp.step(in).command_W;
+  EXPECT_NEAR(c[0], 5.0 + 0.1 * 0.4 + corr.x(), 1e-12);
+  EXPECT_NEAR(c[1], -0.5 + 0.1 * 2.0 + corr.y(), 1e-12);
+  in.pad_from_uav_NE_m = Vec2(30.0, 40.0);  // correction 100 m/s: limited to its norm, along r
+  c = tp.step(in).command_W;
+  EXPECT_NEAR(c[0], 5.0 + 0.1 * 0.4 + p.max_horizontal_correction_mps * 0.6, 1e-12);
+  EXPECT_NEAR(c[1], -0.5 + 0.1 * 2.0 + p.max_horizontal_correction_mps * 0.8, 1e-12);
+}
+
 TEST(TerminalParams, ValidateNamesTheKey) {
   EXPECT_NO_THROW(TerminalParams{}.validate("stack.terminal"));
   const auto bad = [](auto mutate, const std::string& key) {
@@ -232,6 +271,7 @@ TEST(TerminalParams, ValidateNamesTheKey) {
   bad([](TerminalParams& p) { p.max_closing_speed_mps = 0.1; }, "stack.terminal.max_closing_speed_mps");
   bad([](TerminalParams& p) { p.abort_margin = 0.5; }, "stack.terminal.abort_margin");
   bad([](TerminalParams& p) { p.lead_s = 3.0; }, "stack.terminal.lead_s");
+  bad([](TerminalParams& p) { p.camera_only_horizontal_lead_s = -0.1; }, "stack.terminal.camera_only_horizontal_lead_s");
   bad([](TerminalParams& p) { p.max_roll_rad = std::nan(""); }, "stack.terminal.max_roll_rad");
   bad([](TerminalParams& p) { p.confidence_sigmas = -1.0; }, "stack.terminal.confidence_sigmas");
 }

@@ -277,10 +277,15 @@ void DeckEstimator::fill_estimate(double t_s) {
   e.ad_pad_mps2 = xv(2, 0);
   e.var_d_m2 = Pv(0, 0);
   e.var_vd_m2s2 = Pv(1, 1);
-  e.ship.live = have_pad_ && t_s - t_ship_ <= p_.ship_timeout_s;
-  e.camera.live = t_s - t_cam_ <= p_.camera_timeout_s;
-  e.ins.live = t_s - t_ins_ <= p_.ins_timeout_s;
-  e.uav.live = t_s - t_uav_ <= p_.ship_timeout_s;
+  constexpr double kNever = std::numeric_limits<double>::infinity();
+  e.ship.age_s = have_pad_ ? t_s - t_ship_ : kNever;
+  e.camera.age_s = t_s - t_cam_;
+  e.ins.age_s = t_s - t_ins_;
+  e.uav.age_s = t_s - t_uav_;
+  e.ship.live = e.ship.age_s <= p_.ship_timeout_s;
+  e.camera.live = e.camera.age_s <= p_.camera_timeout_s;
+  e.ins.live = e.ins.age_s <= p_.ins_timeout_s;
+  e.uav.live = e.uav.age_s <= p_.ship_timeout_s;
   // The attitude is known while a source measures it: the INS, or the camera's deck attitude.
   e.attitude_valid = have_attitude_ && (e.ins.live || t_s - t_cam_att_ <= p_.camera_timeout_s);
   if (have_attitude_) {

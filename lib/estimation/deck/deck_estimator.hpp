@@ -96,6 +96,9 @@ struct DeckEstimatorParams {
 /// What one source did at a step.
 struct DeckSourceStatus {
   bool live = false;     ///< accepted a measurement within its timeout
+  /// Age of the newest accepted measurement: step time minus its time of validity [s] (+inf:
+  /// none yet; the ship's counts only once the pad is known).
+  double age_s = std::numeric_limits<double>::infinity();
   bool updated = false;  ///< applied one at this step
   double nis = std::numeric_limits<double>::quiet_NaN();  ///< of this step's update(s), summed
   int nis_dof = 0;
