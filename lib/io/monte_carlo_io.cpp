@@ -24,4 +24,31 @@ std::string runs_csv(const std::vector<sim::WorldOutcome>& outcomes) {
   return csv;
 }
 
+std::string summary_text(const sim::MonteCarloSummary& m, const std::string& where) {
+  char buf[1024];
+  std::string t;
+  std::snprintf(buf, sizeof buf, "runs %d, successes %d (%.1f %%), touchdowns %d (%d in Landing), sea %d, timeouts %d\n",
+                m.runs, m.successes, 100.0 * m.success_rate, m.touchdowns, m.touchdowns_in_landing, m.sea, m.timeouts);
+  t += buf;
+  std::snprintf(buf, sizeof buf,
+                "touchdown error mean %.3f m, std %.3f m, max %.3f m; max |vz_rel| %.2f m/s; "
+                "mean time to land %.1f s\n",
+                m.touchdown_error_mean_m, m.touchdown_error_std_m, m.touchdown_error_max_m, m.touchdown_vz_rel_max_mps,
+                m.mean_time_to_land_s);
+  t += buf;
+  std::snprintf(buf, sizeof buf,
+                "success rate 95 %% interval [%.1f %%, %.1f %%]; touchdown error p50/p95/p99 %.3f/%.3f/%.3f m; "
+                "|vz_rel| p50/p95/p99 %.2f/%.2f/%.2f m/s\n",
+                100.0 * m.success_rate_ci95.low, 100.0 * m.success_rate_ci95.high, m.touchdown_error_q_m.p50,
+                m.touchdown_error_q_m.p95, m.touchdown_error_q_m.p99, m.touchdown_vz_rel_q_mps.p50,
+                m.touchdown_vz_rel_q_mps.p95, m.touchdown_vz_rel_q_mps.p99);
+  t += buf;
+  std::snprintf(buf, sizeof buf, "simulated %.0f s in %.2f s wall (%.0fx realtime); results in ", m.sim_seconds,
+                m.wall_seconds, m.realtime_factor);
+  t += buf;
+  t += where;
+  t += '\n';
+  return t;
+}
+
 }  // namespace ffibvs::io

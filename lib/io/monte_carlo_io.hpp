@@ -5,6 +5,7 @@
 /// faults.json share these key names and units) and the per-run table runs.csv.
 /// summary_json is header-only (the including target links nlohmann_json).
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -48,6 +49,32 @@ inline nlohmann::json summary_json(const sim::MonteCarloSummary& m, bool with_ti
   }
   return j;
 }
+
+/// What `ffibvs sim` (and `ffibvs merge`, which must write the same) adds to summary_json in its
+/// summary.json: the seed of run 0, the worker threads, the config file as given and the tool
+/// version. One home for sim's summary.json, so that a merged campaign equals a one-machine one
+/// (docs/log-format.md, "Shard directories": the machine fields wall_seconds, realtime_factor
+/// and threads are the only ones that may differ).
+struct SimRunInfo {
+  std::uint64_t seed = 1;   ///< seed of run 0 (run i: seed + i)
+  int threads = 1;          ///< worker threads (a machine field)
+  std::string config_file;  ///< --config as given
+  std::string tool_version; ///< FFIBVS_VERSION of the binary
+};
+
+/// sim's summary.json object: summary_json(m) plus the SimRunInfo keys.
+inline nlohmann::json sim_summary_json(const sim::MonteCarloSummary& m, const SimRunInfo& info) {
+  nlohmann::json j = summary_json(m);
+  j["seed"] = info.seed;
+  j["threads"] = info.threads;
+  j["config_file"] = info.config_file;
+  j["tool_version"] = info.tool_version;
+  return j;
+}
+
+/// The lines `ffibvs sim` prints after a batch (counts, touchdown statistics, intervals and
+/// quantiles, wall time), each ending in '\n'; `where` names the results directory.
+std::string summary_text(const sim::MonteCarloSummary& m, const std::string& where);
 
 /// runs.csv: a header line, then one row per outcome (index i in column `run`), %.6f for times
 /// and distances, `nan` where a run has no touchdown (or never entered Landing); the last two

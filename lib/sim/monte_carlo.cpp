@@ -62,7 +62,18 @@ MonteCarloResult run_monte_carlo(const stack::StackParams& stack_params, const W
                                  const MonteCarloProgress& progress,
                                  const std::function<double()>& now) {
   if (runs < 0) throw std::invalid_argument("run_monte_carlo: runs = " + std::to_string(runs) + " < 0");
-  if (threads < 1) throw std::invalid_argument("run_monte_carlo: threads = " + std::to_string(threads) + " < 1");
+  return run_monte_carlo_range(stack_params, world, 0, runs, seed, threads, progress, now);
+}
+
+MonteCarloResult run_monte_carlo_range(const stack::StackParams& stack_params, const WorldParams& world,
+                                       int begin, int end, std::uint64_t seed, int threads,
+                                       const MonteCarloProgress& progress,
+                                       const std::function<double()>& now) {
+  if (begin < 0 || end < begin)
+    throw std::invalid_argument("run_monte_carlo_range: [" + std::to_string(begin) + ", " + std::to_string(end) +
+                                ") is not a run range");
+  const int runs = end - begin;
+  if (threads < 1) throw std::invalid_argument("run_monte_carlo_range: threads = " + std::to_string(threads) + " < 1");
   world.validate("world");  // the stack's parameters are validated by each run's LandingStack
   const double t0 = now ? now() : 0.0;
 
@@ -78,7 +89,7 @@ MonteCarloResult run_monte_carlo(const stack::StackParams& stack_params, const W
       if (i >= runs) return;
       const auto k = static_cast<std::size_t>(i);
       try {
-        res.outcomes[k] = run_world(stack_params, world, seed + static_cast<std::uint64_t>(i));
+        res.outcomes[k] = run_world(stack_params, world, seed + static_cast<std::uint64_t>(begin + i));
       } catch (...) {
         errors[k] = std::current_exception();
       }

@@ -61,4 +61,13 @@ MonteCarloResult run_monte_carlo(const stack::StackParams& stack_params, const W
                                  const MonteCarloProgress& progress = {},
                                  const std::function<double()>& now = {});
 
+/// A slice of a larger batch (a shard, docs/simulator.md "Shards"): runs the global runs
+/// [begin, end) (0 <= begin <= end), run i with seed `seed + i` exactly as run_monte_carlo does,
+/// so outcome k (of end - begin) is bit for bit outcome begin + k of run_monte_carlo(..., end,
+/// seed, ...). Progress counts the runs of the slice; the summary is the slice's.
+MonteCarloResult run_monte_carlo_range(const stack::StackParams& stack_params, const WorldParams& world,
+                                       int begin, int end, std::uint64_t seed, int threads,
+                                       const MonteCarloProgress& progress = {},
+                                       const std::function<double()>& now = {});
+
 }  // namespace ffibvs::sim

@@ -1,0 +1,60 @@
+// ffibvs merge: combines the shard directories of `ffibvs sim --shard K/N` (given in any order)
+// into exactly what `ffibvs sim --runs R --seed S` would have written (lib/campaign/shard.hpp).
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "campaign/shard.hpp"
+#include "core/error.hpp"
+#include "io/monte_carlo_io.hpp"
+#include "io/output_dir.hpp"
+#include "verbs/verb.hpp"
+
+namespace ffibvs::tools {
+
+Verb merge_verb() {
+  return {"merge", [](CLI::App& app) -> std::function<int()> {
+            auto* cmd = app.add_subcommand(
+                "merge", "Combine the shard directories of ffibvs sim --shard K/N into the runs.csv, summary.json "
+                         "and datasets one ffibvs sim would have written");
+            struct Opts {
+              std::vector<std::string> shards;
+              std::string out;
+              double min_success = 0.0;
+              bool force = false;
+            };
+            auto o = std::make_shared<Opts>();
+            cmd->add_option("shards", o->shards, "shard directories (every K of 0..N-1 once, any order)")
+                ->required();
+            cmd->add_option("--out,-o", o->out, "output directory (created; docs/verbs.md, \"Outputs\")")->required();
+            cmd->add_flag("--force", o->force, "replace what an earlier ffibvs merge or sim wrote in --out");
+            add_min_success_option(cmd, o->min_success);
+            return [o] {
+              const auto t0 = std::chrono::steady_clock::now();
+              const std::vector<std::filesystem::path> dirs(o->shards.begin(), o->shards.end());
+              for (const std::filesystem::path& d : dirs)  // --force there would remove the shard
+                if (std::filesystem::weakly_canonical(d) == std::filesystem::weakly_canonical(o->out))
+                  throw InputError("--out " + o->out + " is the shard directory " + d.string() +
+                                   ": write the merge elsewhere");
+              io::OutputDir out = io::OutputDir::open(o->out, {"sim", "summary.json", o->force});
+              const campaign::ShardSet set = campaign::read_shards(dirs);
+              const sim::MonteCarloSummary m = campaign::merged_summary(set);
+              campaign::write_merged(set, m, out);
+              const double merge_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+              std::printf("merged %d shards: %d runs, seeds %llu..%llu, in %.3f s\n", set.info.shard.count,
+                          set.info.runs, static_cast<unsigned long long>(set.info.seed),
+                          static_cast<unsigned long long>(set.info.seed + static_cast<std::uint64_t>(set.info.runs) - 1),
+                          merge_s);
+              std::fputs(io::summary_text(m, out.path().string()).c_str(), stdout);
+              if (m.success_rate < o->min_success) {
+                std::printf("success rate %.1f %% is below --min-success %.1f %%\n", 100.0 * m.success_rate,
+                            100.0 * o->min_success);
+                return kExitFailure;
+              }
+              return kExitOk;
+            };
+          }};
+}
+
+}  // namespace ffibvs::tools
