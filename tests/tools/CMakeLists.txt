@@ -56,6 +56,12 @@ add_test(NAME Cli.Sim.ThreadCountDoesNotChangeTheOutputs
                  ${CMAKE_CURRENT_BINARY_DIR}/sim_threads)
 set_tests_properties(Cli.Sim.ThreadCountDoesNotChangeTheOutputs PROPERTIES
                      PASS_REGULAR_EXPRESSION "identical results for 1 and 2 threads")
+# `ffibvs sim --shard K/N` + `ffibvs merge` equal one `ffibvs sim` (tests/tools/shard_merge_test.sh).
+add_test(NAME Cli.Shard.MergedShardsEqualOneSim
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shard_merge_test.sh ${_ff} ${_data}/calm.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/shard_merge)
+set_tests_properties(Cli.Shard.MergedShardsEqualOneSim PROPERTIES
+                     PASS_REGULAR_EXPRESSION "merged 3 shards equal one ffibvs sim" TIMEOUT 60)
 # The contract of every verb (docs/verbs.md, issue 17): one test per numbered reproducer of the
 # issue and per rule (tests/tools/contract_test.sh CASE).
 foreach(case item01_replay_bounds item02_unknown_keys item03_importers_write_what_replay_reads item04_image_latency

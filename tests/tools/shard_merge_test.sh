@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# `ffibvs sim --shard K/N` + `ffibvs merge` through the binary equal a plain `ffibvs sim`:
+# runs.csv and the recorded datasets byte for byte, summary.json but for its machine fields
+# (wall_seconds, realtime_factor, threads); shards given out of order; bad --shard values and
+# bad shard sets refused with exit code 2, naming the option or the shard.
+# Usage: shard_merge_test.sh FFIBVS CONFIG WORKDIR
+set -euo pipefail
+ff=$1 cfg=$2 work=$3
+rm -rf "$work"; mkdir -p "$work"
+common=(--config "$cfg" --runs 9 --record 4)
+"$ff" sim "${common[@]}" --seed 11 --threads 2 --out "$work/plain" >/dev/null 2>&1
+for k in 2 0 1; do
+  "$ff" sim "${common[@]}" --seed 11 --threads 1 --shard $k/3 --out "$work/s$k" >/dev/null 2>&1
+done
+"$ff" merge "$work/s1" "$work/s2" "$work/s0" --out "$work/merged" >/dev/null
+cmp "$work/plain/runs.csv" "$work/merged/runs.csv"
+for r in run_0000 run_0001 run_0002 run_0003; do
+  diff -r "$work/plain/$r" "$work/merged/$r"
+done
+test ! -e "$work/merged/run_0004"
+strip() { grep -v -E '"(wall_seconds|realtime_factor|threads)"' "$1"; }
+diff <(strip "$work/plain/summary.json") <(strip "$work/merged/summary.json")
+
+# Refusals: exit 2 and a message naming the option or the shard.
+expect2() {  # expect2 PATTERN CMD...: exit code 2 and PATTERN in stderr
+  local pat=$1; shift
+  local rc=0
+  "$@" >"$work/out.txt" 2>"$work/err.txt" || rc=$?
+  if [ $rc -ne 2 ] || ! grep -q -E -- "$pat" "$work/err.txt"; then
+    echo "expected exit 2 and /$pat/ from: $*; got $rc:"; cat "$work/err.txt" "$work/out.txt"; exit 1
+  fi
+}
+expect2 "--shard 3/2: K must be in 0..N-1" "$ff" sim "${common[@]}" --seed 11 --shard 3/2 --out "$work/bad1"
+expect2 "--shard 0/0: N must be at least 1" "$ff" sim "${common[@]}" --seed 11 --shard 0/0 --out "$work/bad2"
+expect2 "--shard a/b: expected K/N" "$ff" sim "${common[@]}" --seed 11 --shard a/b --out "$work/bad3"
+expect2 "--shard 0/10: N = 10 shards for --runs 9" "$ff" sim "${common[@]}" --seed 11 --shard 0/10 --out "$work/bad4"
+expect2 "1 of 3 shards missing \(K = 1\)" "$ff" merge "$work/s0" "$work/s2" --out "$work/bad5"
+expect2 "s0: duplicated shard 0/3" "$ff" merge "$work/s0" "$work/s1" "$work/s2" "$work/s0" --out "$work/bad6"
+"$ff" sim "${common[@]}" --seed 12 --shard 1/3 --out "$work/other_seed" >/dev/null 2>&1
+expect2 "other_seed: mismatched shard.*seed 12 vs 11" "$ff" merge "$work/s0" "$work/other_seed" "$work/s2" --out "$work/bad7"
+cp -r "$work/s1" "$work/s1_partial"; rm "$work/s1_partial/shard.json"
+expect2 "s1_partial: partial shard: no shard.json" "$ff" merge "$work/s0" "$work/s1_partial" "$work/s2" --out "$work/bad8"
+expect2 "is the shard directory" "$ff" merge "$work/s0" "$work/s1" "$work/s2" --out "$work/s1" --force
+test -e "$work/s1/shard.json"
+echo "shards: merged 3 shards equal one ffibvs sim; bad shards refused"
