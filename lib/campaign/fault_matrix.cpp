@@ -182,24 +182,29 @@ FaultResult evaluate_fault(const FaultConfig& f, std::vector<sim::WorldOutcome> 
   return r;
 }
 
-FaultResult run_fault(const FaultConfig& f, const FaultMatrixOptions& options) {
-  std::vector<sim::WorldOutcome> outcomes;
-  std::vector<std::string> crashes;
+FaultRuns run_fault_runs(const FaultConfig& f, int begin, int end, std::uint64_t seed, int threads) {
+  FaultRuns r;
   try {
-    outcomes = sim::run_monte_carlo(f.stack, f.world, options.runs, options.seed, options.threads).outcomes;
+    r.outcomes = sim::run_monte_carlo_range(f.stack, f.world, begin, end, seed, threads).outcomes;
   } catch (const std::exception&) {
     // A run threw (a crash): run them one by one to know which, keeping the others.
-    outcomes.clear();
-    for (int i = 0; i < options.runs; ++i) {
-      const std::uint64_t s = options.seed + static_cast<std::uint64_t>(i);
+    r.outcomes.clear();
+    for (int i = begin; i < end; ++i) {
+      const std::uint64_t s = seed + static_cast<std::uint64_t>(i);
       try {
-        outcomes.push_back(sim::run_world(f.stack, f.world, s));
+        r.outcomes.push_back(sim::run_world(f.stack, f.world, s));
       } catch (const std::exception& e) {
-        crashes.push_back("seed " + std::to_string(s) + ": " + e.what());
+        r.crashed_runs.push_back(i);
+        r.crashes.push_back("seed " + std::to_string(s) + ": " + e.what());
       }
     }
   }
-  return evaluate_fault(f, std::move(outcomes), std::move(crashes), options.runs, options.rate_checks);
+  return r;
+}
+
+FaultResult run_fault(const FaultConfig& f, const FaultMatrixOptions& options) {
+  FaultRuns r = run_fault_runs(f, 0, options.runs, options.seed, options.threads);
+  return evaluate_fault(f, std::move(r.outcomes), std::move(r.crashes), options.runs, options.rate_checks);
 }
 
 std::vector<FaultResult> run_fault_matrix(const std::vector<FaultConfig>& faults, const FaultMatrixOptions& options,
@@ -215,6 +220,27 @@ std::vector<FaultResult> run_fault_matrix(const std::vector<FaultConfig>& faults
 
 bool all_met(const std::vector<FaultResult>& results) {
   return std::all_of(results.begin(), results.end(), [](const FaultResult& r) { return r.ok; });
+}
+
+FaultVerdict fault_matrix_verdict(const std::vector<FaultResult>& results, double min_success,
+                                  const std::string& report) {
+  FaultVerdict v;
+  const bool all_ok = all_met(results);
+  char buf[512];
+  v.text = std::to_string(results.size()) + " faults, " + (all_ok ? "every expectation met" : "EXPECTATIONS VIOLATED") +
+           "; report " + report + "\n";
+  int below = 0;
+  for (const auto& r : results) {
+    const double rate = r.runs() > 0 ? r.summary.successes / static_cast<double>(r.runs()) : 0.0;
+    if (rate < min_success) {
+      std::snprintf(buf, sizeof buf, ": success rate %.1f %% is below --min-success %.1f %%\n", 100.0 * rate,
+                    100.0 * min_success);
+      v.text += r.fault.name + buf;
+      ++below;
+    }
+  }
+  v.ok = all_ok && below == 0;
+  return v;
 }
 
 std::string fault_matrix_json(const std::vector<FaultResult>& results, const FaultMatrixOptions& options) {

@@ -93,9 +93,21 @@ struct FaultMatrixOptions {
   std::string command;
 };
 
-/// Runs f as a Monte Carlo (sim::run_monte_carlo). If the batch throws, its runs are repeated one
-/// by one (sim::run_world) so that each crash is attributed to its seed and the other runs kept;
-/// then evaluate_fault.
+/// The runs [begin, end) of a fault (a shard of `ffibvs faults --shard`, or all of them): the
+/// outcomes of the runs that finished and, for each that threw, its global run index and
+/// "seed S: message", both in run order.
+struct FaultRuns {
+  std::vector<sim::WorldOutcome> outcomes;
+  std::vector<int> crashed_runs;
+  std::vector<std::string> crashes;
+};
+
+/// Runs [begin, end) of f, run i with seed `seed + i`, on `threads` threads
+/// (sim::run_monte_carlo_range). If the batch throws, its runs are repeated one by one
+/// (sim::run_world) so that each crash is attributed to its seed and the other runs kept.
+FaultRuns run_fault_runs(const FaultConfig& f, int begin, int end, std::uint64_t seed, int threads);
+
+/// Runs f as a Monte Carlo (run_fault_runs over [0, options.runs)), then evaluate_fault.
 FaultResult run_fault(const FaultConfig& f, const FaultMatrixOptions& options);
 
 /// Runs every fault in order; `done` (optional) is called after each.
@@ -104,6 +116,16 @@ std::vector<FaultResult> run_fault_matrix(const std::vector<FaultConfig>& faults
 
 /// True when every result met every expectation.
 bool all_met(const std::vector<FaultResult>& results);
+
+/// What `ffibvs faults` (and `ffibvs merge` of faults shards) prints after the matrix: the
+/// verdict line naming `report` (faults.md's path), then one line per fault whose success rate
+/// is below `min_success`; ok when every expectation is met and no rate is below it.
+struct FaultVerdict {
+  std::string text;
+  bool ok = true;
+};
+FaultVerdict fault_matrix_verdict(const std::vector<FaultResult>& results, double min_success,
+                                  const std::string& report);
 
 /// faults.json (docs/faults.md): the options, then per fault its description, summary, armed and
 /// visit counts, checks, and (options.per_run) every run's outcome. Ends with a newline.

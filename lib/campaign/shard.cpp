@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "core/error.hpp"
+#include "io/config.hpp"
 #include "io/csv_reader.hpp"
 #include "io/monte_carlo_io.hpp"
 
@@ -88,6 +89,12 @@ std::string build_id() {
   return id;
 }
 
+std::string fault_outcomes_name(std::size_t j) {
+  char name[40];
+  std::snprintf(name, sizeof name, "fault_%03zu.outcomes.csv", j);
+  return name;
+}
+
 std::string run_dataset_name(int i) {
   char name[32];
   std::snprintf(name, sizeof name, "run_%04d", i);
@@ -114,6 +121,19 @@ std::string shard_json(const ShardInfo& s) {
   j["build_id"] = s.build_id;
   j["threads"] = s.threads;
   j["wall_seconds"] = s.wall_seconds;
+  if (s.verb == "faults") {
+    j["stack"] = s.stack;
+    j["command"] = s.command;
+    j["rate_checks"] = s.rate_checks;
+    j["per_run"] = s.per_run;
+    j["faults"] = nlohmann::json::array();
+    for (const FaultShardEntry& f : s.faults) {
+      nlohmann::json crashes = nlohmann::json::array();
+      for (std::size_t c = 0; c < f.crashes.size(); ++c)
+        crashes.push_back({{"run", f.crashed_runs[c]}, {"what", f.crashes[c]}});
+      j["faults"].push_back({{"file", f.file}, {"config_hash", f.config_hash}, {"crashes", crashes}});
+    }
+  }
   return j.dump(2) + "\n";
 }
 
@@ -166,6 +186,36 @@ ShardInfo read_shard_json(const fs::path& file) {
   s.threads = integer("threads");
   if (!field("wall_seconds").is_number()) throw bad("wall_seconds", "a number");
   s.wall_seconds = field("wall_seconds").get<double>();
+  if (s.verb != "faults") return s;
+  s.stack = text("stack");
+  s.command = text("command");
+  for (const char* key : {"rate_checks", "per_run"})
+    if (!field(key).is_boolean()) throw bad(key, "true or false");
+  s.rate_checks = j.at("rate_checks").get<bool>();
+  s.per_run = j.at("per_run").get<bool>();
+  if (!field("faults").is_array()) throw bad("faults", "an array of fault configs");
+  for (const nlohmann::json& f : j.at("faults")) {
+    const auto where = [&](const std::string& what) {
+      return InputError(file.string() + ": field 'faults' entry " + f.dump() + ": " + what);
+    };
+    if (!f.is_object() || !f.contains("file") || !f["file"].is_string() || !f.contains("config_hash") ||
+        !f["config_hash"].is_string() || !f.contains("crashes") || !f["crashes"].is_array())
+      throw where("expected {file, config_hash, crashes}");
+    FaultShardEntry e;
+    e.file = f["file"].get<std::string>();
+    e.config_hash = f["config_hash"].get<std::string>();
+    for (const nlohmann::json& c : f["crashes"]) {
+      if (!c.is_object() || !c.contains("run") || !c["run"].is_number_integer() || !c.contains("what") ||
+          !c["what"].is_string())
+        throw where("a crash is {run, what}");
+      const int run = c["run"].get<int>();
+      if (!s.range.contains(run) || (!e.crashed_runs.empty() && run <= e.crashed_runs.back()))
+        throw where("crashed run " + std::to_string(run) + " not in the shard's runs, in order");
+      e.crashed_runs.push_back(run);
+      e.crashes.push_back(c["what"].get<std::string>());
+    }
+    s.faults.push_back(std::move(e));
+  }
   return s;
 }
 
@@ -215,17 +265,23 @@ void append_int(std::string& s, long long v) {
 
 }  // namespace
 
-std::string outcomes_csv(const std::vector<sim::WorldOutcome>& outcomes, int first_run) {
+std::string outcomes_csv(const std::vector<sim::WorldOutcome>& outcomes, int first_run, const std::vector<int>& absent) {
   std::string csv;
   for (const std::string_view c : all_columns()) {
     if (!csv.empty()) csv += ',';
     csv += c;
   }
   csv += '\n';
+  int run = first_run;
+  std::size_t next_absent = 0;
   for (std::size_t k = 0; k < outcomes.size(); ++k) {
     const sim::WorldOutcome& o = outcomes[k];
     const sim::TouchdownInfo& td = o.td;
-    csv += std::to_string(static_cast<long long>(first_run) + static_cast<long long>(k));
+    while (next_absent < absent.size() && absent[next_absent] == run) {
+      ++run;
+      ++next_absent;
+    }
+    csv += std::to_string(run++);
     csv += ',';
     csv += std::to_string(o.seed);
     csv += ',';
@@ -262,7 +318,8 @@ std::string outcomes_csv(const std::vector<sim::WorldOutcome>& outcomes, int fir
   return csv;
 }
 
-std::vector<sim::WorldOutcome> read_outcomes_csv(const fs::path& file, const RunRange& range, std::uint64_t seed) {
+std::vector<sim::WorldOutcome> read_outcomes_csv(const fs::path& file, const RunRange& range, std::uint64_t seed,
+                                                 const std::vector<int>& absent) {
   io::CsvReader<kColumns> r(file, all_columns());
   std::vector<sim::WorldOutcome> out;
   out.reserve(static_cast<std::size_t>(std::max(0, range.size())));
@@ -286,9 +343,22 @@ std::vector<sim::WorldOutcome> read_outcomes_csv(const fs::path& file, const Run
     if (v < -2147483647LL - 1 || v > 2147483647LL) r.fail(i, std::to_string(v) + " does not fit an int");
     return static_cast<int>(v);
   };
+  int run = range.begin;  // the next run the file must hold
+  std::size_t next_absent = 0;
+  const auto skip_absent = [&] {
+    while (next_absent < absent.size() && absent[next_absent] == run) {
+      ++run;
+      ++next_absent;
+    }
+  };
+  skip_absent();
+  const int expected_rows = range.size() - static_cast<int>(absent.size());
   while (r.next_row()) {
     col = 0;
-    const int run = range.begin + static_cast<int>(out.size());
+    if (out.size() > 0) {
+      ++run;
+      skip_absent();
+    }
     if (!range.contains(run)) r.fail_line("more rows than the shard's runs [" + std::to_string(range.begin) + ", " +
                                           std::to_string(range.end) + ")");
     if (integer() != run) r.fail(0, "expected run " + std::to_string(run) + " (rows in run order)");
@@ -349,10 +419,11 @@ std::vector<sim::WorldOutcome> read_outcomes_csv(const fs::path& file, const Run
     for (double& t : o.first_entry_s) t = real();
     out.push_back(o);
   }
-  if (static_cast<int>(out.size()) != range.size())
+  if (static_cast<int>(out.size()) != expected_rows)
     throw io::CsvError(file.string(), 0, "",
-                       std::to_string(out.size()) + " rows for the shard's " + std::to_string(range.size()) +
-                           " runs [" + std::to_string(range.begin) + ", " + std::to_string(range.end) + ")");
+                       std::to_string(out.size()) + " rows for the shard's " + std::to_string(expected_rows) +
+                           " runs [" + std::to_string(range.begin) + ", " + std::to_string(range.end) + ")" +
+                           (absent.empty() ? "" : " but " + std::to_string(absent.size()) + " crashed"));
   return out;
 }
 
@@ -401,8 +472,13 @@ ShardSet read_shards(const std::vector<fs::path>& dirs) {
     check_complete(dir);
     ShardInfo s = read_shard_json(dir / kShardMarker);
     const std::string name = dir.string() + ": ";
-    if (s.verb != "sim")
-      throw InputError(name + "a shard of ffibvs " + s.verb + ", not of ffibvs sim");
+    if (s.verb != "sim" && s.verb != "faults")
+      throw InputError(name + "a shard of ffibvs " + s.verb + ", not of ffibvs sim or ffibvs faults");
+    if (s.verb == "faults") {
+      for (const FaultShardEntry& fe : s.faults)
+        if (fe.crashed_runs.size() != fe.crashes.size()) throw InputError(name + "bad crash list");
+      if (s.faults.empty()) throw InputError(name + "a faults shard without fault configs");
+    }
     if (s.shard.count < 1 || s.shard.index >= s.shard.count || s.shard.count > s.runs ||
         s.range.begin != shard_range(s.shard, s.runs).begin || s.range.end != shard_range(s.shard, s.runs).end)
       throw InputError(name + "mismatched shard: runs [" + std::to_string(s.range.begin) + ", " +
@@ -411,11 +487,17 @@ ShardSet read_shards(const std::vector<fs::path>& dirs) {
     if (!infos.empty()) {
       const ShardInfo& f = infos.front();
       std::string diff;
+      std::string files_s, files_f;
+      for (const FaultShardEntry& fe : s.faults) files_s += " " + fe.file + "=" + fe.config_hash;
+      for (const FaultShardEntry& fe : f.faults) files_f += " " + fe.file + "=" + fe.config_hash;
       for (const std::string& x :
-           {differ("runs", s.runs, f.runs), differ("seed", s.seed, f.seed),
+           {differ("verb", s.verb, f.verb), differ("runs", s.runs, f.runs), differ("seed", s.seed, f.seed),
             differ("shard count N", s.shard.count, f.shard.count), differ("--record", s.record, f.record),
             differ("--camera", s.camera, f.camera), differ("config hash", s.config_hash, f.config_hash),
-            differ("tool_version", s.tool_version, f.tool_version), differ("build_id", s.build_id, f.build_id)})
+            differ("tool_version", s.tool_version, f.tool_version), differ("build_id", s.build_id, f.build_id),
+            differ("fault configs", files_s, files_f), differ("--stack", s.stack, f.stack),
+            differ("command", s.command, f.command), differ("rate_checks", s.rate_checks, f.rate_checks),
+            differ("per_run", s.per_run, f.per_run)})
         if (!x.empty()) diff += (diff.empty() ? "" : "; ") + x;
       if (!diff.empty())
         throw InputError(name + "mismatched shard: it does not belong with " + dirs.front().string() + ": " + diff +
@@ -449,14 +531,52 @@ ShardSet read_shards(const std::vector<fs::path>& dirs) {
   set.threads_max = 1;
   for (const auto& [k, d] : by_index) {
     const ShardInfo& s = infos[d];
-    std::vector<sim::WorldOutcome> part = read_outcomes_csv(dirs[d] / kOutcomesFile, s.range, s.seed);
-    set.outcomes.insert(set.outcomes.end(), part.begin(), part.end());
+    if (s.verb == "faults") {
+      set.fault_runs.resize(s.faults.size());
+      for (std::size_t j = 0; j < s.faults.size(); ++j) {
+        const FaultShardEntry& fe = s.faults[j];
+        FaultRuns& all = set.fault_runs[j];
+        std::vector<sim::WorldOutcome> part =
+            read_outcomes_csv(dirs[d] / fault_outcomes_name(j), s.range, s.seed, fe.crashed_runs);
+        all.outcomes.insert(all.outcomes.end(), part.begin(), part.end());
+        all.crashed_runs.insert(all.crashed_runs.end(), fe.crashed_runs.begin(), fe.crashed_runs.end());
+        all.crashes.insert(all.crashes.end(), fe.crashes.begin(), fe.crashes.end());
+      }
+    } else {
+      std::vector<sim::WorldOutcome> part = read_outcomes_csv(dirs[d] / kOutcomesFile, s.range, s.seed);
+      set.outcomes.insert(set.outcomes.end(), part.begin(), part.end());
+    }
     set.dirs.push_back(dirs[d]);
     set.wall_seconds_sum += s.wall_seconds;
     set.threads_max = std::max(set.threads_max, s.threads);
     if (k == 0) set.info = s;
   }
   return set;
+}
+
+std::vector<FaultResult> merged_fault_results(const ShardSet& set, FaultMatrixOptions& options) {
+  const ShardInfo& info = set.info;
+  if (info.verb != "faults") throw InputError("merged_fault_results: shards of ffibvs " + info.verb);
+  options.runs = info.runs;
+  options.seed = info.seed;
+  options.threads = set.threads_max;
+  options.rate_checks = info.rate_checks;
+  options.per_run = info.per_run;
+  options.command = info.command;
+  std::vector<fs::path> overlay;
+  if (!info.stack.empty()) overlay.emplace_back(info.stack);
+  std::vector<FaultResult> results;
+  for (std::size_t j = 0; j < info.faults.size(); ++j) {
+    const FaultShardEntry& fe = info.faults[j];
+    const io::Config c = io::Config::load(fe.file, overlay);
+    if (config_hash(c.text()) != fe.config_hash)
+      throw InputError(fe.file + ": changed since the shards ran (config hash " + config_hash(c.text()) +
+                       ", the shards' " + fe.config_hash + "; shard 0: " + set.dirs.front().string() + ")");
+    const FaultConfig f = read_fault_config(c, fe.file, !info.stack.empty());
+    const FaultRuns& r = set.fault_runs[j];
+    results.push_back(evaluate_fault(f, r.outcomes, r.crashes, info.runs, info.rate_checks));
+  }
+  return results;
 }
 
 sim::MonteCarloSummary merged_summary(const ShardSet& set) {

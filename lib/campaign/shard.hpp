@@ -23,6 +23,7 @@
 #include <string_view>
 #include <vector>
 
+#include "campaign/fault_matrix.hpp"
 #include "io/output_dir.hpp"
 #include "sim/monte_carlo.hpp"
 #include "sim/world.hpp"
@@ -69,9 +70,18 @@ inline constexpr const char* kOutcomesFile = "outcomes.csv";
 /// Dataset directory name of global run i: "run_%04d".
 std::string run_dataset_name(int i);
 
+/// One fault config of a `ffibvs faults --shard` shard: its outcomes are
+/// fault_<index %03d>.outcomes.csv; the runs that threw are not in it but here.
+struct FaultShardEntry {
+  std::string file;         ///< the fault config as given (reloaded by the merge)
+  std::string config_hash;  ///< config_hash of its text (with the --stack overlay)
+  std::vector<int> crashed_runs;     ///< global runs that threw, in run order
+  std::vector<std::string> crashes;  ///< "seed S: message" of each, same order
+};
+
 /// The contents of shard.json (field names are the JSON keys; docs/log-format.md).
 struct ShardInfo {
-  std::string verb = "sim";  ///< the verb that wrote the shard
+  std::string verb = "sim";  ///< the verb that wrote the shard: "sim" or "faults"
   ShardSpec shard;           ///< K and N
   int runs = 0;              ///< R: runs of the whole campaign
   std::uint64_t seed = 1;    ///< S: seed of global run 0
@@ -84,19 +94,31 @@ struct ShardInfo {
   std::string build_id;      ///< build_id() of that binary
   int threads = 1;           ///< worker threads (machine field)
   double wall_seconds = 0.0; ///< wall time of the shard's batch [s] (machine field)
+  // verb "faults" only (runs and seed are per fault; config_hash hashes the faults' hashes):
+  std::vector<FaultShardEntry> faults;  ///< the fault configs, in matrix order
+  std::string stack;         ///< --stack overlay ("" none)
+  std::string command;       ///< the reports' command line (FaultMatrixOptions::command, no --shard)
+  bool rate_checks = true;   ///< not --skip-rate-checks
+  bool per_run = false;      ///< --per-run
 };
+
+/// File name of fault j's outcomes in a faults shard: "fault_%03d.outcomes.csv".
+std::string fault_outcomes_name(std::size_t j);
 
 /// shard.json text (pretty-printed, ending in '\n').
 std::string shard_json(const ShardInfo& info);
 /// Reads shard.json; throws InputError naming the file and the missing or bad field.
 ShardInfo read_shard_json(const std::filesystem::path& file);
 
-/// outcomes.csv text: a header, then one row per outcome, outcome k being global run first_run + k.
-std::string outcomes_csv(const std::vector<sim::WorldOutcome>& outcomes, int first_run);
+/// outcomes.csv text: a header, then one row per outcome, in run order from global run
+/// first_run, skipping the runs of `absent` (sorted: a fault's crashed runs, which have no outcome).
+std::string outcomes_csv(const std::vector<sim::WorldOutcome>& outcomes, int first_run,
+                         const std::vector<int>& absent = {});
 /// Reads outcomes.csv written by outcomes_csv; requires rows for exactly the global runs of
-/// `range`, in order, run i with seed `seed + i`. Throws InputError (CsvError: file, line, column).
+/// `range` but those in `absent` (sorted: a fault's crashed runs), in order, run i with seed
+/// `seed + i`. Throws InputError (CsvError: file, line, column).
 std::vector<sim::WorldOutcome> read_outcomes_csv(const std::filesystem::path& file, const RunRange& range,
-                                                 std::uint64_t seed);
+                                                 std::uint64_t seed, const std::vector<int>& absent = {});
 
 /// The shards of one campaign, read and checked (read_shards).
 struct ShardSet {
@@ -105,19 +127,28 @@ struct ShardSet {
   std::vector<sim::WorldOutcome> outcomes;  ///< all R outcomes, global run order
   double wall_seconds_sum = 0.0;            ///< sum of the shards' wall times [s]
   int threads_max = 1;                      ///< largest thread count of a shard
+  /// verb "faults": per fault config (info.faults order), its runs in run order.
+  std::vector<FaultRuns> fault_runs;
 };
 
-/// Reads and checks shard directories given in any order. Throws InputError naming the shard
+/// Reads and checks shard directories given in any order (all of `ffibvs sim --shard` or all
+/// of `ffibvs faults --shard`). Throws InputError naming the shard
 /// directory: no directory given; not a directory; partial (no shard.json, a leftover
-/// `*.partial`, a dataset shard.json promises missing); not written by `ffibvs sim --shard`;
-/// mismatched with the first one given (R, S, N, --record, --camera, config hash, tool version,
-/// build id), or a range that is not shard_range(K, N, R); a K given twice (both directories
+/// `*.partial`, a dataset shard.json promises missing); not written by sim or faults;
+/// mismatched with the first one given (verb, R, S, N, --record, --camera, config hash, tool
+/// version, build id; faults: the configs and their hashes, --stack, the command, the flags), or a range that is not shard_range(K, N, R); a K given twice (both directories
 /// named); and, after all are read, the missing K (listed).
 ShardSet read_shards(const std::vector<std::filesystem::path>& dirs);
 
 /// The summary the shards' outcomes give (sim::summarize), with the machine fields of the
 /// merged run: wall_seconds the sum of the shards' and realtime_factor sim_seconds over it.
 sim::MonteCarloSummary merged_summary(const ShardSet& set);
+
+/// verb "faults": the fault matrix the shards give, as one `ffibvs faults` computes it. Each
+/// fault config is reloaded from its file (with the --stack overlay) and must still hash to the
+/// shards' config_hash (InputError naming the file otherwise); then evaluate_fault over all its
+/// runs. `options` receives what faults.json and faults.md quote (runs, seed, command, ...).
+std::vector<FaultResult> merged_fault_results(const ShardSet& set, FaultMatrixOptions& options);
 
 /// Writes the merged campaign into `out` (opened with marker "summary.json"), as `ffibvs sim
 /// --runs R --seed S --record M` writes it: runs.csv, the datasets run_%04d copied from their

@@ -323,11 +323,79 @@ TEST(Shard, MergeRefusesAMismatchedShardNamingItAndTheField) {
              "shard count N 8 vs 7");
   EXPECT_HAS(refused("range", [](ShardInfo& s) { s.range.end += 1; }),
              "mismatched shard: runs [14, 18) are not shard 5/7 of 20 runs");
-  EXPECT_HAS(refused("verb", [](ShardInfo& s) { s.verb = "faults"; }), "a shard of ffibvs faults, not of ffibvs sim");
+  EXPECT_HAS(refused("verb", [](ShardInfo& s) { s.verb = "tune"; }), "a shard of ffibvs tune, not of ffibvs sim or ffibvs faults");
   // A shard.json that is not one names the file and the field.
   FakeSet f = fake_set("badjson");
   write_text(f.dirs[1] / kShardMarker, "{\"verb\": \"sim\"}");
   EXPECT_HAS(input_error([&] { read_shards(f.dirs); }), "shard1/shard.json: field 'shard_index' missing");
+}
+
+// Faults shards: the outcomes of the runs that finished and the crashes, per fault config; the
+// merge reloads each config (which must hash as in the shards) and evaluates all its runs as one
+// ffibvs faults does: faults.json equal to the one-machine one, a crash included.
+TEST(Shard, FaultShardsMergeIntoOneFaultMatrix) {
+  const std::string file = FFIBVS_SOURCE_DIR "/configs/faults/nan_ship_gps.toml";
+  const io::Config cfg = io::Config::load(file);
+  const FaultConfig fault = read_fault_config(cfg, file);
+  constexpr int kRuns = 9;
+  constexpr std::uint64_t kSeed = 40;
+  const FaultRuns all = run_fault_runs(fault, 0, kRuns, kSeed, 2);
+  ASSERT_EQ(all.outcomes.size(), static_cast<std::size_t>(kRuns));
+  // Pretend run 4 crashed: its outcome leaves the list, its message joins the crashes.
+  FaultRuns whole = all;
+  whole.outcomes.erase(whole.outcomes.begin() + 4);
+  whole.crashed_runs = {4};
+  whole.crashes = {"seed 44: CvodeError: test"};
+  FaultMatrixOptions one;
+  one.runs = kRuns;
+  one.seed = kSeed;
+  one.per_run = true;
+  one.command = "ffibvs faults --config " + file + " --runs 9 --seed 40";
+  const std::vector<FaultResult> expected{evaluate_fault(fault, whole.outcomes, whole.crashes, kRuns, true)};
+
+  const fs::path root = fresh_dir("faults");
+  std::vector<fs::path> dirs;
+  for (int k = 0; k < 2; ++k) {
+    ShardInfo s = info_of(k, 2, kRuns, kSeed);
+    s.verb = "faults";
+    s.command = one.command;
+    s.per_run = true;
+    FaultShardEntry e{file, config_hash(cfg.text()), {}, {}};
+    std::vector<sim::WorldOutcome> part;
+    for (int i = s.range.begin; i < s.range.end; ++i)
+      if (i == 4) {
+        e.crashed_runs.push_back(4);
+        e.crashes.push_back(whole.crashes[0]);
+      } else {
+        part.push_back(all.outcomes[static_cast<std::size_t>(i)]);
+      }
+    s.faults.push_back(e);
+    dirs.push_back(root / (k == 0 ? "a" : "b"));
+    fs::create_directories(dirs.back());
+    write_text(dirs.back() / fault_outcomes_name(0), outcomes_csv(part, s.range.begin, e.crashed_runs));
+    write_text(dirs.back() / kShardMarker, shard_json(s));
+  }
+  const ShardSet set = read_shards({dirs[1], dirs[0]});
+  ASSERT_EQ(set.fault_runs.size(), 1u);
+  EXPECT_EQ(set.fault_runs[0].crashes, whole.crashes);
+  EXPECT_EQ(outcomes_csv(set.fault_runs[0].outcomes, 0, {4}), outcomes_csv(whole.outcomes, 0, {4}));
+  FaultMatrixOptions merged;
+  const std::vector<FaultResult> results = merged_fault_results(set, merged);
+  EXPECT_EQ(fault_matrix_json(results, merged), fault_matrix_json(expected, one));
+  EXPECT_EQ(fault_matrix_markdown(results, merged), fault_matrix_markdown(expected, one));
+  EXPECT_FALSE(results[0].ok);  // the crash is a violated expectation, as on one machine
+
+  // A shard whose crash list and outcomes disagree is refused naming the file and line.
+  std::ifstream in(dirs[1] / kShardMarker);  // shard 1: runs 4..8, run 4 crashed
+  nlohmann::json j = nlohmann::json::parse(in);
+  in.close();
+  j["faults"][0]["crashes"] = nlohmann::json::array();
+  write_text(dirs[1] / kShardMarker, j.dump());
+  EXPECT_HAS(input_error([&] { read_shards(dirs); }), "fault_000.outcomes.csv:");
+  // A sim shard does not merge with faults shards.
+  const fs::path sim_dir = root / "sim";
+  write_shard(sim_dir, info_of(0, 2, kRuns, kSeed), std::vector<sim::WorldOutcome>(4));
+  EXPECT_HAS(input_error([&] { read_shards({dirs[0], sim_dir}); }), "verb sim vs faults");
 }
 
 }  // namespace

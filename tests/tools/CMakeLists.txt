@@ -56,12 +56,13 @@ add_test(NAME Cli.Sim.ThreadCountDoesNotChangeTheOutputs
                  ${CMAKE_CURRENT_BINARY_DIR}/sim_threads)
 set_tests_properties(Cli.Sim.ThreadCountDoesNotChangeTheOutputs PROPERTIES
                      PASS_REGULAR_EXPRESSION "identical results for 1 and 2 threads")
-# `ffibvs sim --shard K/N` + `ffibvs merge` equal one `ffibvs sim` (tests/tools/shard_merge_test.sh).
-add_test(NAME Cli.Shard.MergedShardsEqualOneSim
+# `ffibvs sim --shard K/N` + `ffibvs merge` equal one `ffibvs sim`, and `ffibvs faults --shard K/N`
+# + merge one `ffibvs faults` (tests/tools/shard_merge_test.sh).
+add_test(NAME Cli.Shard.MergedShardsEqualOneMachine
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shard_merge_test.sh ${_ff} ${_data}/calm.toml
-                 ${CMAKE_CURRENT_BINARY_DIR}/shard_merge)
-set_tests_properties(Cli.Shard.MergedShardsEqualOneSim PROPERTIES
-                     PASS_REGULAR_EXPRESSION "merged 3 shards equal one ffibvs sim" TIMEOUT 60)
+                 ${PROJECT_SOURCE_DIR}/configs/faults ${CMAKE_CURRENT_BINARY_DIR}/shard_merge)
+set_tests_properties(Cli.Shard.MergedShardsEqualOneMachine PROPERTIES
+                     PASS_REGULAR_EXPRESSION "merged 3 shards equal one ffibvs sim and one ffibvs faults" TIMEOUT 60)
 # The contract of every verb (docs/verbs.md, issue 17): one test per numbered reproducer of the
 # issue and per rule (tests/tools/contract_test.sh CASE).
 foreach(case item01_replay_bounds item02_unknown_keys item03_importers_write_what_replay_reads item04_image_latency

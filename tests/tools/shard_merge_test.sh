@@ -3,9 +3,11 @@
 # runs.csv and the recorded datasets byte for byte, summary.json but for its machine fields
 # (wall_seconds, realtime_factor, threads); shards given out of order; bad --shard values and
 # bad shard sets refused with exit code 2, naming the option or the shard.
-# Usage: shard_merge_test.sh FFIBVS CONFIG WORKDIR
+# The same for `ffibvs faults --shard` (three fault configs): faults.json and faults.md byte for
+# byte, exit code 1 (a violated rate at 7 runs) in both.
+# Usage: shard_merge_test.sh FFIBVS CONFIG FAULTS_DIR WORKDIR
 set -euo pipefail
-ff=$1 cfg=$2 work=$3
+ff=$1 cfg=$2 faults=$3 work=$4
 rm -rf "$work"; mkdir -p "$work"
 common=(--config "$cfg" --runs 9 --record 4)
 "$ff" sim "${common[@]}" --seed 11 --threads 2 --out "$work/plain" >/dev/null 2>&1
@@ -42,4 +44,15 @@ cp -r "$work/s1" "$work/s1_partial"; rm "$work/s1_partial/shard.json"
 expect2 "s1_partial: partial shard: no shard.json" "$ff" merge "$work/s0" "$work/s1_partial" "$work/s2" --out "$work/bad8"
 expect2 "is the shard directory" "$ff" merge "$work/s0" "$work/s1" "$work/s2" --out "$work/s1" --force
 test -e "$work/s1/shard.json"
-echo "shards: merged 3 shards equal one ffibvs sim; bad shards refused"
+
+# ffibvs faults: 3 shards merged equal one ffibvs faults.
+fargs=(--config "$faults/camera_lost_6s.toml" --config "$faults/nan_ship_gps.toml"
+       --config "$faults/nan_camera_corner.toml" --runs 7 --seed 3 --per-run --threads 1)
+rc1=0; "$ff" faults "${fargs[@]}" --out "$work/f_one" >/dev/null 2>&1 || rc1=$?
+for k in 0 1 2; do "$ff" faults "${fargs[@]}" --shard $k/3 --out "$work/f_s$k" >/dev/null 2>&1; done
+rc2=0; "$ff" merge "$work/f_s2" "$work/f_s0" "$work/f_s1" --out "$work/f_merged" >/dev/null 2>&1 || rc2=$?
+cmp "$work/f_one/faults.json" "$work/f_merged/faults.json"
+cmp "$work/f_one/faults.md" "$work/f_merged/faults.md"
+[ "$rc1" -eq "$rc2" ] || { echo "faults exit $rc1, merge exit $rc2"; exit 1; }
+expect2 "f_s1: mismatched shard.*verb faults vs sim" "$ff" merge "$work/s0" "$work/f_s1" --out "$work/bad9"
+echo "shards: merged 3 shards equal one ffibvs sim and one ffibvs faults; bad shards refused"

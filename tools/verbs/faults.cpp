@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "campaign/fault_matrix.hpp"
+#include "campaign/shard.hpp"
 #include "io/output_dir.hpp"
 #include "verbs/verb.hpp"
 
@@ -29,6 +30,7 @@ Verb faults_verb() {
               std::uint64_t seed = 1;
               double min_success = 0.0;
               bool skip_rates = false, per_run = false, force = false;
+              std::string shard;  // "" = every run
             };
             auto o = std::make_shared<Opts>();
             cmd->add_option("--dir,-d", o->dir, "directory of fault configs (every *.toml, in name order)");
@@ -48,6 +50,9 @@ Verb faults_verb() {
             cmd->add_flag("--force", o->force, "replace the faults.md and faults.json of an earlier ffibvs faults in --out");
             add_min_success_option(cmd, o->min_success)->description(
                 "exit 1 when a fault's success rate is below this, in [0, 1] (besides its [fault.expect])");
+            cmd->add_option("--shard", o->shard,
+                            "K/N: run only shard K (0-based) of N of every fault's --runs runs into a shard directory "
+                            "for ffibvs merge (docs/verbs.md); expectations are checked by the merge");
             return [o] {
               namespace fs = std::filesystem;
               std::vector<fs::path> files;
@@ -60,13 +65,27 @@ Verb faults_verb() {
               for (const auto& c : o->configs) files.emplace_back(c);
               if (files.empty()) throw InputError("no fault configs: give --dir or --config");
               std::vector<campaign::FaultConfig> faults;  // all validated before any run
+              std::vector<std::string> hashes;             // of each config's text (shards)
               std::vector<fs::path> overlay;
               if (!o->stack.empty()) overlay.emplace_back(o->stack);
-              for (const auto& f : files)
-                faults.push_back(campaign::read_fault_config(io::Config::load(f, overlay), f.string(), !o->stack.empty()));
+              for (const auto& f : files) {
+                const io::Config c = io::Config::load(f, overlay);
+                hashes.push_back(campaign::config_hash(c.text()));
+                faults.push_back(campaign::read_fault_config(c, f.string(), !o->stack.empty()));
+              }
               check_seed_range(o->seed, o->runs);
-              io::OutputDir out = io::OutputDir::open(
-                  o->out, {"faults", "faults.md", o->force, io::OutputDir::Sharing::Shared, {"faults.json", "faults.md"}});
+              const bool sharded = !o->shard.empty();
+              campaign::ShardSpec shard;
+              if (sharded) {
+                shard = campaign::parse_shard(o->shard, o->runs);
+                if (o->min_success > 0.0)
+                  throw InputError("--min-success with --shard: the rates are the whole campaign's; give "
+                                   "--min-success to ffibvs merge");
+              }
+              io::OutputDir out =
+                  sharded ? io::OutputDir::open(o->out, {"faults", campaign::kShardMarker, o->force})
+                          : io::OutputDir::open(o->out, {"faults", "faults.md", o->force,
+                                                         io::OutputDir::Sharing::Shared, {"faults.json", "faults.md"}});
 
               campaign::FaultMatrixOptions opt;
               opt.runs = o->runs;
@@ -83,6 +102,39 @@ Verb faults_verb() {
               if (o->skip_rates) opt.command += " --skip-rate-checks";
 
               const auto t0 = std::chrono::steady_clock::now();
+              if (sharded) {  // the runs of the shard, every fault; the merge evaluates them
+                campaign::ShardInfo info;
+                info.verb = "faults";
+                info.shard = shard;
+                info.runs = o->runs;
+                info.seed = o->seed;
+                info.range = campaign::shard_range(shard, o->runs);
+                info.tool_version = FFIBVS_VERSION;
+                info.build_id = campaign::build_id();
+                info.threads = opt.threads;
+                info.stack = o->stack;
+                info.command = opt.command;
+                info.rate_checks = opt.rate_checks;
+                info.per_run = opt.per_run;
+                std::string all_hashes;
+                for (std::size_t j = 0; j < faults.size(); ++j) {
+                  const campaign::FaultRuns r =
+                      campaign::run_fault_runs(faults[j], info.range.begin, info.range.end, o->seed, opt.threads);
+                  out.write(campaign::fault_outcomes_name(j),
+                            campaign::outcomes_csv(r.outcomes, info.range.begin, r.crashed_runs));
+                  info.faults.push_back({files[j].string(), hashes[j], r.crashed_runs, r.crashes});
+                  all_hashes += hashes[j];
+                  std::fprintf(stderr, "%-22s shard %d/%d: runs %d..%d, %zu crashed\n", faults[j].name.c_str(),
+                               shard.index, shard.count, info.range.begin, info.range.end - 1, r.crashes.size());
+                }
+                info.config_hash = campaign::config_hash(all_hashes);
+                info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                out.commit(campaign::shard_json(info));  // last: marks completion
+                std::printf("%zu faults, shard %d/%d (runs %d..%d of %d) in %s; ffibvs merge checks the expectations\n",
+                            faults.size(), shard.index, shard.count, info.range.begin, info.range.end - 1, o->runs,
+                            out.path().string().c_str());
+                return kExitOk;
+              }
               const auto results = campaign::run_fault_matrix(faults, opt, [&](const campaign::FaultResult& r) {
                 const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
                 std::fprintf(stderr, "%-22s success %3d/%d, touchdowns %3d, timeouts %2d, armed %3d: %s (%.0f s)\n",
@@ -92,21 +144,12 @@ Verb faults_verb() {
                   if (!c.ok) std::fprintf(stderr, "  VIOLATED: %s (measured %s)\n", c.what.c_str(), c.measured.c_str());
                 for (const auto& c : r.crashes) std::fprintf(stderr, "  crash: %s\n", c.c_str());
               });
-              const bool all_ok = campaign::all_met(results);
               out.write("faults.json", campaign::fault_matrix_json(results, opt));
               out.commit(campaign::fault_matrix_markdown(results, opt));  // last: marks completion
-              std::printf("%zu faults, %s; report %s\n", results.size(),
-                          all_ok ? "every expectation met" : "EXPECTATIONS VIOLATED", (out.path() / "faults.md").c_str());
-              int below = 0;
-              for (const auto& r : results) {
-                const double rate = r.runs() > 0 ? r.summary.successes / static_cast<double>(r.runs()) : 0.0;
-                if (rate < o->min_success) {
-                  std::printf("%s: success rate %.1f %% is below --min-success %.1f %%\n", r.fault.name.c_str(),
-                              100.0 * rate, 100.0 * o->min_success);
-                  ++below;
-                }
-              }
-              return all_ok && below == 0 ? kExitOk : kExitFailure;
+              const campaign::FaultVerdict v =
+                  campaign::fault_matrix_verdict(results, o->min_success, (out.path() / "faults.md").string());
+              std::fputs(v.text.c_str(), stdout);
+              return v.ok ? kExitOk : kExitFailure;
             };
           }};
 }

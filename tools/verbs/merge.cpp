@@ -1,5 +1,6 @@
 // ffibvs merge: combines the shard directories of `ffibvs sim --shard K/N` (given in any order)
-// into exactly what `ffibvs sim --runs R --seed S` would have written (lib/campaign/shard.hpp).
+// into exactly what `ffibvs sim --runs R --seed S` would have written, or those of `ffibvs faults
+// --shard K/N` into the faults.json and faults.md of one `ffibvs faults` (lib/campaign/shard.hpp).
 
 #include <chrono>
 #include <cstdio>
@@ -17,7 +18,7 @@ Verb merge_verb() {
   return {"merge", [](CLI::App& app) -> std::function<int()> {
             auto* cmd = app.add_subcommand(
                 "merge", "Combine the shard directories of ffibvs sim --shard K/N into the runs.csv, summary.json "
-                         "and datasets one ffibvs sim would have written");
+                         "and datasets one ffibvs sim would have written (faults shards: faults.json, faults.md)");
             struct Opts {
               std::vector<std::string> shards;
               std::string out;
@@ -37,8 +38,25 @@ Verb merge_verb() {
                 if (std::filesystem::weakly_canonical(d) == std::filesystem::weakly_canonical(o->out))
                   throw InputError("--out " + o->out + " is the shard directory " + d.string() +
                                    ": write the merge elsewhere");
-              io::OutputDir out = io::OutputDir::open(o->out, {"sim", "summary.json", o->force});
               const campaign::ShardSet set = campaign::read_shards(dirs);
+              if (set.info.verb == "faults") {  // the fault matrix, as one ffibvs faults writes it
+                campaign::FaultMatrixOptions opt;
+                const std::vector<campaign::FaultResult> results = campaign::merged_fault_results(set, opt);
+                if (o->min_success > 0.0) opt.command += " --min-success " + check::fmt(o->min_success);
+                io::OutputDir out = io::OutputDir::open(o->out, {"faults", "faults.md", o->force,
+                                                                 io::OutputDir::Sharing::Shared,
+                                                                 {"faults.json", "faults.md"}});
+                out.write("faults.json", campaign::fault_matrix_json(results, opt));
+                out.commit(campaign::fault_matrix_markdown(results, opt));  // last: marks completion
+                std::printf("merged %d shards of %zu faults: %d runs each, seeds %llu..%llu\n", set.info.shard.count,
+                            results.size(), set.info.runs, static_cast<unsigned long long>(set.info.seed),
+                            static_cast<unsigned long long>(set.info.seed + static_cast<std::uint64_t>(set.info.runs) - 1));
+                const campaign::FaultVerdict v =
+                    campaign::fault_matrix_verdict(results, o->min_success, (out.path() / "faults.md").string());
+                std::fputs(v.text.c_str(), stdout);
+                return v.ok ? kExitOk : kExitFailure;
+              }
+              io::OutputDir out = io::OutputDir::open(o->out, {"sim", "summary.json", o->force});
               const sim::MonteCarloSummary m = campaign::merged_summary(set);
               campaign::write_merged(set, m, out);
               const double merge_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
