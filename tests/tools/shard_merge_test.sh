@@ -36,6 +36,7 @@ expect2 "--shard 3/2: K must be in 0..N-1" "$ff" sim "${common[@]}" --seed 11 --
 expect2 "--shard 0/0: N must be at least 1" "$ff" sim "${common[@]}" --seed 11 --shard 0/0 --out "$work/bad2"
 expect2 "--shard a/b: expected K/N" "$ff" sim "${common[@]}" --seed 11 --shard a/b --out "$work/bad3"
 expect2 "--shard 0/10: N = 10 shards for --runs 9" "$ff" sim "${common[@]}" --seed 11 --shard 0/10 --out "$work/bad4"
+expect2 "--min-success with --shard" "$ff" sim "${common[@]}" --seed 11 --shard 0/3 --min-success 0.5 --out "$work/bad4b"
 expect2 "1 of 3 shards missing \(K = 1\)" "$ff" merge "$work/s0" "$work/s2" --out "$work/bad5"
 expect2 "s0: duplicated shard 0/3" "$ff" merge "$work/s0" "$work/s1" "$work/s2" "$work/s0" --out "$work/bad6"
 "$ff" sim "${common[@]}" --seed 12 --shard 1/3 --out "$work/other_seed" >/dev/null 2>&1
