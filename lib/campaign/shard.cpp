@@ -493,7 +493,8 @@ ShardSet read_shards(const std::vector<fs::path>& dirs) {
       for (const std::string& x :
            {differ("verb", s.verb, f.verb), differ("runs", s.runs, f.runs), differ("seed", s.seed, f.seed),
             differ("shard count N", s.shard.count, f.shard.count), differ("--record", s.record, f.record),
-            differ("--camera", s.camera, f.camera), differ("config hash", s.config_hash, f.config_hash),
+            differ("--camera", s.camera, f.camera), differ("--config", s.config_file, f.config_file),
+            differ("config hash", s.config_hash, f.config_hash),
             differ("tool_version", s.tool_version, f.tool_version), differ("build_id", s.build_id, f.build_id),
             differ("fault configs", files_s, files_f), differ("--stack", s.stack, f.stack),
             differ("command", s.command, f.command), differ("rate_checks", s.rate_checks, f.rate_checks),

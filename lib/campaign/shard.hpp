@@ -88,7 +88,7 @@ struct ShardInfo {
   RunRange range;            ///< this shard's global runs
   int record = 0;            ///< --record M: datasets of global runs < M
   std::string camera = "features";  ///< --camera (features or images: other results)
-  std::string config_file;   ///< --config as given (summary.json's config_file: shard 0's)
+  std::string config_file;   ///< --config as given (summary.json's config_file; equal in every shard)
   std::string config_hash;   ///< config_hash(io::Config::text())
   std::string tool_version;  ///< FFIBVS_VERSION of the binary that ran the shard
   std::string build_id;      ///< build_id() of that binary
@@ -135,8 +135,8 @@ struct ShardSet {
 /// of `ffibvs faults --shard`). Throws InputError naming the shard
 /// directory: no directory given; not a directory; partial (no shard.json, a leftover
 /// `*.partial`, a dataset shard.json promises missing); not written by sim or faults;
-/// mismatched with the first one given (verb, R, S, N, --record, --camera, config hash, tool
-/// version, build id; faults: the configs and their hashes, --stack, the command, the flags), or a range that is not shard_range(K, N, R); a K given twice (both directories
+/// mismatched with the first one given (verb, R, S, N, --record, --camera, --config path, config
+/// hash, tool version, build id; faults: the configs and their hashes, --stack, the command, the flags), or a range that is not shard_range(K, N, R); a K given twice (both directories
 /// named); and, after all are read, the missing K (listed).
 ShardSet read_shards(const std::vector<std::filesystem::path>& dirs);
 

@@ -306,6 +306,8 @@ TEST(Shard, MergeRefusesAMismatchedShardNamingItAndTheField) {
   EXPECT_HAS(e, d5 + "config/shard5: mismatched shard");
   EXPECT_HAS(e, "config hash fnv1a64:");
   EXPECT_HAS(refused("seed", [](ShardInfo& s) { s.seed = 4; }), "seed 4 vs 3");
+  // The same config by another path: the datasets' meta.json would name both.
+  EXPECT_HAS(refused("path", [](ShardInfo& s) { s.config_file = "./calm.toml"; }), "--config ./calm.toml vs calm.toml");
   EXPECT_HAS(refused("version", [](ShardInfo& s) { s.tool_version = "0.0.9"; }), "tool_version 0.0.9 vs 0.1.0");
   EXPECT_HAS(refused("build", [](ShardInfo& s) { s.build_id = "clang 17 x86_64"; }), "build_id clang 17 x86_64 vs");
   EXPECT_HAS(refused("record", [](ShardInfo& s) { s.record = 2; }), "--record 2 vs 0");
