@@ -43,6 +43,14 @@ expect2 "s0: duplicated shard 0/3" "$ff" merge "$work/s0" "$work/s1" "$work/s2" 
 expect2 "other_seed: mismatched shard.*seed 12 vs 11" "$ff" merge "$work/s0" "$work/other_seed" "$work/s2" --out "$work/bad7"
 cp -r "$work/s1" "$work/s1_partial"; rm "$work/s1_partial/shard.json"
 expect2 "s1_partial: partial shard: no shard.json" "$ff" merge "$work/s0" "$work/s1_partial" "$work/s2" --out "$work/bad8"
+# A shard killed (SIGKILL) while it writes its datasets is partial: refused.
+"$ff" sim --config "$cfg" --runs 30 --record 30 --seed 11 --threads 1 --shard 0/1 --out "$work/killed" >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 200); do [ -e "$work/killed/.ffibvs-sim.manifest" ] && break; sleep 0.05; done
+kill -9 $pid 2>/dev/null || true; wait $pid 2>/dev/null || true
+test -e "$work/killed/.ffibvs-sim.manifest"
+test ! -e "$work/killed/shard.json"
+expect2 "killed: partial shard" "$ff" merge "$work/killed" --out "$work/bad10"
 expect2 "is the shard directory" "$ff" merge "$work/s0" "$work/s1" "$work/s2" --out "$work/s1" --force
 test -e "$work/s1/shard.json"
 
