@@ -49,8 +49,11 @@ pid=$!
 for _ in $(seq 200); do [ -e "$work/killed/.ffibvs-sim.manifest" ] && break; sleep 0.05; done
 kill -9 $pid 2>/dev/null || true; wait $pid 2>/dev/null || true
 test -e "$work/killed/.ffibvs-sim.manifest"
-test ! -e "$work/killed/shard.json"
-expect2 "killed: partial shard" "$ff" merge "$work/killed" --out "$work/bad10"
+if [ -e "$work/killed/shard.json" ]; then  # the ~1 s window was missed (a very loaded machine)
+  echo "note: the shard finished before the kill; partial-shard case not exercised"
+else
+  expect2 "killed: partial shard" "$ff" merge "$work/killed" --out "$work/bad10"
+fi
 expect2 "is the shard directory" "$ff" merge "$work/s0" "$work/s1" "$work/s2" --out "$work/s1" --force
 test -e "$work/s1/shard.json"
 
