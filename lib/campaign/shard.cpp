@@ -445,7 +445,7 @@ void check_complete(const fs::path& dir) {
   std::sort(partial.begin(), partial.end());
   if (!partial.empty())
     throw InputError(dir.string() + ": partial shard: leftover " + partial.front() +
-                     " (an interrupted ffibvs sim --shard; run it again with --force)");
+                     " (an interrupted ffibvs sim or faults --shard; run it again with --force)");
   if (!fs::exists(dir / kShardMarker, ec))
     throw InputError(dir.string() + ": partial shard: no " + std::string(kShardMarker) +
                      " (the completion marker: the shard did not finish, or this is not a shard directory)");
