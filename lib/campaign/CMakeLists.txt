@@ -1,6 +1,8 @@
 # Campaigns of closed-loop Monte Carlos (the house sketch's campaign/): the fault matrix
-# (docs/faults.md): [fault] schema, expectation engine, runner, faults.json / faults.md text.
+# (docs/faults.md): [fault] schema, expectation engine, runner, faults.json / faults.md text;
+# sweeps (docs/sweep.md): the sweep file, its cells, the Slurm scripts, sweep.json / sweep.csv.
 find_package(nlohmann_json REQUIRED)
-add_library(ffibvs_campaign STATIC fault_matrix.cpp)
-target_link_libraries(ffibvs_campaign PUBLIC ffibvs_core ffibvs_stack ffibvs_sim ffibvs_io
-                      PRIVATE nlohmann_json::nlohmann_json ffibvs_warnings)
+find_package(tomlplusplus REQUIRED)
+add_library(ffibvs_campaign STATIC fault_matrix.cpp sweep.cpp)
+target_link_libraries(ffibvs_campaign PUBLIC ffibvs_core ffibvs_stack ffibvs_sim ffibvs_io nlohmann_json::nlohmann_json
+                      PRIVATE tomlplusplus::tomlplusplus ffibvs_warnings)

@@ -14,11 +14,13 @@ Verb bands_verb();
 Verb detect_verb();
 Verb check_verb();
 Verb faults_verb();
+Verb sweep_verb();
 
 std::vector<Verb> all_verbs() {
   return {demo_verb(),  sim_verb(),    synth_verb(), replay_verb(),
           import_verb(), tune_verb(),  report_verb(), pad_verb(),
-          bands_verb(),  detect_verb(), check_verb(), faults_verb()};
+          bands_verb(),  detect_verb(), check_verb(), faults_verb(),
+          sweep_verb()};
 }
 
 }  // namespace ffibvs::tools
