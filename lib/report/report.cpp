@@ -372,6 +372,62 @@ void apply_config(Prepared& p, const RunConfig& rc) {
   p.config_origin = rc.origin;
 }
 
+/// The Markdown of a sweep directory (docs/sweep.md): what was swept, then one table row per cell
+/// from sweep.json (the heat maps follow as figures).
+std::string sweep_markdown(const json& sw, const fs::path& run_dir) {
+  const auto str = [](const json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); };
+  std::vector<std::string> keys;
+  for (const auto& a : sw.at("axes")) keys.push_back(a.at("key").get<std::string>());
+  const auto& cells = sw.at("cells");
+  std::string md = "Sweep (`ffibvs sweep`) of `" + sw.value("sweep_file", std::string("?")) + "`: " +
+                   std::to_string(cells.size()) + " cells (" +
+                   (sw.value("form", std::string("grid")) == "grid" ? "a grid, last axis fastest" : "a list of cells") +
+                   "), " + std::to_string(sw.value("runs", 0)) + " runs per cell on seeds " +
+                   std::to_string(sw.value("seed", 0ULL)) + " to " + std::to_string(sw.value("seed_last", 0ULL)) +
+                   " in every cell (common random numbers), base config `" + sw.value("base", std::string("?")) +
+                   "`. Run directory: `" + run_dir.string() + "`; each cell's Monte Carlo is in its `cell_NNNN/`.\n\n";
+  md += "## Cells\n\n| cell |";
+  std::string rule = "|---|";
+  for (const auto& k : keys) {
+    md += " `" + k + "` |";
+    rule += "---|";
+  }
+  md += " successes | success rate [95 % CI] | touchdown error mean [m] | p95 [m] | p95 \\|vz_rel\\| [m/s] | timeouts |\n";
+  md += rule + "---:|---:|---:|---:|---:|---:|\n";
+  std::string worst;
+  double worst_low = 2.0;
+  for (const auto& c : cells) {
+    md += "| " + c.value("name", std::string("?")) + " |";
+    const json asg = c.value("assignments_toml", json::object());
+    for (const auto& k : keys) {
+      md += ' ';
+      md += asg.contains(k) ? str(asg.at(k)) : std::string("(base)");
+      md += " |";
+    }
+    const json ci = c.value("success_rate_ci95", json::array());
+    std::string rate = fmt_json(c, "success_rate", 3);
+    if (c.contains("success_rate") && c.at("success_rate").is_number()) {
+      rate = fmt(100.0 * c.at("success_rate").get<double>(), 1) + " %";
+      if (ci.size() == 2 && ci[0].is_number() && ci[1].is_number()) {
+        rate += " [" + fmt(100.0 * ci[0].get<double>(), 1) + ", " + fmt(100.0 * ci[1].get<double>(), 1) + "]";
+        if (ci[0].get<double>() < worst_low) {
+          worst_low = ci[0].get<double>();
+          worst = c.value("name", std::string("?"));
+        }
+      }
+    }
+    md += ' ';
+    md += std::to_string(c.value("successes", 0)) + "/" + std::to_string(c.value("runs", 0)) + " | " + rate +
+          " | " + fmt_json(c, "touchdown_error_mean_m", 3) + " | " + fmt_json(c, "touchdown_error_p95_m", 3) + " | " +
+          fmt_json(c, "touchdown_vz_rel_p95_mps", 2) + " | " + std::to_string(c.value("timeouts", 0)) + " |\n";
+  }
+  if (!worst.empty())
+    md += "\nThe weakest cell, by the lower end of its interval, is " + worst + ": its success rate is at least " +
+          fmt(100.0 * worst_low, 1) + " % with 97.5 % confidence. `ffibvs report` on a cell directory gives that "
+          "cell's full report (runs needed for a claimed rate, docs/statistics.md).\n";
+  return md;
+}
+
 }  // namespace
 
 const char* to_string(RunKind k) {
@@ -380,12 +436,14 @@ const char* to_string(RunKind k) {
     case RunKind::Dataset: return "dataset";
     case RunKind::Replay: return "replay";
     case RunKind::Tune: return "tune";
+    case RunKind::Sweep: return "sweep";
     case RunKind::Unknown: return "unknown";
   }
   return "unknown";
 }
 
 RunKind detect_run_kind(const fs::path& d) {
+  if (is_file(d / "sweep.json")) return RunKind::Sweep;
   if (is_file(d / "summary.json") && is_file(d / "runs.csv")) return RunKind::Sim;
   if (is_file(d / io::logfmt::kReplayFile)) return RunKind::Replay;
   if (is_file(d / "report.json") && is_file(d / "trace.csv")) return RunKind::Tune;
@@ -424,15 +482,16 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
     case RunKind::Sim:
     case RunKind::Dataset:
     case RunKind::Replay:
-    case RunKind::Tune: break;
+    case RunKind::Tune:
+    case RunKind::Sweep: break;
     case RunKind::Unknown:
       if (is_file(o.run_dir / io::logfmt::kBatchFile))
         throw InputError(o.run_dir.string() + ": a batch of replays (batch.csv); reports are per log: run "
                          "`ffibvs report` on one log's directory, " + (o.run_dir / "<log>").string());
       throw InputError(o.run_dir.string() +
                        ": not a run directory (expected summary.json + runs.csv from `ffibvs sim`, a dataset "
-                       "with meta.json + commands.csv, replay.csv from `ffibvs replay`, or report.json + "
-                       "trace.csv from `ffibvs tune`)");
+                       "with meta.json + commands.csv, replay.csv from `ffibvs replay`, report.json + "
+                       "trace.csv from `ffibvs tune`, or sweep.json from `ffibvs sweep`)");
   }
   const fs::path run_dir = fs::absolute(o.run_dir).lexically_normal();
   const fs::path out_dir = fs::absolute(o.out_dir.empty() ? o.run_dir / "report" : o.out_dir).lexically_normal();
@@ -527,6 +586,8 @@ ReportResult write_report(const ReportOptions& o, const PythonFound& python) {
     if (is_file(run_dir / io::logfmt::kScoresFile))
       md += "\n## Scores\n\n" + key_value_table(read_json(run_dir / io::logfmt::kScoresFile)) +
             "\nDefinitions: docs/replay.md.\n";
+  } else if (res.kind == RunKind::Sweep) {
+    md += sweep_markdown(read_json(run_dir / "sweep.json"), run_dir);
   } else if (res.kind == RunKind::Tune) {
     md += "Tuning (`ffibvs tune`) output `" + run_dir.string() + "`.";
     if (is_file(run_dir / "tuned.toml")) md += " The tuned configuration is `" + (run_dir / "tuned.toml").string() + "`.";

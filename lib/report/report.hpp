@@ -20,10 +20,11 @@ enum class RunKind {
   Dataset,  ///< one dataset directory: meta.json + commands.csv (docs/log-format.md)
   Replay,   ///< one log's `ffibvs replay` output: replay.csv (+ scores.json)
   Tune,     ///< `ffibvs tune` output: report.json + trace.csv
+  Sweep,    ///< `ffibvs sweep` output: sweep.json (+ cell_NNNN/ Monte Carlos); heat maps, docs/sweep.md
   Unknown,
 };
 
-/// "sim", "dataset", "replay", "tune", "unknown".
+/// "sim", "dataset", "replay", "tune", "sweep", "unknown".
 const char* to_string(RunKind k);
 
 /// Looks at the marker files of `dir` (see RunKind); Unknown when none match or dir is missing.

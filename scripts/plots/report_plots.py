@@ -4,7 +4,7 @@ OUT/figures.json (the manifest the C++ side turns into report.md).
     report_plots.py --context CONTEXT.json
 
 CONTEXT.json is written by the C++ side (lib/report/report.cpp) and holds: kind ("sim",
-"dataset", "replay" or "tune"), run_dir, out_dir, dataset (the dataset dir to detail, or null), label, pad_csv,
+"dataset", "replay", "tune" or "sweep"), run_dir, out_dir, dataset (the dataset dir to detail, or null), label, pad_csv,
 nis_dof {gps, cam} and paper (null, or the paper's numbers when the scenario is the paper's).
 Python 3, matplotlib and numpy only; Agg backend."""
 
@@ -17,6 +17,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ffplot  # noqa: E402
 import replay_tune_plots  # noqa: E402
 import sim_plots  # noqa: E402
+import sweep_heatmap  # noqa: E402
 
 
 def main():
@@ -38,6 +39,8 @@ def main():
     elif kind == "replay":
         rep = ffplot.Table(os.path.join(ctx["run_dir"], "replay.csv"))
         replay_tune_plots.replay_figures(figs, rep, ctx.get("label", ""))
+    elif kind == "sweep":
+        sweep_heatmap.sweep_figures(figs, os.path.join(ctx["run_dir"], "sweep.json"))
     elif kind == "tune":
         trace = ffplot.Table(os.path.join(ctx["run_dir"], "trace.csv"))
         replay_tune_plots.tune_convergence(figs, trace, ctx.get("label", ""))
