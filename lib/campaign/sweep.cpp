@@ -275,7 +275,7 @@ SweepSpec parse_sweep(std::string_view text, const std::string& file, const fs::
         idx[a] = rest % s.axes[a].values.size();
         rest /= s.axes[a].values.size();
       }
-      for (std::size_t a = 0; a < s.axes.size(); ++a) c.assignments.push_back({s.axes[a].key, s.axes[a].values[idx[a]]});
+      for (std::size_t a = 0; a < s.axes.size(); ++a) c.assignments.push_back({s.axes[a].key, s.axes[a].values[idx[a]], s.axes[a].line});
       s.cells.push_back(std::move(c));
     }
   } else {
@@ -301,7 +301,7 @@ SweepSpec parse_sweep(std::string_view text, const std::string& file, const fs::
         const int line = line_of(*node);
         check_key(key, file, line);
         ck.emplace_back(key, line);
-        c.assignments.push_back({key, make_value(*node, file, line)});
+        c.assignments.push_back({key, make_value(*node, file, line), line});
       }
       check_distinct(ck, file);
       // Pseudo-axes: keys and values in order of first appearance.
@@ -373,7 +373,9 @@ io::ScenarioConfig load_cell_config(const SweepSpec& s, const SweepCell& c, cons
         const int i = cell_assignment_at_line(c, n);
         if (i >= 0) {
           const SweepAssignment& a = c.assignments[static_cast<std::size_t>(i)];
-          l = l.substr(0, at) + s.file + ":" + std::to_string(a.value.line) + l.substr(end) + " [" + c.name() + ": " +
+          const bool unknown = l.compare(end, 14, ": unknown key ") == 0;
+          l = l.substr(0, at) + s.file + ":" + std::to_string(unknown ? a.key_line : a.value.line) + l.substr(end) +
+              " [" + c.name() + ": " +
               a.key + " = " + a.value.toml + "]";
           mapped = true;
         }

@@ -45,6 +45,7 @@ struct SweepAxis {
 struct SweepAssignment {
   std::string key;
   SweepValue value;
+  int key_line = 0;  ///< line of the key in the sweep file (the axis's `key`, or the cell's key = value)
 };
 
 /// One cell of the sweep: its assignments (in axis order, or the cell table's order), its seeds.
@@ -98,7 +99,8 @@ int cell_assignment_at_line(const SweepCell& c, int line);
 
 /// Loads a cell's config file `cell_file` (written with cell_config_text) and reads it with the
 /// scenario schema (io::read_scenario_config). A ConfigError that names a line of the cell file
-/// is rethrown naming the sweep file's line of that key instead, e.g.
+/// is rethrown naming the sweep file's line instead (an unknown key: the line of the key; any
+/// other error, e.g. a wrong type or range: the line of the value), e.g.
 /// `sweep.toml:9: unknown key world.ship.sea_stat [cell_0002: world.ship.sea_stat = 4]`;
 /// any other error (e.g. one in the base) gets "<sweep file>: cell_0002 (<assignments>): " in front.
 /// Reads files.

@@ -2,3 +2,8 @@
 find_package(nlohmann_json REQUIRED)
 ffibvs_add_test(test_campaign SOURCES fault_matrix_test.cpp LIBS ffibvs_campaign nlohmann_json::nlohmann_json)
 target_compile_definitions(test_campaign PRIVATE FFIBVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Sweeps (lib/campaign/sweep.hpp, docs/sweep.md): expansion, refusals, the Slurm task mapping (the
+# emitted bash run with a stub ffibvs), and a local `ffibvs sweep` against a direct Monte Carlo.
+ffibvs_add_test(test_sweep SOURCES sweep_test.cpp LIBS ffibvs_campaign nlohmann_json::nlohmann_json)
+target_compile_definitions(test_sweep PRIVATE FFIBVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FFIBVS_BINARY="$<TARGET_FILE:ffibvs>")
+add_dependencies(test_sweep ffibvs)
