@@ -11,6 +11,7 @@ Python 3, matplotlib and numpy only; Agg backend."""
 
 import argparse
 import itertools
+import math
 import os
 import sys
 
@@ -63,8 +64,9 @@ def heatmap(figs, sweep, metric, name):
     row, col, rest, combos, lookup = layout(sweep)
     rows, cols = _values(row), _values(col)
     panels = len(combos)
-    w = min(1800, 260 + panels * (140 + 120 * len(cols)))
-    h = 220 + 70 * len(rows)
+    # Multiples of 25 px: w / DPI is exact in binary, so the PNG is exactly w x h.
+    w = 25 * math.ceil(min(1800, 260 + panels * (140 + 120 * len(cols))) / 25)
+    h = 25 * math.ceil((220 + 70 * len(rows)) / 25)
     fig = figs.new(w, h)
     axs = fig.subplots(1, panels, squeeze=False)[0]
     vals_all = []

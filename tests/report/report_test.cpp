@@ -163,6 +163,53 @@ TEST(PngStats, BlankAndEmptyAxesFiguresFailTheCheck) {
   EXPECT_LT(s.at("axes.png").at("colored_fraction").get<double>(), kMinColoredFraction);
 }
 
+TEST(WriteReport, SweepHasHeatMapsAndTheCellsTable) {
+  // A sweep.json written here by hand (docs/sweep.md): a 2 x 2 x 2 grid, so the third axis gives
+  // two panels per heat map; cell i has i + 1 successes in 8 runs.
+  REQUIRE_PYTHON(py);
+  const auto d = test::scratch_dir();
+  const fs::path run = d / "sweep";
+  fs::create_directories(run);
+  json sw{{"sweep_file", "s.toml"}, {"base", "/b.toml"}, {"form", "grid"}, {"runs", 8}, {"seed", 5}, {"seed_last", 12},
+          {"shards", 1}};
+  sw["axes"] = json::array({json{{"key", "world.ship_b.sea_state"}, {"values", {4, 5}}, {"values_toml", {"4", "5"}}},
+                            json{{"key", "world.ship_b.spectrum"}, {"values", {"ittc", "jonswap"}},
+                                 {"values_toml", {"\"ittc\"", "\"jonswap\""}}},
+                            json{{"key", "world.wind.gust_tau_s"}, {"values", {1.0, 3.0}}, {"values_toml", {"1.0", "3.0"}}}});
+  sw["cells"] = json::array();
+  for (int i = 0; i < 8; ++i) {
+    const int a = i / 4, b = (i / 2) % 2, c = i % 2;
+    char name[16];
+    std::snprintf(name, sizeof name, "cell_%04d", i);
+    json cell{{"name", name}, {"index", i}, {"grid", {a, b, c}}, {"seed", 5}, {"seed_last", 12}, {"runs", 8},
+              {"successes", i + 1}, {"success_rate", (i + 1) / 8.0}, {"success_rate_ci95", {0.01 * i, 0.5 + 0.05 * i}},
+              {"touchdown_error_mean_m", 0.1 * (i + 1)}, {"touchdown_error_p95_m", 0.2 * (i + 1)},
+              {"touchdown_vz_rel_p95_mps", 0.3 + 0.1 * i}, {"timeouts", 7 - i}};
+    cell["assignments_toml"] = {{"world.ship_b.sea_state", a ? "5" : "4"},
+                                {"world.ship_b.spectrum", b ? "\"jonswap\"" : "\"ittc\""},
+                                {"world.wind.gust_tau_s", c ? "3.0" : "1.0"}};
+    sw["cells"].push_back(cell);
+  }
+  { std::ofstream(run / "sweep.json") << sw.dump(2); }
+  ASSERT_EQ(detect_run_kind(run), RunKind::Sweep);
+  ReportOptions o;
+  o.run_dir = run;
+  const ReportResult r = write_report(o, py);
+  EXPECT_EQ(r.kind, RunKind::Sweep);
+  // sweep_heatmap.py: width 260 + panels * (140 + 120 * columns) = 1020, height 220 + 70 * rows
+  // = 360, each rounded up to a multiple of 25.
+  const std::pair<int, int> size{1025, 375};
+  expect_figures(py, r, run / "report",
+                 {{"sweep_1_success_rate.png", size}, {"sweep_2_touchdown_error_mean_m.png", size},
+                  {"sweep_3_touchdown_vz_rel_p95_mps.png", size}});
+  const std::string md = read_text(r.markdown);
+  EXPECT_TRUE(contains(md, "| cell | `world.ship_b.sea_state` | `world.ship_b.spectrum` | `world.wind.gust_tau_s` |")) << md;
+  EXPECT_TRUE(contains(md, "| cell_0005 | 5 | \"ittc\" | 3.0 | 6/8 | 75.0 % [5.0, 75.0] | 0.600 | 1.200 | 0.80 | 2 |"))
+      << md;
+  EXPECT_TRUE(contains(md, "weakest cell, by the lower end of its interval, is cell_0000")) << md;
+  EXPECT_TRUE(contains(md, "seeds 5 to 12 in every cell")) << md;
+}
+
 TEST(WriteReport, SimRunHasEveryFigureAndThePapersNumbers) {
   REQUIRE_PYTHON(py);
   const auto d = test::scratch_dir();
