@@ -85,6 +85,8 @@ def heatmap(figs, sweep, metric, name):
                     g[i, j] = float(v) * scale
                 if key == "success_rate" and c.get("success_rate_ci95"):
                     ci[(i, j)] = c["success_rate_ci95"]
+                elif key != "success_rate" and isinstance(c.get("touchdowns"), int):
+                    ci[(i, j)] = c["touchdowns"]
         grids.append((g, ci))
         vals_all.extend(g[np.isfinite(g)].tolist())
     if key == "success_rate":
@@ -108,9 +110,11 @@ def heatmap(figs, sweep, metric, name):
                     ax.text(j, i, "no data", ha="center", va="center", fontsize=8, color="#555555")
                     continue
                 text = fmt % v
-                if (i, j) in ci:
+                if (i, j) in ci and key == "success_rate":
                     lo, hi = ci[(i, j)]
                     text += "\n[%.1f, %.1f]" % (100.0 * lo, 100.0 * hi)
+                elif (i, j) in ci:
+                    text += "\n%d touchdown%s" % (ci[(i, j)], "" if ci[(i, j)] == 1 else "s")
                 frac = (v - vmin) / (vmax - vmin) if vmax > vmin else 0.5
                 # the reversed maps are dark at their high end, RdYlGn at both ends
                 dark = (frac < 0.15 or frac > 0.85) if cmap == "RdYlGn" else frac > 0.6
@@ -133,7 +137,8 @@ def heatmap(figs, sweep, metric, name):
                (title, sweep.get("sweep_file", "?"), row["key"] if row else "-",
                 (" x " + col["key"]) if col else "",
                 "Each cell: the rate and its 95 % Clopper-Pearson interval [%]." if key == "success_rate" else
-                "Over the runs that touched down; grey: no touchdown or no cell."))
+                "Over the runs that touched down (their number under the value): a cell with few touchdowns "
+                "says little; grey: no touchdown or no cell."))
     if rest:
         caption += " One panel per value of " + ", ".join(a["key"] for a in rest) + "."
     figs.save(fig, name, SECTION, title, caption)
