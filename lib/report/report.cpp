@@ -392,8 +392,9 @@ std::string sweep_markdown(const json& sw, const fs::path& run_dir) {
     md += " `" + k + "` |";
     rule += "---|";
   }
-  md += " successes | success rate [95 % CI] | touchdown error mean [m] | p95 [m] | p95 \\|vz_rel\\| [m/s] | timeouts |\n";
-  md += rule + "---:|---:|---:|---:|---:|---:|\n";
+  md += " successes | success rate [95 % CI] | touchdowns | touchdown error mean [m] | p95 [m] | p95 \\|vz_rel\\| [m/s] | "
+        "timeouts |\n";
+  md += rule + "---:|---:|---:|---:|---:|---:|---:|\n";
   std::string worst;
   double worst_low = 2.0;
   for (const auto& c : cells) {
@@ -418,7 +419,7 @@ std::string sweep_markdown(const json& sw, const fs::path& run_dir) {
     }
     md += ' ';
     md += std::to_string(c.value("successes", 0)) + "/" + std::to_string(c.value("runs", 0)) + " | " + rate +
-          " | " + fmt_json(c, "touchdown_error_mean_m", 3) + " | " + fmt_json(c, "touchdown_error_p95_m", 3) + " | " +
+          " | " + std::to_string(c.value("touchdowns", 0)) + " | " + fmt_json(c, "touchdown_error_mean_m", 3) + " | " + fmt_json(c, "touchdown_error_p95_m", 3) + " | " +
           fmt_json(c, "touchdown_vz_rel_p95_mps", 2) + " | " + std::to_string(c.value("timeouts", 0)) + " |\n";
   }
   if (!worst.empty())

@@ -184,7 +184,7 @@ TEST(WriteReport, SweepHasHeatMapsAndTheCellsTable) {
     json cell{{"name", name}, {"index", i}, {"grid", {a, b, c}}, {"seed", 5}, {"seed_last", 12}, {"runs", 8},
               {"successes", i + 1}, {"success_rate", (i + 1) / 8.0}, {"success_rate_ci95", {0.01 * i, 0.5 + 0.05 * i}},
               {"touchdown_error_mean_m", 0.1 * (i + 1)}, {"touchdown_error_p95_m", 0.2 * (i + 1)},
-              {"touchdown_vz_rel_p95_mps", 0.3 + 0.1 * i}, {"timeouts", 7 - i}};
+              {"touchdown_vz_rel_p95_mps", 0.3 + 0.1 * i}, {"touchdowns", 8 - i}, {"timeouts", i}};
     cell["assignments_toml"] = {{"world.ship_b.sea_state", a ? "5" : "4"},
                                 {"world.ship_b.spectrum", b ? "\"jonswap\"" : "\"ittc\""},
                                 {"world.wind.gust_tau_s", c ? "3.0" : "1.0"}};
@@ -204,7 +204,7 @@ TEST(WriteReport, SweepHasHeatMapsAndTheCellsTable) {
                   {"sweep_3_touchdown_vz_rel_p95_mps.png", size}});
   const std::string md = read_text(r.markdown);
   EXPECT_TRUE(contains(md, "| cell | `world.ship_b.sea_state` | `world.ship_b.spectrum` | `world.wind.gust_tau_s` |")) << md;
-  EXPECT_TRUE(contains(md, "| cell_0005 | 5 | \"ittc\" | 3.0 | 6/8 | 75.0 % [5.0, 75.0] | 0.600 | 1.200 | 0.80 | 2 |"))
+  EXPECT_TRUE(contains(md, "| cell_0005 | 5 | \"ittc\" | 3.0 | 6/8 | 75.0 % [5.0, 75.0] | 3 | 0.600 | 1.200 | 0.80 | 5 |"))
       << md;
   EXPECT_TRUE(contains(md, "weakest cell, by the lower end of its interval, is cell_0000")) << md;
   EXPECT_TRUE(contains(md, "seeds 5 to 12 in every cell")) << md;
