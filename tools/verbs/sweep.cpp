@@ -118,6 +118,7 @@ Verb sweep_verb() {
                 if (tasks > 1001)
                   std::fprintf(stderr, "ffibvs sweep: warning: %d array tasks; Slurm's default MaxArraySize is 1001 "
                                        "(fewer shards, or ask the cluster's limit: scontrol show config)\n", tasks);
+                fs::create_directories(out.add("logs"));  // Slurm does not create the --output directory
                 out.write("sweep.sbatch", campaign::slurm_array_script(s, so));
                 out.write("merge.sbatch", campaign::slurm_merge_script(s, so));
                 out.commit(campaign::slurm_submit_script(so));
