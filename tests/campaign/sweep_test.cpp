@@ -310,5 +310,35 @@ TEST(Sweep, LocalSweepWritesWhatADirectMonteCarloGives) {
       << slurp(d / "collect2.txt");
 }
 
+TEST(Sweep, SlurmScriptsRunByHandEqualTheLocalSweep) {
+  // The whole --slurm path without Slurm: every array task of sweep.sbatch run by bash with its
+  // SLURM_ARRAY_TASK_ID, then merge.sbatch (ffibvs merge per cell, then --collect), against a
+  // local sweep of the same file. Needs `ffibvs merge` (issue 16 item 1).
+  const fs::path d = fresh_dir("byhand");
+  if (std::system((kBinary.string() + " merge --help > /dev/null 2>&1").c_str()) != 0)
+    GTEST_SKIP() << "this ffibvs has no merge verb (sim --shard / ffibvs merge not built in)";
+  const fs::path sweep = sweep_over_paper(
+      d, "shards = 3\n[[sweep.axis]]\nkey = \"world.ship_a.speed_mps\"\nvalues = [2.0, 5.14]\n", 5);
+  const fs::path local = d / "local", slurm = d / "slurm";
+  const std::string log = " >> " + (d / "log.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system((kBinary.string() + " sweep --config " + sweep.string() + " --out " + local.string() +
+                         " --threads 1" + log).c_str()), 0) << slurp(d / "log.txt");
+  ASSERT_EQ(std::system((kBinary.string() + " sweep --config " + sweep.string() + " --out " + slurm.string() +
+                         " --slurm" + log).c_str()), 0) << slurp(d / "log.txt");
+  EXPECT_NE(slurp(slurm / "sweep.sbatch").find("\n#SBATCH --array=0-5\n"), std::string::npos);
+  for (int t = 0; t < 6; ++t)
+    ASSERT_EQ(std::system(("SLURM_ARRAY_TASK_ID=" + std::to_string(t) + " bash " + (slurm / "sweep.sbatch").string() +
+                           log).c_str()), 0) << "task " << t << "\n" << slurp(d / "log.txt");
+  ASSERT_EQ(std::system(("bash " + (slurm / "merge.sbatch").string() + log).c_str()), 0) << slurp(d / "log.txt");
+  for (const char* c : {"cell_0000", "cell_0001"})
+    EXPECT_EQ(slurp(slurm / c / "runs.csv"), slurp(local / c / "runs.csv")) << c;
+  EXPECT_EQ(slurp(slurm / "sweep.csv"), slurp(local / "sweep.csv"));
+  auto a = nlohmann::json::parse(slurp(slurm / "sweep.json"));
+  auto b = nlohmann::json::parse(slurp(local / "sweep.json"));
+  a.erase("sweep_file");  // the merge job names the sweep file by its absolute path
+  b.erase("sweep_file");
+  EXPECT_EQ(a, b);
+}
+
 }  // namespace
 }  // namespace ffibvs::campaign
