@@ -315,7 +315,8 @@ TEST(Sweep, SlurmScriptsRunByHandEqualTheLocalSweep) {
   // SLURM_ARRAY_TASK_ID, then merge.sbatch (ffibvs merge per cell, then --collect), against a
   // local sweep of the same file. Needs `ffibvs merge` (issue 16 item 1).
   const fs::path d = fresh_dir("byhand");
-  if (std::system((kBinary.string() + " merge --help > /dev/null 2>&1").c_str()) != 0)
+  ASSERT_EQ(std::system((kBinary.string() + " --help > " + (d / "help.txt").string() + " 2>&1").c_str()), 0);
+  if (slurp(d / "help.txt").find("\n  merge ") == std::string::npos)
     GTEST_SKIP() << "this ffibvs has no merge verb (sim --shard / ffibvs merge not built in)";
   const fs::path sweep = sweep_over_paper(
       d, "shards = 3\n[[sweep.axis]]\nkey = \"world.ship_a.speed_mps\"\nvalues = [2.0, 5.14]\n", 5);
