@@ -48,6 +48,10 @@ def layout(sweep):
     lookup = {}
     for c in sweep["cells"]:
         lookup[tuple(_cell_value(c, k) for k in keys)] = c
+    # A list-form cell that leaves a key at the base's value sits in that axis's "base" row/column.
+    axes = [dict(a, values_toml=list(a["values_toml"]) +
+                 ([None] if any(_cell_value(c, a["key"]) is None for c in sweep["cells"]) else []))
+            for a in axes]
     row = axes[0] if len(axes) >= 1 else None
     col = axes[1] if len(axes) >= 2 else None
     rest = axes[2:]
@@ -74,11 +78,13 @@ def heatmap(figs, sweep, metric, name):
     for combo in combos:
         g = np.full((len(rows), len(cols)), np.nan)
         ci = {}
+        missing = set()
         for i, rv in enumerate(rows):
             for j, cv in enumerate(cols):
                 t = tuple(v for v in ((rv,) if row else ()) + ((cv,) if col else ()) + tuple(combo))
                 c = lookup.get(t)
                 if c is None:
+                    missing.add((i, j))
                     continue
                 v = c.get(key)
                 if isinstance(v, (int, float)):
@@ -87,7 +93,7 @@ def heatmap(figs, sweep, metric, name):
                     ci[(i, j)] = c["success_rate_ci95"]
                 elif key != "success_rate" and isinstance(c.get("touchdowns"), int):
                     ci[(i, j)] = c["touchdowns"]
-        grids.append((g, ci))
+        grids.append((g, ci, missing))
         vals_all.extend(g[np.isfinite(g)].tolist())
     if key == "success_rate":
         vmin, vmax = 0.0, 100.0
@@ -98,7 +104,7 @@ def heatmap(figs, sweep, metric, name):
     else:
         vmin, vmax = 0.0, 1.0
     im = None
-    for ax, combo, (g, ci) in zip(axs, combos, grids):
+    for ax, combo, (g, ci, missing) in zip(axs, combos, grids):
         masked = np.ma.masked_invalid(g)
         cm = ffplot.plt.get_cmap(cmap).copy()
         cm.set_bad("#d9d9d9")
@@ -107,7 +113,8 @@ def heatmap(figs, sweep, metric, name):
             for j in range(len(cols)):
                 v = g[i, j]
                 if not np.isfinite(v):
-                    ax.text(j, i, "no data", ha="center", va="center", fontsize=8, color="#555555")
+                    ax.text(j, i, "no cell" if (i, j) in missing else "no touchdown", ha="center", va="center",
+                            fontsize=8, color="#555555")
                     continue
                 text = fmt % v
                 if (i, j) in ci and key == "success_rate":
