@@ -195,6 +195,35 @@ TEST(Sweep, KeysTheScenarioSchemaRefusesAreReportedAtTheSweepLine) {
   EXPECT_EQ(config_error([&] { check_sweep_cells(good); }), "");
 }
 
+TEST(Sweep, AFaultAxisOfInlineTablesGivesRealCellConfigs) {
+  // A fault as an axis: an array of inline tables per value (docs/config.md, fault windows).
+  const fs::path d = fresh_dir("fault");
+  const SweepSpec s = load_sweep(sweep_over_paper(
+      d, "[[sweep.axis]]\nkey = \"world.camera.dropouts\"\n"
+         "values = [[], [{ after = \"Ibvs2\", t0_s = 0.5, t1_s = 6.5 }]]\n"));
+  ASSERT_EQ(s.cells.size(), 2u);
+  EXPECT_EQ(s.cells[1].assignments[0].value.toml, "[{ after = \"Ibvs2\", t0_s = 0.5, t1_s = 6.5 }]");
+  const fs::path f = d / "cell_0001.toml";
+  write(f, cell_config_text(s, s.cells[1]));
+  const io::ScenarioConfig sc = load_cell_config(s, s.cells[1], f);
+  ASSERT_EQ(sc.world.camera.dropouts.size(), 1u);
+  EXPECT_DOUBLE_EQ(sc.world.camera.dropouts[0].t1_s, 6.5);
+  write(d / "cell_0000.toml", cell_config_text(s, s.cells[0]));
+  EXPECT_TRUE(load_cell_config(s, s.cells[0], d / "cell_0000.toml").world.camera.dropouts.empty());
+}
+
+TEST(Sweep, TheVerbRefusesABadCellBeforeWritingAnything) {
+  const fs::path d = fresh_dir("verbbad");
+  const fs::path sweep = sweep_over_paper(d, "[[sweep.axis]]\nkey = \"world.ship_a.speed_mps\"\nvalues = [1.0]\n"
+                                             "[[sweep.axis]]\nkey = \"world.ship_a.sped_mps\"\nvalues = [2.0]\n");
+  const int rc = std::system((kBinary.string() + " sweep --config " + sweep.string() + " --out " + (d / "out").string() +
+                              " > " + (d / "err.txt").string() + " 2>&1").c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  EXPECT_NE(slurp(d / "err.txt").find("sweep.toml:9: unknown key world.ship_a.sped_mps"), std::string::npos)
+      << slurp(d / "err.txt");
+  EXPECT_FALSE(fs::exists(d / "out"));  // nothing written
+}
+
 TEST(Sweep, SlurmTasksCoverEveryCellAndShardOnce) {
   const SweepSpec s = parse_sweep(kGrid, "g.toml", "/abs");  // 6 cells x 3 shards
   ASSERT_EQ(slurm_task_count(s), 18);
