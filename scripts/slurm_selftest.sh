@@ -7,11 +7,14 @@
 # slurm.conf written into WORK_DIR (default: a fresh temporary directory), submits a 4-task job
 # array of `ffibvs sim --shard K/4` and a `ffibvs merge` job that depends on it (afterok), waits,
 # and checks the merged output against one local `ffibvs sim` of the same runs: runs.csv byte for
-# byte, summary.json equal except the machine fields (docs/cluster.md). Then it stops every daemon
+# byte, summary.json equal except the machine fields (docs/cluster.md). Then it submits the
+# scripts `ffibvs sweep --slurm` writes for tests/data/sweep_selftest.toml (2 cells x 2 shards)
+# and checks sweep.csv and every cell's runs.csv against a local `ffibvs sweep`. Then it stops every daemon
 # it started (also on failure or Ctrl-C). If a daemon does not come up, or a job fails, it exits 1
 # with the daemons' logs: it never skips. The packages come from scripts/install-deps.sh
 # (slurm-wlm, munge). Environment: FFIBVS_SELFTEST_CONFIG (default configs/paper_ss4.toml),
-# FFIBVS_SELFTEST_RUNS (default 200), FFIBVS_SELFTEST_TIMEOUT_S (default 240).
+# FFIBVS_SELFTEST_RUNS (default 200), FFIBVS_SELFTEST_SHARDS (default 4), FFIBVS_SELFTEST_TIMEOUT_S
+# (default 240). It prints the wall time and landings/s of the Slurm campaign and of the local run.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 ffibvs=$(realpath "${1:-$here/build/bin/ffibvs}")
@@ -19,7 +22,7 @@ work=${2:-}
 config=$(realpath "${FFIBVS_SELFTEST_CONFIG:-$here/configs/paper_ss4.toml}")
 runs=${FFIBVS_SELFTEST_RUNS:-200}
 seed=9000
-shards=4
+shards=${FFIBVS_SELFTEST_SHARDS:-4}
 timeout_s=${FFIBVS_SELFTEST_TIMEOUT_S:-240}
 python=/usr/bin/python3
 
@@ -171,10 +174,13 @@ for j in "$array_id" "$merge_id"; do
   st=$(job_state "$j")
   [ "$st" = "COMPLETED " ] || fail "job $j ended in state '${st:-unknown}'"
 done
-say "array and merge completed in $("$python" -c "print(f'{$t1 - $t0:.1f}')") s"
+say "Slurm: $shards-task array + merge of $runs landings in $("$python" -c "print(f'{$t1 - $t0:.1f} s, {$runs / ($t1 - $t0):.0f} landings/s')") (submit to merged)"
 
 # --- the same campaign on this machine, and the comparison ---------------------------------------
+t2=$(date +%s.%N)
 "$ffibvs" sim --config "$config" --runs $runs --seed $seed --threads 2 --record 0 --out "$work/local" >/dev/null
+t3=$(date +%s.%N)
+say "local: ffibvs sim --threads 2 of $runs landings in $("$python" -c "print(f'{$t3 - $t2:.1f} s, {$runs / ($t3 - $t2):.0f} landings/s')")"
 cmp "$work/local/runs.csv" "$work/merged/runs.csv" || fail "merged runs.csv differs from the local run's"
 "$python" - "$work/local/summary.json" "$work/merged/summary.json" <<'EOF' || fail "merged summary.json differs"
 import json, sys
@@ -188,4 +194,29 @@ if bad:
     sys.exit("statistics differ: " + ", ".join(f"{k}: {a[k]} vs {b[k]}" for k in bad))
 print(f"summary.json: {len(ka)} keys equal ({a['runs']} runs, success {a['successes']})")
 EOF
-say "PASSED: $runs landings as $shards Slurm shards + merge equal one local run"
+say "$runs landings as $shards Slurm shards + merge equal one local run"
+
+# --- a sweep through the scripts `ffibvs sweep --slurm` writes ---------------------------------
+sweep_cfg="$here/tests/data/sweep_selftest.toml"
+rm -rf "$work/sweep" "$work/sweep_local"
+"$ffibvs" sweep --config "$sweep_cfg" --out "$work/sweep" --slurm --ffibvs "$ffibvs" >/dev/null \
+  || fail "ffibvs sweep --slurm"
+submitted=$(bash "$work/sweep/submit.sh") || fail "the sweep's submit.sh"
+say "sweep: $submitted"
+deadline=$(( $(date +%s) + timeout_s ))
+while [ -n "$(squeue -h -o %i 2>/dev/null)" ]; do
+  [ "$(date +%s)" -lt "$deadline" ] || { squeue >&2 || true; fail "sweep jobs still queued after ${timeout_s} s"; }
+  sleep 1
+done
+for j in $(echo "$submitted" | grep -o 'job [0-9]*' | cut -d' ' -f2 | sort -u); do
+  st=$(job_state "$j")
+  [ "$st" = "COMPLETED " ] || { cat "$work"/sweep/logs/* >&2 2>/dev/null || true; fail "sweep job $j ended in state '${st:-unknown}'"; }
+done
+"$ffibvs" sweep --config "$sweep_cfg" --out "$work/sweep_local" --threads 2 >/dev/null || fail "the local sweep"
+cmp "$work/sweep_local/sweep.csv" "$work/sweep/sweep.csv" || fail "the Slurm sweep's sweep.csv differs from the local sweep's"
+for c in "$work"/sweep_local/cell_*/; do
+  n=$(basename "$c")
+  cmp "$c/runs.csv" "$work/sweep/$n/runs.csv" || fail "sweep $n: runs.csv differs from the local sweep's"
+done
+say "sweep: $(ls -d "$work"/sweep_local/cell_*/ | wc -l) cells through the Slurm array + merge equal the local sweep"
+say "PASSED: $runs landings as $shards Slurm shards + merge, and a sweep, equal their local runs"

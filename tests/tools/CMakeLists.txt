@@ -89,3 +89,12 @@ set_tests_properties(Layers.IncludeOfALaterModuleNamesFileAndLine PROPERTIES
 add_test(NAME Layers.RightOrderPasses
          COMMAND ${CMAKE_COMMAND} -DLIB_DIR=${_layers} -DMODULES=core,high,low -DSTAMP=${CMAKE_CURRENT_BINARY_DIR}/layers_ok.ok
                  -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+
+# A real single-node Slurm cluster (scripts/slurm_selftest.sh, docs/cluster.md): munged, slurmctld
+# and slurmd started on localhost, a 4-task array of `ffibvs sim --shard K/4` and a dependent
+# `ffibvs merge`, checked against one local run; the daemons stopped. It fails (never skips) when
+# a daemon does not start. RUN_SERIAL: the array uses both cores.
+add_test(NAME Slurm.SelfTest
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm_selftest.sh ${_ff} ${CMAKE_CURRENT_BINARY_DIR}/slurm_selftest)
+set_tests_properties(Slurm.SelfTest PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slurm
+                     PASS_REGULAR_EXPRESSION "slurm_selftest: PASSED")
