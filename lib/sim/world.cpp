@@ -415,9 +415,27 @@ struct WorldPlant::Impl {
       mode = StopMode::Exact;
       reinitialised = false;
     }
+    bool rearmed = false;
     for (;;) {
       ship_cached = deck_cached = false;
-      const AdvanceResult r = ode.advance_to(t, mode);
+      AdvanceResult r;
+      try {
+        r = ode.advance_to(t, mode);
+      } catch (const CvodeError& e) {
+        // CVODE's check on restarting after a root (cvRcheck2) refuses a root function that
+        // round-off keeps at exactly 0 at and just after the root it stopped at: a leg crossing
+        // the deck's *plane* far outside the deck (not a contact; 8 in 10^5 paper_ss4 runs, at
+        // t < 0.13 s). Re-initialising at the same (t, y) re-arms the search: the initial check
+        // (cvRcheck1) masks a g that is zero at t0 until it moves away. Only a run that would
+        // otherwise have stopped with this error takes this path (every other run is unchanged
+        // bit for bit); a second failure in a row is thrown.
+        if (e.flag_name() != "CV_ILL_INPUT" || rearmed) throw;
+        rearmed = true;
+        const std::vector<double> y0(ode.y().begin(), ode.y().end());
+        ode.reinit(ode.t_s(), y0);
+        continue;
+      }
+      rearmed = false;
       if (!r.root_found) return PlantEvent::None;
       const auto found = ode.roots_found();
       if (found[4] < 0) return PlantEvent::Sea;

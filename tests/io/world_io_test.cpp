@@ -107,6 +107,18 @@ TEST(WorldConfigs, PaperSeed9957RunsPastTheDeckPlaneSweepingUpThroughTheUav) {
   EXPECT_GT(o.t_end_s, 100.0);
 }
 
+TEST(WorldConfigs, PaperSeedsWhoseFallingPlaneCrossingCvodeRefusedToRestartFromRunOn) {
+  // Found by the 10^5-landing Slurm campaign (reports/cluster): 8 seeds of paper_ss4 stopped at
+  // t < 0.13 s with CV_ILL_INPUT ("root found at and very near t") on restarting after a falling
+  // crossing of the deck's plane far outside the deck (not a contact); seed 38212 at 21 us. The
+  // plant re-initialises CVODE at the same (t, y) and goes on: it lands (93 s, error 0.40 m).
+  const io::Config c = io::Config::load(kSource / "configs" / "paper_ss4.toml");
+  WorldOutcome o;
+  ASSERT_NO_THROW(o = run_world(io::read_stack_params(c), io::read_world_params(c), 38212));
+  EXPECT_EQ(o.termination, Termination::Touchdown);
+  EXPECT_GT(o.t_end_s, 10.0);
+}
+
 TEST(WorldConfigs, OursConfigsAreTheirWorldWithTheOursStackAndLand) {
   // configs/ours_X.toml = base [X.toml, stacks/ours.toml]: the world of X, the stack of ours; on
   // fixed seeds each lands softly in the terminal phase (the acceptance study over 1000 seeds is
