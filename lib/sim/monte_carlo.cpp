@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/error.hpp"
+
 namespace ffibvs::sim {
 
 MonteCarloSummary summarize(const std::vector<WorldOutcome>& outcomes) {
@@ -107,8 +109,22 @@ MonteCarloResult run_monte_carlo_range(const stack::StackParams& stack_params, c
     for (int i = 0; i < n_threads; ++i) pool.emplace_back(worker);
     for (std::thread& th : pool) th.join();
   }
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  for (std::size_t k = 0; k < errors.size(); ++k) {
+    if (!errors[k]) continue;
+    // The lowest-index failure, named by its run and seed when the run itself failed (a
+    // simulation error: CVODE, a NaN state); bad input and bad parameters keep their type.
+    try {
+      std::rethrow_exception(errors[k]);
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::invalid_argument&) {
+      throw;
+    } catch (const std::exception& e) {
+      const int run = begin + static_cast<int>(k);
+      throw std::runtime_error("run " + std::to_string(run) + " (seed " +
+                               std::to_string(seed + static_cast<std::uint64_t>(run)) + "): " + e.what());
+    }
+  }
 
   res.summary = summarize(res.outcomes);
   if (now) {

@@ -55,7 +55,9 @@ using MonteCarloProgress = std::function<void(int done, int total)>;
 /// Runs `runs` landings, run i with seed `seed + i`, on `threads` threads (>= 1; clamped to
 /// runs). `now` (optional) returns a wall-clock time in seconds: called once before and once
 /// after the batch to fill wall_seconds and realtime_factor. If a run throws, the batch is
-/// finished and the exception of the lowest-index failing run is rethrown.
+/// finished and the lowest-index failing run's error is rethrown: an InputError or
+/// std::invalid_argument as it is, any other std::exception as std::runtime_error
+/// "run i (seed S+i): <what>", so a failure in a campaign of 10^5 runs names its seed.
 MonteCarloResult run_monte_carlo(const stack::StackParams& stack_params, const WorldParams& world,
                                  int runs, std::uint64_t seed, int threads,
                                  const MonteCarloProgress& progress = {},

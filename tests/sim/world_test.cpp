@@ -755,3 +755,28 @@ TEST(WorldParams, ValidateNamesTheKey) {
   expect_key([](auto& p) { p.success.max_vz_rel_mps = -1; }, "world.success.max_vz_rel_mps");
   EXPECT_THROW(run_monte_carlo(stack_params(), WorldParams{}, 1, 0, 0), std::invalid_argument);
 }
+
+// A run that fails (here: a camera hook that throws, as a CVODE error would) is reported by its
+// run index and seed, the lowest failing one of the batch, whatever the thread count; a shard
+// names the global run. Bad parameters keep their type.
+TEST(MonteCarlo, AFailingRunIsNamedByItsRunAndSeed) {
+  WorldParams w;
+  w.timeout_s = 5.0;
+  w.camera.frame_hook = [](const CameraView&, std::mt19937_64&, pad::CameraFrame&) {
+    throw std::runtime_error("camera hook failed");
+  };
+  for (const int threads : {1, 2}) {
+    try {
+      run_monte_carlo(stack_params(), w, 3, 42, threads);
+      ADD_FAILURE() << "no throw";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "run 0 (seed 42): camera hook failed") << threads;
+    }
+  }
+  try {
+    run_monte_carlo_range(stack_params(), w, 5, 7, 42, 2);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "run 5 (seed 47): camera hook failed");
+  }
+}
