@@ -1,13 +1,16 @@
 // One fused step of the ship estimator with both sources updated (GPS/INS position+velocity,
 // camera position, pseudo-measurements, fusion): the per-axis ShipEstimator for each fusion
 // rule vs the paper's stacked 12-state form (two dense 12x12 filters + the literal 12x12
-// fusion).  Measurements are precomputed so that only the estimator is timed.
+// fusion); and ours' deck estimator (docs/deck-motion.md) with every source at every tick, beside
+// them in the same run.  Measurements are precomputed so that only the estimator is timed.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "estimation/deck/deck_estimator.hpp"
 #include "estimation/ship_estimator.hpp"
 #include "estimation/stacked_crackle_kf.hpp"
 
@@ -69,6 +72,49 @@ BENCHMARK(BM_ShipEstimatorFusedStep)
     ->Args({2, 0})
     ->Args({0, 1})
     ->Args({1, 1});
+
+// Ours' deck estimator (lib/estimation/deck): a 10 Hz tick with a ship GPS/INS sample (position,
+// velocity, roll, pitch), a UAV GPS sample and a camera fix with the deck attitude, all at the
+// tick: every filter updated (horizontal and vertical relative tracks, attitude), then the
+// forecasters fed and the forecast at 2 s read, as the landing stack does each tick.
+void BM_DeckEstimatorStep(benchmark::State& state) {
+  DeckEstimator est;
+  const Stream& s = stream();
+  long k = 0;
+  double t = 0.0;
+  for (auto _ : state) {
+    const int i = static_cast<int>(k & (kSamples - 1));
+    const double heave = 0.8 * std::sin(0.6 * t), roll = 0.1 * std::sin(0.8 * t);
+    DeckShipSample ship;
+    ship.t_s = t;
+    ship.p_W_m = Vec3(s.gps[i].p_NE_m.x(), s.gps[i].p_NE_m.y(), heave);
+    ship.v_W_mps = Vec3(s.gps[i].v_NE_mps.x(), s.gps[i].v_NE_mps.y(), 0.48 * std::cos(0.6 * t));
+    ship.roll_rad = roll;
+    ship.pitch_rad = 0.3 * roll;
+    DeckUavSample uav;
+    uav.t_s = t;
+    uav.p_W_m = Vec3(s.cam[i].p_NE_m.x() - 1.0, s.cam[i].p_NE_m.y(), heave - 6.0);
+    uav.v_W_mps = Vec3(5.14, 0.0, 0.0);
+    DeckCameraFix cam;
+    cam.t_s = t;
+    cam.p_W_pad_from_uav_m = Vec3(1.0, 0.0, 6.0) + 0.01 * Vec3(s.cam[i].p_NE_m.y(), s.gps[i].p_NE_m.y(), 0.0);
+    cam.var_W_m2 = Vec3::Constant(1e-4);
+    cam.has_attitude = true;
+    cam.roll_rad = roll;
+    cam.pitch_rad = 0.3 * roll;
+    cam.var_attitude_rad2 = 3e-5;
+    est.add(ship);
+    est.add(uav);
+    est.add(cam);
+    const DeckEstimate e = est.step(t);
+    benchmark::DoNotOptimize(e);
+    const DeckForecast f = est.forecast(2.0);
+    benchmark::DoNotOptimize(f);
+    ++k;
+    t += kDt;
+  }
+}
+BENCHMARK(BM_DeckEstimatorStep);
 
 // The same step in the paper's stacked 12-state form: predict both filters (F, Q of Eq. (7)),
 // update with H_vel (6 rows) and H_pos (4 rows), fuse with the literal 12x12 inverses.
