@@ -65,12 +65,7 @@ Verb merge_verb() {
                           static_cast<unsigned long long>(set.info.seed + static_cast<std::uint64_t>(set.info.runs) - 1),
                           merge_s);
               std::fputs(io::summary_text(m, out.path().string()).c_str(), stdout);
-              if (m.success_rate < o->min_success) {
-                std::printf("success rate %.1f %% is below --min-success %.1f %%\n", 100.0 * m.success_rate,
-                            100.0 * o->min_success);
-                return kExitFailure;
-              }
-              return kExitOk;
+              return min_success_exit(m.success_rate, o->min_success);
             };
           }};
 }

@@ -1,6 +1,7 @@
 #pragma once
 // A verb of the ffibvs command line: registers its subcommand and options, and runs.
 
+#include <cstdio>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <charconv>
@@ -80,6 +81,14 @@ inline CLI::Option* add_min_success_option(CLI::App* cmd, double& rate) {
                          "exit 1 when the success rate (successes / runs) is below this, in [0, 1] "
                          "(default: failed landings are results, exit 0)")
       ->check(finite_in(0.0, 1.0));
+}
+
+/// The --min-success verdict of a campaign (sim, merge): prints why and returns kExitFailure when
+/// `success_rate` is below `min_success`, kExitOk otherwise.
+inline int min_success_exit(double success_rate, double min_success) {
+  if (success_rate >= min_success) return kExitOk;
+  std::printf("success rate %.1f %% is below --min-success %.1f %%\n", 100.0 * success_rate, 100.0 * min_success);
+  return kExitFailure;
 }
 
 /// The --threads convention of the verbs that run landings: 0 means every core.
