@@ -95,6 +95,12 @@ std::string fault_outcomes_name(std::size_t j) {
   return name;
 }
 
+std::string heldout_outcomes_name(bool tuned, std::size_t j) {
+  char name[64];
+  std::snprintf(name, sizeof name, "heldout_%s_%03zu.outcomes.csv", tuned ? "tuned" : "defaults", j);
+  return name;
+}
+
 std::string run_dataset_name(int i) {
   char name[32];
   std::snprintf(name, sizeof name, "run_%04d", i);
@@ -121,6 +127,11 @@ std::string shard_json(const ShardInfo& s) {
   j["build_id"] = s.build_id;
   j["threads"] = s.threads;
   j["wall_seconds"] = s.wall_seconds;
+  if (s.verb == "tune") {
+    j["tuned_config"] = s.tuned_config;
+    j["tuned_hash"] = s.tuned_hash;
+    j["scenarios"] = s.scenarios;
+  }
   if (s.verb == "faults") {
     j["stack"] = s.stack;
     j["command"] = s.command;
@@ -186,6 +197,16 @@ ShardInfo read_shard_json(const fs::path& file) {
   s.threads = integer("threads");
   if (!field("wall_seconds").is_number()) throw bad("wall_seconds", "a number");
   s.wall_seconds = field("wall_seconds").get<double>();
+  if (s.verb == "tune") {
+    s.tuned_config = text("tuned_config");
+    s.tuned_hash = text("tuned_hash");
+    if (!field("scenarios").is_array() || j.at("scenarios").empty()) throw bad("scenarios", "a non-empty array of config files");
+    for (const nlohmann::json& f : j.at("scenarios")) {
+      if (!f.is_string()) throw bad("scenarios", "an array of strings");
+      s.scenarios.push_back(f.get<std::string>());
+    }
+    return s;
+  }
   if (s.verb != "faults") return s;
   s.stack = text("stack");
   s.command = text("command");
@@ -445,7 +466,7 @@ void check_complete(const fs::path& dir) {
   std::sort(partial.begin(), partial.end());
   if (!partial.empty())
     throw InputError(dir.string() + ": partial shard: leftover " + partial.front() +
-                     " (an interrupted ffibvs sim or faults --shard; run it again with --force)");
+                     " (an interrupted ffibvs sim, faults or tune --shard; run it again with --force)");
   if (!fs::exists(dir / kShardMarker, ec))
     throw InputError(dir.string() + ": partial shard: no " + std::string(kShardMarker) +
                      " (the completion marker: the shard did not finish, or this is not a shard directory)");
@@ -472,8 +493,8 @@ ShardSet read_shards(const std::vector<fs::path>& dirs) {
     check_complete(dir);
     ShardInfo s = read_shard_json(dir / kShardMarker);
     const std::string name = dir.string() + ": ";
-    if (s.verb != "sim" && s.verb != "faults")
-      throw InputError(name + "a shard of ffibvs " + s.verb + ", not of ffibvs sim or ffibvs faults");
+    if (s.verb != "sim" && s.verb != "faults" && s.verb != "tune")
+      throw InputError(name + "a shard of ffibvs " + s.verb + ", not of ffibvs sim, faults or tune");
     if (s.verb == "faults") {
       for (const FaultShardEntry& fe : s.faults)
         if (fe.crashed_runs.size() != fe.crashes.size()) throw InputError(name + "bad crash list");
@@ -490,6 +511,9 @@ ShardSet read_shards(const std::vector<fs::path>& dirs) {
       std::string files_s, files_f;
       for (const FaultShardEntry& fe : s.faults) files_s += " " + fe.file + "=" + fe.config_hash;
       for (const FaultShardEntry& fe : f.faults) files_f += " " + fe.file + "=" + fe.config_hash;
+      std::string scen_s, scen_f;
+      for (const std::string& x : s.scenarios) scen_s += " " + x;
+      for (const std::string& x : f.scenarios) scen_f += " " + x;
       for (const std::string& x :
            {differ("verb", s.verb, f.verb), differ("runs", s.runs, f.runs), differ("seed", s.seed, f.seed),
             differ("shard count N", s.shard.count, f.shard.count), differ("--record", s.record, f.record),
@@ -498,7 +522,8 @@ ShardSet read_shards(const std::vector<fs::path>& dirs) {
             differ("tool_version", s.tool_version, f.tool_version), differ("build_id", s.build_id, f.build_id),
             differ("fault configs", files_s, files_f), differ("--stack", s.stack, f.stack),
             differ("command", s.command, f.command), differ("rate_checks", s.rate_checks, f.rate_checks),
-            differ("per_run", s.per_run, f.per_run)})
+            differ("per_run", s.per_run, f.per_run), differ("tuned config", s.tuned_config, f.tuned_config),
+            differ("tuned config hash", s.tuned_hash, f.tuned_hash), differ("scenarios", scen_s, scen_f)})
         if (!x.empty()) diff += (diff.empty() ? "" : "; ") + x;
       if (!diff.empty())
         throw InputError(name + "mismatched shard: it does not belong with " + dirs.front().string() + ": " + diff +
@@ -543,6 +568,16 @@ ShardSet read_shards(const std::vector<fs::path>& dirs) {
         all.crashed_runs.insert(all.crashed_runs.end(), fe.crashed_runs.begin(), fe.crashed_runs.end());
         all.crashes.insert(all.crashes.end(), fe.crashes.begin(), fe.crashes.end());
       }
+    } else if (s.verb == "tune") {
+      set.heldout_defaults.resize(s.scenarios.size());
+      set.heldout_tuned.resize(s.scenarios.size());
+      for (std::size_t j = 0; j < s.scenarios.size(); ++j)
+        for (const bool tuned : {false, true}) {
+          std::vector<sim::WorldOutcome> part =
+              read_outcomes_csv(dirs[d] / heldout_outcomes_name(tuned, j), s.range, s.seed);
+          std::vector<sim::WorldOutcome>& all = (tuned ? set.heldout_tuned : set.heldout_defaults)[j];
+          all.insert(all.end(), part.begin(), part.end());
+        }
     } else {
       std::vector<sim::WorldOutcome> part = read_outcomes_csv(dirs[d] / kOutcomesFile, s.range, s.seed);
       set.outcomes.insert(set.outcomes.end(), part.begin(), part.end());

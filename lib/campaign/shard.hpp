@@ -81,7 +81,7 @@ struct FaultShardEntry {
 
 /// The contents of shard.json (field names are the JSON keys; docs/log-format.md).
 struct ShardInfo {
-  std::string verb = "sim";  ///< the verb that wrote the shard: "sim" or "faults"
+  std::string verb = "sim";  ///< the verb that wrote the shard: "sim", "faults" or "tune" (held-out validation)
   ShardSpec shard;           ///< K and N
   int runs = 0;              ///< R: runs of the whole campaign
   std::uint64_t seed = 1;    ///< S: seed of global run 0
@@ -100,7 +100,18 @@ struct ShardInfo {
   std::string command;       ///< the reports' command line (FaultMatrixOptions::command, no --shard)
   bool rate_checks = true;   ///< not --skip-rate-checks
   bool per_run = false;      ///< --per-run
+  // verb "tune" only (a held-out validation shard, campaign/heldout_shard.hpp): runs and seed are
+  // heldout_runs and heldout_seed per scenario; config_file is the tune config and config_hash
+  // heldout_setup_hash of the tune, base and scenario configs.
+  std::string tuned_config;  ///< --validate-only TUNED.toml as given
+  std::string tuned_hash;    ///< config_hash of its text (merged with its base)
+  std::vector<std::string> scenarios;  ///< the scenario configs, in tune-config order
 };
+
+/// File name of the held-out outcomes of scenario j flown with the defaults (`tuned` false) or
+/// the tuned stack, in a tune validation shard: "heldout_defaults_%03d.outcomes.csv",
+/// "heldout_tuned_%03d.outcomes.csv" (outcomes_csv format).
+std::string heldout_outcomes_name(bool tuned, std::size_t j);
 
 /// File name of fault j's outcomes in a faults shard: "fault_%03d.outcomes.csv".
 std::string fault_outcomes_name(std::size_t j);
@@ -129,14 +140,18 @@ struct ShardSet {
   int threads_max = 1;                      ///< largest thread count of a shard
   /// verb "faults": per fault config (info.faults order), its runs in run order.
   std::vector<FaultRuns> fault_runs;
+  /// verb "tune": per scenario (info.scenarios order), all R held-out runs in run order, flown
+  /// with the defaults and with the tuned stack.
+  std::vector<std::vector<sim::WorldOutcome>> heldout_defaults, heldout_tuned;
 };
 
-/// Reads and checks shard directories given in any order (all of `ffibvs sim --shard` or all
-/// of `ffibvs faults --shard`). Throws InputError naming the shard
+/// Reads and checks shard directories given in any order (all of `ffibvs sim --shard`, all
+/// of `ffibvs faults --shard` or all of `ffibvs tune --validate-only --shard`). Throws InputError naming the shard
 /// directory: no directory given; not a directory; partial (no shard.json, a leftover
 /// `*.partial`, a dataset shard.json promises missing); not written by sim or faults;
 /// mismatched with the first one given (verb, R, S, N, --record, --camera, --config path, config
-/// hash, tool version, build id; faults: the configs and their hashes, --stack, the command, the flags), or a range that is not shard_range(K, N, R); a K given twice (both directories
+/// hash, tool version, build id; faults: the configs and their hashes, --stack, the command, the flags;
+/// tune: the tuned config and its hash, the scenarios), or a range that is not shard_range(K, N, R); a K given twice (both directories
 /// named); and, after all are read, the missing K (listed).
 ShardSet read_shards(const std::vector<std::filesystem::path>& dirs);
 

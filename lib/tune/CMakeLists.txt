@@ -5,4 +5,4 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_library(ffibvs_tune STATIC tunable.cpp closed_loop.cpp estimator_fit.cpp stack_noise_fit.cpp tune_io.cpp tuning.cpp)
 target_link_libraries(ffibvs_tune PUBLIC ffibvs_core ffibvs_stack ffibvs_sim ffibvs_io ffibvs_replay Ceres::ceres
-                      PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ffibvs_warnings)
+                      nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus ffibvs_warnings)

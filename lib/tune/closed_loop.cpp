@@ -229,14 +229,30 @@ ClosedLoopResult tune_closed_loop(const stack::StackParams& base, const std::vec
 ScenarioSetStats evaluate_scenarios(const stack::StackParams& stack, const std::vector<Scenario>& scenarios,
                                     std::uint64_t seed, int runs, const ClosedLoopOptions& options,
                                     int threads, const sim::MonteCarloProgress& progress) {
-  ScenarioSetStats st;
+  return score_scenarios(fly_scenarios(stack, scenarios, seed, 0, runs, options, threads, progress), options);
+}
+
+std::vector<std::vector<sim::WorldOutcome>> fly_scenarios(const stack::StackParams& stack,
+                                                          const std::vector<Scenario>& scenarios, std::uint64_t seed,
+                                                          int begin, int end, const ClosedLoopOptions& options,
+                                                          int threads, const sim::MonteCarloProgress& progress) {
+  std::vector<std::vector<sim::WorldOutcome>> out;
   for (const Scenario& sc : scenarios) {
     std::vector<sim::WorldOutcome> outs;
     if (options.run) {
-      for (int i = 0; i < runs; ++i) outs.push_back(options.run(stack, sc.world, seed + static_cast<std::uint64_t>(i)));
+      for (int i = begin; i < end; ++i) outs.push_back(options.run(stack, sc.world, seed + static_cast<std::uint64_t>(i)));
     } else {
-      outs = sim::run_monte_carlo(stack, sc.world, runs, seed, threads, progress).outcomes;
+      outs = sim::run_monte_carlo_range(stack, sc.world, begin, end, seed, threads, progress).outcomes;
     }
+    out.push_back(std::move(outs));
+  }
+  return out;
+}
+
+ScenarioSetStats score_scenarios(const std::vector<std::vector<sim::WorldOutcome>>& per_scenario,
+                                 const ClosedLoopOptions& options) {
+  ScenarioSetStats st;
+  for (const std::vector<sim::WorldOutcome>& outs : per_scenario) {
     st.per_scenario.push_back(sim::summarize(outs));
     for (const sim::WorldOutcome& o : outs) {
       const auto r = run_residuals(o, options.weights);

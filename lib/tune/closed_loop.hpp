@@ -125,10 +125,28 @@ struct ScenarioSetStats {
 };
 
 /// Flies `stack` on every scenario with seeds seed .. seed + runs - 1 (run_monte_carlo on
-/// `threads` threads; options.run, when set, sequentially) and scores the runs like the fit does.
+/// `threads` threads; options.run, when set, sequentially) and scores the runs like the fit does:
+/// score_scenarios(fly_scenarios(stack, scenarios, seed, 0, runs, ...), options).
 ScenarioSetStats evaluate_scenarios(const stack::StackParams& stack, const std::vector<Scenario>& scenarios,
                                     std::uint64_t seed, int runs, const ClosedLoopOptions& options,
                                     int threads, const sim::MonteCarloProgress& progress = {});
+
+/// The runs [begin, end) of every scenario (run i with seed seed + i), as evaluate_scenarios flies
+/// them: result[s][i - begin] is run i of scenario s (sim::run_monte_carlo_range on `threads`
+/// threads; options.run, when set, sequentially). A shard of a held-out validation flies its
+/// range with this; the outcomes do not depend on the range or the thread count.
+/// Requires 0 <= begin <= end.
+std::vector<std::vector<sim::WorldOutcome>> fly_scenarios(const stack::StackParams& stack,
+                                                          const std::vector<Scenario>& scenarios, std::uint64_t seed,
+                                                          int begin, int end, const ClosedLoopOptions& options,
+                                                          int threads, const sim::MonteCarloProgress& progress = {});
+
+/// Scores the outcomes of every scenario (per_scenario[s] in run order) like the fit does: cost
+/// 0.5 sum rho(|r|^2) with options.loss and options.weights, summed in scenario-major run order
+/// (so the same outcomes give the same double however they were computed), the summary of each
+/// scenario and of all runs (sim::summarize). Pure.
+ScenarioSetStats score_scenarios(const std::vector<std::vector<sim::WorldOutcome>>& per_scenario,
+                                 const ClosedLoopOptions& options);
 
 /// 0.5 rho(s) of one block with squared norm s, as Ceres' HuberLoss/CauchyLoss compute it.
 double block_cost(double squared_norm, LossKind loss, double scale_m);

@@ -76,10 +76,19 @@ struct Fitted {
 
 }  // namespace
 
-TuneSetup load_tune_setup(const fs::path& file) {
+nlohmann::json heldout_json(const ScenarioSetStats& defaults, const ScenarioSetStats& tuned, std::uint64_t seed,
+                            int runs, const std::vector<fs::path>& scenarios) {
+  nlohmann::json j;
+  j["defaults"] = set_json(defaults, seed, runs, scenarios);
+  j["tuned"] = set_json(tuned, seed, runs, scenarios);
+  return j;
+}
+
+TuneSetup load_tune_setup(const fs::path& file, bool read_datasets) {
   TuneSetup s;
   s.tune_file = file.string();
   const io::Config tc = io::Config::load(file);
+  s.tune_text = tc.text();
   s.config = read_tune_config(tc, file.parent_path());
   const TuneConfig& t = s.config;
   const io::Config bc = io::Config::load(t.base_config);
@@ -87,15 +96,18 @@ TuneSetup load_tune_setup(const fs::path& file) {
   io::ScenarioConfig base = io::read_scenario_config(bc);
   s.defaults = base.stack;
   s.base_world = std::move(base.world);
-  for (const fs::path& p : t.scenarios)
-    s.scenarios.push_back(Scenario{p.string(), io::read_scenario_config(io::Config::load(p)).world});
+  for (const fs::path& p : t.scenarios) {
+    const io::Config sc = io::Config::load(p);
+    s.scenario_texts.push_back(sc.text());
+    s.scenarios.push_back(Scenario{p.string(), io::read_scenario_config(sc).world});
+  }
   if (t.closed_loop && overlap(t.heldout_seed, t.heldout_runs, t.cl.train_seed, t.cl.train_runs))
     tc.fail("tune.closed_loop.heldout_seed",
             std::to_string(t.heldout_seed) + ": held-out seeds overlap the training seeds");
   if (t.estimator_noise && overlap(t.heldout_seed, t.heldout_runs, t.noise_seed, t.noise_runs))
     tc.fail("tune.estimator_noise.record_seed",
             std::to_string(t.noise_seed) + ": recorded seeds overlap the held-out seeds");
-  if (t.estimator_noise)
+  if (t.estimator_noise && read_datasets)
     for (const fs::path& d : t.datasets) s.datasets.push_back(io::read_dataset(d));
   return s;
 }
@@ -285,8 +297,7 @@ TuneOutputs run_tuning(const TuneSetup& setup, const std::string& tool_version, 
       const auto tho = evaluate_scenarios(stack, scenarios, t.heldout_seed, t.heldout_runs, t.cl, t.threads);
       log(stats_line("held-out, defaults:", dho.all));
       log(stats_line("held-out, tuned:", tho.all));
-      rep["heldout"]["defaults"] = set_json(dho, t.heldout_seed, t.heldout_runs, t.scenarios);
-      rep["heldout"]["tuned"] = set_json(tho, t.heldout_seed, t.heldout_runs, t.scenarios);
+      rep["heldout"] = heldout_json(dho, tho, t.heldout_seed, t.heldout_runs, t.scenarios);
       rep["heldout"]["wall_seconds"] = now() - th0;
     }
   }

@@ -7,8 +7,10 @@
 /// trace.csv, report.json); the caller writes them. No clock is read: wall times come from the
 /// caller's `now`; progress goes to the caller's `log`.
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -21,7 +23,9 @@ namespace ffibvs::tune {
 struct TuneSetup {
   std::string tune_file;               ///< The tune config, as given (report.json's tune_config).
   TuneConfig config;
+  std::string tune_text;               ///< The tune config's text (io::Config::text()).
   std::string base_text;               ///< The base config's text, merged with its own base.
+  std::vector<std::string> scenario_texts;  ///< Each scenario config's text, in config order.
   stack::StackParams defaults;         ///< The base config's stack: where the fits start.
   sim::WorldParams base_world;         ///< The base config's world (the recorded runs of problem 1).
   std::vector<Scenario> scenarios;     ///< Problem 2's worlds, in config order.
@@ -31,8 +35,17 @@ struct TuneSetup {
 /// Reads the tune config `file`, its base config and every scenario config (each validated whole,
 /// unknown keys rejected), checks that the held-out seeds overlap neither the training nor the
 /// recorded seeds, and reads problem 1's datasets. Throws io::ConfigError (file, line, key) or the
-/// dataset reader's errors; nothing is simulated.
-TuneSetup load_tune_setup(const std::filesystem::path& file);
+/// dataset reader's errors; nothing is simulated. Without `read_datasets` problem 1's datasets
+/// are left unread (`datasets` empty): what the held-out validation alone needs.
+TuneSetup load_tune_setup(const std::filesystem::path& file, bool read_datasets = true);
+
+/// report.json's "heldout" object but its machine field wall_seconds (docs/tune.md): "defaults"
+/// and "tuned", each io::summary_json of all held-out runs (no timing fields) with seed_first,
+/// seed_last (seed, seed + runs - 1), cost (ScenarioSetStats::cost) and per_scenario (each
+/// scenario's summary and its config file, `scenarios` order). The one writer of that section:
+/// run_tuning and the sharded validation (campaign/heldout_shard.hpp) both call it.
+nlohmann::json heldout_json(const ScenarioSetStats& defaults, const ScenarioSetStats& tuned, std::uint64_t seed,
+                            int runs, const std::vector<std::filesystem::path>& scenarios);
 
 /// What a tuning produces.
 struct TuneOutputs {

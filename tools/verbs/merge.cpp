@@ -1,11 +1,14 @@
 // ffibvs merge: combines the shard directories of `ffibvs sim --shard K/N` (given in any order)
 // into exactly what `ffibvs sim --runs R --seed S` would have written, or those of `ffibvs faults
-// --shard K/N` into the faults.json and faults.md of one `ffibvs faults` (lib/campaign/shard.hpp).
+// --shard K/N` into the faults.json and faults.md of one `ffibvs faults` (lib/campaign/shard.hpp), or
+// those of `ffibvs tune --validate-only --shard K/N` into the heldout.json of one unsharded
+// validation (lib/campaign/heldout_shard.hpp).
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 
+#include "campaign/heldout_shard.hpp"
 #include "campaign/shard.hpp"
 #include "core/error.hpp"
 #include "io/monte_carlo_io.hpp"
@@ -18,7 +21,8 @@ Verb merge_verb() {
   return {"merge", [](CLI::App& app) -> std::function<int()> {
             auto* cmd = app.add_subcommand(
                 "merge", "Combine the shard directories of ffibvs sim --shard K/N into the runs.csv, summary.json "
-                         "and datasets one ffibvs sim would have written (faults shards: faults.json, faults.md)");
+                         "and datasets one ffibvs sim would have written (faults shards: faults.json, faults.md; tune "
+                         "validation shards: heldout.json)");
             struct Opts {
               std::vector<std::string> shards;
               std::string out;
@@ -55,6 +59,18 @@ Verb merge_verb() {
                     campaign::fault_matrix_verdict(results, o->min_success, (out.path() / "faults.md").string());
                 std::fputs(v.text.c_str(), stdout);
                 return v.ok ? kExitOk : kExitFailure;
+              }
+              if (set.info.verb == "tune") {  // the held-out validation, as one ffibvs tune --validate-only writes it
+                if (o->min_success > 0.0)
+                  throw InputError("--min-success: not for tune validation shards (heldout.json compares two stacks)");
+                io::OutputDir out = io::OutputDir::open(o->out, {"tune", "heldout.json", o->force});
+                out.begin();
+                out.commit(campaign::merged_heldout_json(set));  // last: marks completion
+                std::printf("merged %d shards of the held-out validation: %d runs per scenario, seeds %llu..%llu: %s\n",
+                            set.info.shard.count, set.info.runs, static_cast<unsigned long long>(set.info.seed),
+                            static_cast<unsigned long long>(set.info.seed + static_cast<std::uint64_t>(set.info.runs) - 1),
+                            (out.path() / "heldout.json").string().c_str());
+                return kExitOk;
               }
               io::OutputDir out = io::OutputDir::open(o->out, {"sim", "summary.json", o->force});
               const sim::MonteCarloSummary m = campaign::merged_summary(set);
