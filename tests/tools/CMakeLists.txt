@@ -63,6 +63,14 @@ add_test(NAME Cli.Shard.MergedShardsEqualOneMachine
                  ${PROJECT_SOURCE_DIR}/configs/faults ${CMAKE_CURRENT_BINARY_DIR}/shard_merge)
 set_tests_properties(Cli.Shard.MergedShardsEqualOneMachine PROPERTIES
                      PASS_REGULAR_EXPRESSION "merged 3 shards equal one ffibvs sim and one ffibvs faults" TIMEOUT 60)
+# `ffibvs tune --validate-only --shard K/N` + `ffibvs merge` equal the heldout section of one
+# `ffibvs tune` (tests/tools/tune_shard_test.sh).
+add_test(NAME Cli.Tune.MergedValidationShardsEqualOneTuning
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_shard_test.sh ${_ff} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/tune_shard)
+set_tests_properties(Cli.Tune.MergedValidationShardsEqualOneTuning PROPERTIES
+                     PASS_REGULAR_EXPRESSION "merged 3 tune validation shards equal one ffibvs tune's heldout section"
+                     TIMEOUT 120)
 # The contract of every verb (docs/verbs.md, issue 17): one test per numbered reproducer of the
 # issue and per rule (tests/tools/contract_test.sh CASE).
 foreach(case item01_replay_bounds item02_unknown_keys item03_importers_write_what_replay_reads item04_image_latency
