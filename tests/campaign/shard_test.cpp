@@ -325,7 +325,13 @@ TEST(Shard, MergeRefusesAMismatchedShardNamingItAndTheField) {
              "shard count N 8 vs 7");
   EXPECT_HAS(refused("range", [](ShardInfo& s) { s.range.end += 1; }),
              "mismatched shard: runs [14, 18) are not shard 5/7 of 20 runs");
-  EXPECT_HAS(refused("verb", [](ShardInfo& s) { s.verb = "tune"; }), "a shard of ffibvs tune, not of ffibvs sim or ffibvs faults");
+  EXPECT_HAS(refused("verb", [](ShardInfo& s) { s.verb = "replay"; }),
+             "a shard of ffibvs replay, not of ffibvs sim, faults or tune");
+  EXPECT_HAS(refused("verb_tune", [](ShardInfo& s) {
+               s.verb = "tune";
+               s.scenarios = {"a.toml"};
+             }),
+             "verb tune vs sim");  // a tune validation shard among sim shards
   // A shard.json that is not one names the file and the field.
   FakeSet f = fake_set("badjson");
   write_text(f.dirs[1] / kShardMarker, "{\"verb\": \"sim\"}");
