@@ -4,7 +4,8 @@
 # (run out of order), merged in shuffled order: heldout.json's `heldout` equals the tuning's
 # report.json `heldout` in every key but wall_seconds (statistics, costs, per scenario). Refused
 # with exit 2, naming the option, key, shard or file: --shard without --validate-only, N > R, a
-# shard of another tuned config, a tuned config edited after the shards, --min-success.
+# shard of another tuned config, a tuned config edited after the shards, --min-success, --threads
+# without --validate-only.
 # Usage: tune_shard_test.sh FFIBVS SOURCE_DIR WORKDIR
 set -euo pipefail
 ff=$1 src=$2 work=$3
@@ -31,7 +32,7 @@ t1=$(date +%s.%N)
 "$ff" tune --config tune.toml --validate-only full/tuned.toml --out whole >/dev/null 2>&1
 t2=$(date +%s.%N)
 for k in 2 0 1; do
-  "$ff" tune --config tune.toml --validate-only full/tuned.toml --shard $k/3 --out s$k >/dev/null 2>&1
+  "$ff" tune --config tune.toml --validate-only full/tuned.toml --shard $k/3 --threads 1 --out s$k >/dev/null 2>&1
 done
 t3=$(date +%s.%N)
 "$ff" merge s1 s2 s0 --out merged >/dev/null
@@ -41,6 +42,7 @@ heldout() { jq -S 'del(.heldout.wall_seconds) | .heldout' "$1"; }
 diff <(heldout full/report.json) <(heldout merged/heldout.json)
 diff <(heldout full/report.json) <(heldout whole/heldout.json)
 test "$(jq '.heldout.tuned.runs' merged/heldout.json)" = 10
+test "$(jq '.threads' merged/heldout.json)" = 1  # every shard ran --threads 1 (the whole: 2)
 test "$(jq '.heldout.tuned.per_scenario | length' merged/heldout.json)" = 2
 # The tuned stack is not the defaults' (a swapped or ignored tuned config would be seen).
 test "$(jq '.heldout.tuned.cost == .heldout.defaults.cost' merged/heldout.json)" = false
@@ -54,6 +56,7 @@ expect2() {  # expect2 PATTERN CMD...: exit code 2 and PATTERN in stderr
   fi
 }
 expect2 "--shard 0/2: only the held-out validation is sharded" "$ff" tune --config tune.toml --shard 0/2 --out bad1
+expect2 "--threads 1: only with --validate-only" "$ff" tune --config tune.toml --threads 1 --out bad1b
 expect2 "--shard 0/6: N = 6 shards for --runs 5" \
   "$ff" tune --config tune.toml --validate-only full/tuned.toml --shard 0/6 --out bad2
 expect2 "--min-success: not for tune validation shards" "$ff" merge s0 s1 s2 --min-success 0.5 --out bad3

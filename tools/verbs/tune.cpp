@@ -26,6 +26,7 @@ Verb tune_verb() {
                         "tuned.toml, report.json, trace.csv");
             struct Opts {
               std::string config, out, validate_only, shard;
+              int threads = 0;  // 0: the tune config's tune.threads
               bool force = false;
             };
             auto o = std::make_shared<Opts>();
@@ -38,6 +39,10 @@ Verb tune_verb() {
             cmd->add_option("--shard", o->shard,
                             "K/N, with --validate-only: only held-out runs [floor(K*R/N), floor((K+1)*R/N)) of every "
                             "scenario, into a shard directory for ffibvs merge (docs/verbs.md)");
+            cmd->add_option("--threads,-j", o->threads,
+                            "with --validate-only: worker threads (0 = the tune config's tune.threads); results do "
+                            "not depend on it")
+                ->capture_default_str()->check(CLI::Range(0, 256));
             return [o] {
               namespace fs = std::filesystem;
               const auto t0 = std::chrono::steady_clock::now();
@@ -47,9 +52,13 @@ Verb tune_verb() {
               if (!o->shard.empty() && o->validate_only.empty())
                 throw InputError("--shard " + o->shard + ": only the held-out validation is sharded; give "
                                  "--validate-only TUNED.toml (the tuned config of a tuning)");
+              if (o->threads != 0 && o->validate_only.empty())
+                throw InputError("--threads " + std::to_string(o->threads) +
+                                 ": only with --validate-only (a tuning uses the tune config's tune.threads)");
               if (!o->validate_only.empty()) {  // the held-out validation alone, whole or one shard
                 const campaign::HeldoutValidation v = campaign::load_heldout_validation(o->config, o->validate_only);
                 const tune::TuneConfig& t = v.setup.config;
+                const int threads = o->threads > 0 ? o->threads : t.threads;
                 const bool sharded = !o->shard.empty();
                 campaign::ShardSpec shard;  // the whole validation: shard 0 of 1
                 if (sharded) shard = campaign::parse_shard(o->shard, t.heldout_runs);
@@ -64,17 +73,17 @@ Verb tune_verb() {
                              t.scenarios.size(), range.begin, range.end - 1, t.heldout_runs,
                              static_cast<unsigned long long>(t.heldout_seed + static_cast<std::uint64_t>(range.begin)),
                              static_cast<unsigned long long>(t.heldout_seed + static_cast<std::uint64_t>(range.end) - 1),
-                             t.threads);
-                const campaign::HeldoutRuns runs = campaign::fly_heldout(v, range, t.threads);
+                             threads);
+                const campaign::HeldoutRuns runs = campaign::fly_heldout(v, range, threads);
                 const double wall = now();
                 if (sharded) {
                   campaign::write_heldout_shard(
-                      campaign::heldout_shard_info(v, shard, FFIBVS_VERSION, t.threads, wall), runs, out);
+                      campaign::heldout_shard_info(v, shard, FFIBVS_VERSION, threads, wall), runs, out);
                   std::printf("shard %s of the held-out validation (runs %d..%d of %d per scenario): %s (%.1f s)\n",
                               o->shard.c_str(), range.begin, range.end - 1, t.heldout_runs, out.path().string().c_str(),
                               wall);
                 } else {
-                  out.commit(campaign::heldout_result_json(v, runs, FFIBVS_VERSION, t.threads, wall));
+                  out.commit(campaign::heldout_result_json(v, runs, FFIBVS_VERSION, threads, wall));
                   std::printf("held-out validation %s (%.1f s)\n", (out.path() / "heldout.json").string().c_str(), wall);
                 }
                 return kExitOk;
