@@ -195,6 +195,39 @@ TEST(TuneClosedLoop, EvaluateScenariosScoresLikeTheFit) {
   EXPECT_EQ(s.all.successes, 6);
 }
 
+// What a sharded held-out validation relies on: the runs [b, e) of every scenario are the runs
+// b..e-1 of the whole set (seed + i), and score_scenarios of the concatenation is
+// evaluate_scenarios bit for bit; scenario order matters (per_scenario), not how it was flown.
+TEST(TuneClosedLoop, FlownRangesConcatenateToTheWholeSetAndScoreLikeIt) {
+  const ClosedLoopOptions o = toy_options();
+  std::vector<Scenario> two = one_scenario();
+  two.push_back(Scenario{"toy2", sim::WorldParams{}});
+  constexpr std::uint64_t kSeed = 500;
+  const ScenarioSetStats whole = evaluate_scenarios(start(), two, kSeed, 7, o, 1);
+  std::vector<std::vector<sim::WorldOutcome>> parts(2);
+  for (const auto& [b, e] : {std::pair{0, 3}, std::pair{3, 4}, std::pair{4, 7}}) {
+    const auto r = fly_scenarios(start(), two, kSeed, b, e, o, 1);
+    ASSERT_EQ(r.size(), 2u);
+    for (std::size_t s = 0; s < 2; ++s) {
+      ASSERT_EQ(r[s].size(), static_cast<std::size_t>(e - b));
+      EXPECT_EQ(r[s].front().seed, kSeed + static_cast<std::uint64_t>(b));
+      parts[s].insert(parts[s].end(), r[s].begin(), r[s].end());
+    }
+  }
+  const ScenarioSetStats merged = score_scenarios(parts, o);
+  EXPECT_EQ(merged.cost, whole.cost);
+  EXPECT_EQ(merged.all.touchdown_error_mean_m, whole.all.touchdown_error_mean_m);
+  EXPECT_EQ(merged.all.touchdown_error_std_m, whole.all.touchdown_error_std_m);
+  ASSERT_EQ(merged.per_scenario.size(), 2u);
+  EXPECT_EQ(merged.per_scenario[1].touchdown_error_mean_m, whole.per_scenario[1].touchdown_error_mean_m);
+  EXPECT_EQ(merged.outcomes.size(), 14u);
+  EXPECT_EQ(merged.all.runs, 14);
+  // Other weights, same outcomes: another cost (the merge must score with the tune config's).
+  ClosedLoopOptions w = o;
+  w.loss = LossKind::None;
+  EXPECT_NE(score_scenarios(parts, w).cost, merged.cost);
+}
+
 TEST(ClosedLoopOptions, BadOptionsNameTheKey) {
   const auto key_of = [](const ClosedLoopOptions& o) {
     try {
