@@ -1,6 +1,7 @@
 #include "campaign/heldout_shard.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "core/error.hpp"
 #include "io/config.hpp"
@@ -63,6 +64,25 @@ std::string heldout_result_json(const HeldoutValidation& v, const HeldoutRuns& a
                                     t.heldout_seed, t.heldout_runs, t.scenarios);
   j["heldout"]["wall_seconds"] = wall_seconds;
   return j.dump(2) + "\n";
+}
+
+std::string heldout_summary_text(const std::string& heldout_result) {
+  const nlohmann::json j = nlohmann::json::parse(heldout_result);
+  std::string text;
+  for (const char* stack : {"defaults", "tuned"}) {
+    const nlohmann::json& h = j.at("heldout").at(stack);
+    const auto num = [&](const char* key) {
+      const nlohmann::json& v = h.at(key);
+      if (!v.is_number()) return std::string("-");  // null: no touchdown
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.4f", v.get<double>());
+      return std::string(buf);
+    };
+    text += std::string("  held-out, ") + stack + ": success " + h.at("successes").dump() + "/" + h.at("runs").dump() +
+            ", touchdown error mean " + num("touchdown_error_mean_m") + " m, max " + num("touchdown_error_max_m") +
+            " m, cost " + num("cost") + "\n";
+  }
+  return text;
 }
 
 ShardInfo heldout_shard_info(const HeldoutValidation& v, const ShardSpec& s, const std::string& tool_version,

@@ -73,6 +73,10 @@ HeldoutRuns fly_heldout(const HeldoutValidation& v, const RunRange& range, int t
 std::string heldout_result_json(const HeldoutValidation& v, const HeldoutRuns& all, const std::string& tool_version,
                                 int threads, double wall_seconds);
 
+/// Two lines for the terminal from heldout_result_json's text: per stack (defaults, tuned) the
+/// successes of the runs, the touchdown error mean and max [m] and the cost.
+std::string heldout_summary_text(const std::string& heldout_result);
+
 /// The shard.json of shard `s` of v's validation (verb "tune"; R = heldout_runs, S = heldout_seed;
 /// the range shard_range(s, R); build_id()).
 ShardInfo heldout_shard_info(const HeldoutValidation& v, const ShardSpec& s, const std::string& tool_version,

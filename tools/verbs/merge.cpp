@@ -65,11 +65,13 @@ Verb merge_verb() {
                   throw InputError("--min-success: not for tune validation shards (heldout.json compares two stacks)");
                 io::OutputDir out = io::OutputDir::open(o->out, {"tune", "heldout.json", o->force});
                 out.begin();
-                out.commit(campaign::merged_heldout_json(set));  // last: marks completion
-                std::printf("merged %d shards of the held-out validation: %d runs per scenario, seeds %llu..%llu: %s\n",
+                const std::string result = campaign::merged_heldout_json(set);
+                out.commit(result);  // last: marks completion
+                std::printf("merged %d shards of the held-out validation: %d runs per scenario, seeds %llu..%llu: %s\n%s",
                             set.info.shard.count, set.info.runs, static_cast<unsigned long long>(set.info.seed),
                             static_cast<unsigned long long>(set.info.seed + static_cast<std::uint64_t>(set.info.runs) - 1),
-                            (out.path() / "heldout.json").string().c_str());
+                            (out.path() / "heldout.json").string().c_str(),
+                            campaign::heldout_summary_text(result).c_str());
                 return kExitOk;
               }
               io::OutputDir out = io::OutputDir::open(o->out, {"sim", "summary.json", o->force});

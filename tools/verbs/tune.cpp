@@ -74,8 +74,9 @@ Verb tune_verb() {
                              static_cast<unsigned long long>(t.heldout_seed + static_cast<std::uint64_t>(range.begin)),
                              static_cast<unsigned long long>(t.heldout_seed + static_cast<std::uint64_t>(range.end) - 1),
                              threads);
+                const double fly0 = now();
                 const campaign::HeldoutRuns runs = campaign::fly_heldout(v, range, threads);
-                const double wall = now();
+                const double wall = now() - fly0;  // the landings' wall time, as report.json's heldout
                 if (sharded) {
                   campaign::write_heldout_shard(
                       campaign::heldout_shard_info(v, shard, FFIBVS_VERSION, threads, wall), runs, out);
@@ -83,8 +84,10 @@ Verb tune_verb() {
                               o->shard.c_str(), range.begin, range.end - 1, t.heldout_runs, out.path().string().c_str(),
                               wall);
                 } else {
-                  out.commit(campaign::heldout_result_json(v, runs, FFIBVS_VERSION, threads, wall));
-                  std::printf("held-out validation %s (%.1f s)\n", (out.path() / "heldout.json").string().c_str(), wall);
+                  const std::string result = campaign::heldout_result_json(v, runs, FFIBVS_VERSION, threads, wall);
+                  out.commit(result);  // last: marks completion
+                  std::printf("held-out validation %s (%.1f s)\n%s", (out.path() / "heldout.json").string().c_str(), wall,
+                              campaign::heldout_summary_text(result).c_str());
                 }
                 return kExitOk;
               }
