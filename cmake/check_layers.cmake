@@ -35,6 +35,36 @@ function(ffibvs_check_layer_links modules)
   endforeach()
 endfunction()
 
+# Everything `target` links, transitively: the targets and libraries of its LINK_LIBRARIES and
+# INTERFACE_LINK_LIBRARIES ($<LINK_ONLY:x> read as x; other generator expressions skipped), and
+# theirs, in discovery order. Written by lib/CMakeLists.txt to <build>/lib/links/<target>.txt, one
+# name a line, for the Layers.* tests (a module that must not link the simulator).
+function(ffibvs_link_closure target out)
+  set(seen "")
+  set(todo ${target})
+  while(todo)
+    list(POP_FRONT todo t)
+    if(NOT TARGET ${t})
+      continue()
+    endif()
+    foreach(prop LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+      get_target_property(libs ${t} ${prop})
+      if(NOT libs)
+        continue()
+      endif()
+      foreach(l IN LISTS libs)
+        string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" l "${l}")
+        if(l MATCHES "^\\$<" OR l IN_LIST seen)
+          continue()
+        endif()
+        list(APPEND seen ${l})
+        list(APPEND todo ${l})
+      endforeach()
+    endforeach()
+  endwhile()
+  set(${out} "${seen}" PARENT_SCOPE)
+endfunction()
+
 if(CMAKE_SCRIPT_MODE_FILE)
   cmake_policy(VERSION 3.20)
   string(REPLACE "," ";" MODULES "${MODULES}")  # a comma list: a command line keeps it whole

@@ -13,9 +13,9 @@
 #include <cmath>
 #include <string_view>
 
+#include "formats/csv_reader.hpp"
+#include "formats/log_format.hpp"
 #include "fuzz_common.hpp"
-#include "io/csv_reader.hpp"
-#include "io/log_format.hpp"
 #include "io/world_io.hpp"
 
 namespace ffibvs::fuzz::h_csv_reader {

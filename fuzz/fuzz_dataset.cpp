@@ -13,9 +13,9 @@
 #include <cmath>
 #include <string_view>
 
+#include "formats/dataset_reader.hpp"
+#include "formats/log_format.hpp"
 #include "fuzz_common.hpp"
-#include "io/dataset_reader.hpp"
-#include "io/log_format.hpp"
 
 namespace ffibvs::fuzz::h_dataset {
 

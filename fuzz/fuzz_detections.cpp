@@ -8,8 +8,8 @@
 // non-decreasing t_rx_s >= t_s, at most pad::kMaxTags tags with ids in [0, 1000), no id twice.
 #include <cmath>
 
+#include "formats/importers.hpp"
 #include "fuzz_common.hpp"
-#include "io/importers.hpp"
 
 namespace ffibvs::fuzz::h_detections {
 constexpr const char* kName = "detections";

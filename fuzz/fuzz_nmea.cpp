@@ -15,8 +15,8 @@
 #include <sstream>
 #include <string>
 
+#include "formats/importers.hpp"
 #include "fuzz_common.hpp"
-#include "io/importers.hpp"
 
 namespace ffibvs::fuzz::h_nmea {
 constexpr const char* kName = "nmea";
@@ -25,7 +25,7 @@ FFIBVS_FUZZ_TARGET(nmea) {
   if (size == 0) return 0;
   const unsigned sel = fuzz::selector(data[0], 4);
   io::ImportFrame frame;
-  if (sel == 1 || sel == 2) frame.origin = io::Geodetic{48.1173, 11.5166667, 545.4};
+  if (sel == 1 || sel == 2) frame.origin = Geodetic{48.1173, 11.5166667, 545.4};
   if (sel >= 2) {
     frame.t0_us = 995000;
     frame.utc_minus_clock_us = 764426118000000;  // 1994-03-23 12:35:18 UTC at clock 0

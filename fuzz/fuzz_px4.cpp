@@ -15,8 +15,8 @@
 #include <sstream>
 #include <string>
 
+#include "formats/importers.hpp"
 #include "fuzz_common.hpp"
-#include "io/importers.hpp"
 
 #ifndef FFIBVS_SOURCE_DIR
 #error "FFIBVS_SOURCE_DIR must name the source tree (base files in tests/data/import)"

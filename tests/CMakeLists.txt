@@ -6,7 +6,7 @@ function(ffibvs_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-foreach(m core stats camera ibvs estimation pad mission stack sim vision io replay tune campaign report tools)
+foreach(m core stats camera ibvs estimation pad mission stack formats sim vision io replay tune campaign report tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
     add_subdirectory(${m})
   endif()

@@ -9,10 +9,10 @@
 #include <random>
 #include <sstream>
 
-#include "io/csv_reader.hpp"
-#include "io/dataset_reader.hpp"
+#include "formats/csv_reader.hpp"
+#include "formats/dataset_reader.hpp"
+#include "formats/log_format.hpp"
 #include "io/dataset_writer.hpp"
-#include "io/log_format.hpp"
 #include "replay/replay.hpp"
 
 namespace fs = std::filesystem;

@@ -12,8 +12,8 @@
 #include <system_error>
 
 #include "core/error.hpp"
+#include "formats/csv_reader.hpp"
 #include "io/config.hpp"
-#include "io/csv_reader.hpp"
 #include "io/monte_carlo_io.hpp"
 
 namespace ffibvs::campaign {

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "campaign/fault_matrix.hpp"
-#include "io/output_dir.hpp"
+#include "formats/output_dir.hpp"
 #include "sim/monte_carlo.hpp"
 #include "sim/world.hpp"
 

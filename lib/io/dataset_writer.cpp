@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
-#include "io/importers.hpp"
-#include "io/log_format.hpp"
+#include "formats/importers.hpp"
+#include "formats/log_format.hpp"
 
 namespace ffibvs::io {
 
@@ -95,12 +95,6 @@ nlohmann::json meta_json(const DatasetMeta& meta) {
 }
 
 }  // namespace
-
-void write_file_atomic(const fs::path& file, const std::string& text) {
-  const fs::path tmp = file.string() + ".partial";
-  write_text(tmp, text);
-  fs::rename(tmp, file);
-}
 
 void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
                          const sim::WorldOutcome& out, const DatasetMeta& meta) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "formats/output_dir.hpp"  // write_file_atomic
 #include "sim/synth.hpp"
 #include "sim/world.hpp"
 
@@ -37,8 +38,5 @@ void write_world_dataset(const std::filesystem::path& dir, const sim::WorldRecor
 /// "<dir>.partial" renamed on completion. Throws InputError if `dir` exists or a write fails.
 void write_synth_dataset(const std::filesystem::path& dir, const sim::SynthRecord& rec,
                          const DatasetMeta& meta, const SynthMeta& synth);
-
-/// Writes `text` to `file` atomically: a temporary sibling renamed over the target on success.
-void write_file_atomic(const std::filesystem::path& file, const std::string& text);
 
 }  // namespace ffibvs::io

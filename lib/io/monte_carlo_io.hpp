@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_number.hpp"
+#include "formats/json_number.hpp"
 #include "sim/monte_carlo.hpp"
 
 namespace ffibvs::io {

@@ -6,9 +6,9 @@
 #include <string>
 
 #include "core/plausible.hpp"
-#include "io/csv_reader.hpp"
+#include "formats/csv_reader.hpp"
+#include "formats/log_format.hpp"
 #include "io/internal/config_read.hpp"
-#include "io/log_format.hpp"
 
 namespace ffibvs::io {
 

@@ -81,6 +81,14 @@ int ibvs_level_of(State s);
 /// The velocity command the caller flies in state s.
 VelocitySource velocity_source_of(State s);
 
+/// A state change of the landing state machine, as a run records it (the simulator's runs, a
+/// dataset's events.csv): the first record of a run is its start (Reason::Start).
+struct TransitionRecord {
+  double t_s;     ///< Time of the step that made the transition [s].
+  State state;    ///< State entered.
+  Reason reason;  ///< Why (Reason::Start: the state the run started in).
+};
+
 /// One step's input (10 Hz in the paper).
 struct MissionInput {
   /// Time of this step [s]; non-decreasing from step to step.

@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
-#include "io/log_format.hpp"
+#include "formats/log_format.hpp"
 #include "stack/feed.hpp"
 
 namespace ffibvs::replay {

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "io/dataset_reader.hpp"
+#include "formats/dataset_reader.hpp"
 #include "stack/landing_stack.hpp"
 
 namespace ffibvs::replay {

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "io/json_number.hpp"
-#include "io/log_format.hpp"
+#include "formats/json_number.hpp"
+#include "formats/log_format.hpp"
 
 namespace ffibvs::replay {
 

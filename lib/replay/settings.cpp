@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "formats/log_format.hpp"
 #include "io/config.hpp"
-#include "io/log_format.hpp"
 #include "io/scenario_io.hpp"
 
 namespace ffibvs::replay {

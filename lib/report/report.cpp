@@ -10,9 +10,9 @@
 
 #include "core/error.hpp"
 #include "io/config.hpp"
-#include "io/dataset_reader.hpp"
-#include "io/output_dir.hpp"
-#include "io/log_format.hpp"
+#include "formats/dataset_reader.hpp"
+#include "formats/output_dir.hpp"
+#include "formats/log_format.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 #include "report/subprocess.hpp"

@@ -52,13 +52,6 @@ struct KinematicScenario {
   void validate(std::string_view prefix) const;
 };
 
-/// A state change seen during a run.
-struct TransitionRecord {
-  double t_s;
-  mission::State state;
-  mission::Reason reason;
-};
-
 /// The outcome of one landing.
 struct LandingResult {
   std::uint64_t seed = 0;
@@ -68,7 +61,7 @@ struct LandingResult {
   Vec2 touchdown_D_m = Vec2::Zero();  ///< UAV position in the deck plane relative to the pad [m].
   double touchdown_error_m = 0.0;     ///< |touchdown_D_m| (paper-notes item 11).
   double vz_rel_mps = 0.0;            ///< UAV minus deck vertical speed at contact (down +) [m/s].
-  std::vector<TransitionRecord> transitions;
+  std::vector<mission::TransitionRecord> transitions;
 };
 
 /// One control tick: what the stack decided and the truth it faced.

@@ -334,7 +334,7 @@ struct WorldRecord {
   std::vector<Delivered<stack::ShipNavSample>> ship_nav;
   std::vector<Delivered<stack::UavNavSample>> uav_nav;
   std::vector<Delivered<stack::CameraFrame>> camera;
-  std::vector<TransitionRecord> transitions;  ///< Including the start (Reason::Start).
+  std::vector<mission::TransitionRecord> transitions;  ///< Including the start (Reason::Start).
 };
 
 /// The outcome of one run.

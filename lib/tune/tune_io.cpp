@@ -5,7 +5,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "io/json_number.hpp"
+#include "formats/json_number.hpp"
 
 namespace ffibvs::tune {
 

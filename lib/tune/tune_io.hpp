@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "formats/dataset_reader.hpp"
 #include "io/config.hpp"
-#include "io/dataset_reader.hpp"
 #include "sim/world.hpp"
 #include "tune/closed_loop.hpp"
 #include "tune/estimator_fit.hpp"

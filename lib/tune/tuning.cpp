@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "io/dataset_from_world.hpp"
 #include "io/monte_carlo_io.hpp"
 #include "io/scenario_io.hpp"
 

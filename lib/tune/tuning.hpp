@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "io/dataset_reader.hpp"
+#include "formats/dataset_reader.hpp"
 #include "tune/tune_io.hpp"
 
 namespace ffibvs::tune {

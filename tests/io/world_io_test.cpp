@@ -18,10 +18,10 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "input_error.hpp"
+#include "../formats/input_error.hpp"
 #include "io/config.hpp"
 #include "io/dataset_writer.hpp"
-#include "io/log_format.hpp"
+#include "formats/log_format.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 #include "sim/synth.hpp"

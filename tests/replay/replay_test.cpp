@@ -9,9 +9,10 @@
 #include <vector>
 
 #include "io/config.hpp"
-#include "io/dataset_reader.hpp"
+#include "formats/dataset_reader.hpp"
+#include "io/dataset_from_world.hpp"
 #include "io/dataset_writer.hpp"
-#include "io/log_format.hpp"
+#include "formats/log_format.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 #include "replay/replay.hpp"

@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
-#include "io/log_format.hpp"
+#include "formats/log_format.hpp"
 #include "report/report.hpp"
 #include "test_util.hpp"
 

@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "formats/log_format.hpp"
 #include "io/config.hpp"
 #include "io/dataset_writer.hpp"
-#include "io/log_format.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 #include "report/subprocess.hpp"

@@ -89,6 +89,17 @@ set_tests_properties(Layers.IncludeOfALaterModuleNamesFileAndLine PROPERTIES
 add_test(NAME Layers.RightOrderPasses
          COMMAND ${CMAKE_COMMAND} -DLIB_DIR=${_layers} -DMODULES=core,high,low -DSTAMP=${CMAKE_CURRENT_BINARY_DIR}/layers_ok.ok
                  -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+# lib/formats links neither the simulator nor SUNDIALS, even transitively (the closure of its
+# links, written at configure time by lib/CMakeLists.txt); the same check finds both in ffibvs_io.
+add_test(NAME Layers.FormatsLinksNoSimulator
+         COMMAND ${CMAKE_COMMAND} -DLINKS=${PROJECT_BINARY_DIR}/lib/links/ffibvs_formats.txt -DFORBID=ffibvs_sim,SUNDIALS
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_no_link.cmake)
+set_tests_properties(Layers.FormatsLinksNoSimulator PROPERTIES PASS_REGULAR_EXPRESSION "ffibvs_formats: none of")
+add_test(NAME Layers.NoLinkCheckFindsTheSimulatorInIo
+         COMMAND ${CMAKE_COMMAND} -DLINKS=${PROJECT_BINARY_DIR}/lib/links/ffibvs_io.txt -DFORBID=ffibvs_sim,SUNDIALS
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_no_link.cmake)
+set_tests_properties(Layers.NoLinkCheckFindsTheSimulatorInIo PROPERTIES
+                     PASS_REGULAR_EXPRESSION "ffibvs_io links ffibvs_sim, SUNDIALS::cvode")
 
 # A real single-node Slurm cluster (scripts/slurm_selftest.sh, docs/cluster.md): munged, slurmctld
 # and slurmd started on localhost, a 4-task array of `ffibvs sim --shard K/4` and a dependent

@@ -4,7 +4,8 @@
 #include <gtest/gtest.h>
 
 #include "io/config.hpp"
-#include "io/dataset_reader.hpp"
+#include "formats/dataset_reader.hpp"
+#include "io/dataset_from_world.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 

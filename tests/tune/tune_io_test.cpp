@@ -8,7 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/dataset_reader.hpp"
+#include "formats/dataset_reader.hpp"
+#include "io/dataset_from_world.hpp"
 #include "io/params_io.hpp"
 #include "io/world_io.hpp"
 

@@ -6,8 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "io/dataset_reader.hpp"
-#include "io/importers.hpp"
+#include "formats/dataset_reader.hpp"
+#include "formats/importers.hpp"
 #include "vision/renderer.hpp"
 #include "vision/vision_io.hpp"
 

@@ -7,7 +7,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "io/output_dir.hpp"
+#include "formats/output_dir.hpp"
 #include "verbs/verb.hpp"
 #include "verbs/vision_config.hpp"
 #include "vision/detection_curve.hpp"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "io/output_dir.hpp"
+#include "formats/output_dir.hpp"
 #include "io/scenario_io.hpp"
 #include "io/trace_io.hpp"
 #include "verbs/verb.hpp"

@@ -4,8 +4,8 @@
 #include <chrono>
 #include <cstdio>
 
-#include "io/importers.hpp"  // io::detections_csv, the one writer of detections.csv
-#include "io/output_dir.hpp"
+#include "formats/importers.hpp"  // io::detections_csv, the one writer of detections.csv
+#include "formats/output_dir.hpp"
 #include "io/scenario_io.hpp"
 #include "core/plausible.hpp"
 #include "verbs/verb.hpp"

@@ -12,7 +12,7 @@
 
 #include "campaign/fault_matrix.hpp"
 #include "campaign/shard.hpp"
-#include "io/output_dir.hpp"
+#include "formats/output_dir.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {

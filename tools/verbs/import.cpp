@@ -11,11 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "core/plausible.hpp"
+#include "formats/importers.hpp"
+#include "formats/json_number.hpp"
+#include "formats/log_format.hpp"
+#include "formats/output_dir.hpp"
 #include "io/dataset_writer.hpp"
-#include "io/importers.hpp"
-#include "io/json_number.hpp"
-#include "io/log_format.hpp"
-#include "io/output_dir.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {

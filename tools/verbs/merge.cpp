@@ -8,8 +8,8 @@
 
 #include "campaign/shard.hpp"
 #include "core/error.hpp"
+#include "formats/output_dir.hpp"
 #include "io/monte_carlo_io.hpp"
-#include "io/output_dir.hpp"
 #include "verbs/verb.hpp"
 
 namespace ffibvs::tools {

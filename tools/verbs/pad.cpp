@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "io/output_dir.hpp"
+#include "formats/output_dir.hpp"
 #include "verbs/vision_config.hpp"
 #include "verbs/verb.hpp"
 #include "vision/vision_io.hpp"

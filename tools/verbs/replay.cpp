@@ -8,10 +8,10 @@
 #include <iostream>
 
 #include "io/config.hpp"
-#include "io/dataset_reader.hpp"
+#include "formats/dataset_reader.hpp"
 #include "io/dataset_writer.hpp"
-#include "io/log_format.hpp"
-#include "io/output_dir.hpp"
+#include "formats/log_format.hpp"
+#include "formats/output_dir.hpp"
 #include "replay/replay.hpp"
 #include "replay/replay_io.hpp"
 #include "replay/settings.hpp"

@@ -10,9 +10,9 @@
 
 #include "campaign/shard.hpp"
 #include "core/error.hpp"
+#include "formats/output_dir.hpp"
 #include "io/dataset_writer.hpp"
 #include "io/monte_carlo_io.hpp"
-#include "io/output_dir.hpp"
 #include "io/scenario_io.hpp"
 #include "sim/monte_carlo.hpp"
 #include "verbs/verb.hpp"

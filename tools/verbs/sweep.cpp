@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "campaign/sweep.hpp"
+#include "formats/output_dir.hpp"
 #include "io/monte_carlo_io.hpp"
-#include "io/output_dir.hpp"
 #include "sim/monte_carlo.hpp"
 #include "verbs/verb.hpp"
 

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "formats/log_format.hpp"
+#include "formats/output_dir.hpp"
 #include "io/dataset_writer.hpp"
-#include "io/log_format.hpp"
-#include "io/output_dir.hpp"
 #include "io/scenario_io.hpp"
 #include "io/world_io.hpp"
 #include "sim/synth.hpp"

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "io/output_dir.hpp"
+#include "formats/output_dir.hpp"
 #include "tune/tuning.hpp"
 #include "verbs/verb.hpp"
 

@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "formats/output_dir.hpp"
 #include "input_error.hpp"
-#include "io/output_dir.hpp"
 
 using namespace ffibvs;
 using namespace ffibvs::io;

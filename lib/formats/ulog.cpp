@@ -1,4 +1,4 @@
-#include "io/ulog.hpp"
+#include "formats/ulog.hpp"
 
 #include <algorithm>
 #include <charconv>

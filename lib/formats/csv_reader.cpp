@@ -1,4 +1,4 @@
-#include "io/csv_reader.hpp"
+#include "formats/csv_reader.hpp"
 
 #include "core/file_kind.hpp"
 

@@ -31,6 +31,10 @@
 
 namespace ffibvs::io {
 
+/// Writes `text` to `file` atomically: a temporary sibling "<file>.partial" renamed over the
+/// target on success. Throws InputError naming the file when it cannot be opened or written.
+void write_file_atomic(const std::filesystem::path& file, const std::string& text);
+
 /// A directory output of one verb (see the file comment). Not copyable: one writer.
 class OutputDir {
  public:

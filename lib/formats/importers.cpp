@@ -1,4 +1,4 @@
-#include "io/importers.hpp"
+#include "formats/importers.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -9,41 +9,17 @@
 #include <nlohmann/json.hpp>
 
 #include "core/plausible.hpp"
-#include "io/csv_reader.hpp"
-#include "io/log_format.hpp"
-#include "io/ulog.hpp"
+#include "formats/csv_reader.hpp"
+#include "formats/log_format.hpp"
+#include "formats/ulog.hpp"
 
 namespace ffibvs::io {
 
 namespace fs = std::filesystem;
 
-// ---------------------------------------------------------------------------------------------
-// Geodesy
-
 namespace {
-constexpr double kWgs84A_m = 6378137.0;
-constexpr double kWgs84F = 1.0 / 298.257223563;
-constexpr double kWgs84E2 = kWgs84F * (2.0 - kWgs84F);
 constexpr double kDeg = kPi / 180.0;
 }  // namespace
-
-Vec3 ecef_from_geodetic(const Geodetic& g) {
-  const double phi = g.lat_deg * kDeg, lam = g.lon_deg * kDeg;
-  const double s = std::sin(phi), c = std::cos(phi);
-  const double N = kWgs84A_m / std::sqrt(1.0 - kWgs84E2 * s * s);
-  return Vec3((N + g.alt_m) * c * std::cos(lam), (N + g.alt_m) * c * std::sin(lam),
-              (N * (1.0 - kWgs84E2) + g.alt_m) * s);
-}
-
-LocalTangentPlane::LocalTangentPlane(const Geodetic& origin) : origin_(origin), ecef0_(ecef_from_geodetic(origin)) {
-  const double phi = origin.lat_deg * kDeg, lam = origin.lon_deg * kDeg;
-  const double sp = std::sin(phi), cp = std::cos(phi), sl = std::sin(lam), cl = std::cos(lam);
-  R_ned_ecef_ << -sp * cl, -sp * sl, cp,  //
-      -sl, cl, 0.0,                       //
-      -cp * cl, -cp * sl, -sp;
-}
-
-Vec3 LocalTangentPlane::ned_m(const Geodetic& g) const { return R_ned_ecef_ * (ecef_from_geodetic(g) - ecef0_); }
 
 // ---------------------------------------------------------------------------------------------
 // Microsecond clock arithmetic on values read from files: a result outside long long is bad input

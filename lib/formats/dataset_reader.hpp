@@ -2,17 +2,18 @@
 /// \file dataset_reader.hpp
 /// A dataset directory (docs/log-format.md) read into memory: the measurements exactly as they
 /// were delivered to the landing stack (each with its reception time t_rx_s), and, when present,
-/// the logged commands, events, ground truth and touchdown outcome. Also the conversion of an
-/// in-memory simulated run (sim::WorldRecord) to the same type, so replay and tuning need no
-/// files. Used by replay (replay/replay.hpp) and tuning.
+/// the logged commands, events, ground truth and touchdown outcome. Used by replay
+/// (replay/replay.hpp) and tuning. An in-memory simulated run (sim::WorldRecord) becomes the same
+/// type through io::dataset_from_world (io/dataset_from_world.hpp, which needs the simulator).
 
 #include <cmath>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include "sim/world.hpp"
+#include "mission/landing_state_machine.hpp"
 #include "stack/feed.hpp"
 
 namespace ffibvs::io {
@@ -59,7 +60,7 @@ struct Dataset {
   std::vector<stack::Received<stack::CameraFrame>> camera;
   std::vector<TruthRow> truth;                  ///< Empty when the log has no truth.
   std::vector<LoggedCommand> commands;          ///< Empty when the log has no commands.
-  std::vector<sim::TransitionRecord> events;    ///< Logged transitions (first: the start).
+  std::vector<mission::TransitionRecord> events;  ///< Logged transitions (first: the start).
   std::optional<mission::State> start_state;    ///< From the events' Start row, if any.
   std::optional<TouchdownLog> touchdown;        ///< touchdown.json, if present.
 
@@ -97,11 +98,5 @@ Dataset read_dataset(const std::filesystem::path& dir, const DatasetNeeds& needs
 /// The command that writes a dataset stream (file name as in log_format.hpp), for messages:
 /// e.g. "ffibvs import px4 --uav LOG.ulg --out DIR"; "" for a file no import writes.
 std::string stream_producer(std::string_view file);
-
-/// The same dataset from an in-memory run: measurements with t_rx_s = their reception time
-/// (sim::Delivered::t_rx_s, as the dataset writer records them), truth from the ticks, commands from the ticks' steps, events
-/// from the transitions, touchdown from `outcome` when given.
-Dataset dataset_from_world(const sim::WorldRecord& rec, const sim::WorldOutcome* outcome = nullptr,
-                           std::string name = "sim");
 
 }  // namespace ffibvs::io

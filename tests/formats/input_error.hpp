@@ -1,6 +1,6 @@
 #pragma once
 /// \file input_error.hpp
-/// Test helper of the io tests: the message of the InputError a call throws.
+/// Test helper of the formats and io tests: the message of the InputError a call throws.
 
 #include <functional>
 #include <string>

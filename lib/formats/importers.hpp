@@ -6,7 +6,7 @@
 ///  - NMEA 0183 from a ship GNSS receiver (GGA, RMC, VTG, HDT);
 ///  - the mission computer's detections CSV.
 /// Geodetic positions go to W, a local NED tangent plane at a documented origin (WGS-84, exact
-/// ECEF rotation, no flat-earth approximation).
+/// ECEF rotation, no flat-earth approximation: core/geodesy.hpp).
 
 #include <filesystem>
 #include <istream>
@@ -15,34 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "io/dataset_reader.hpp"
+#include "core/geodesy.hpp"
+#include "formats/dataset_reader.hpp"
 
 namespace ffibvs::io {
-
-/// A WGS-84 geodetic position.
-struct Geodetic {
-  double lat_deg = 0.0;  ///< Latitude [deg], north positive.
-  double lon_deg = 0.0;  ///< Longitude [deg], east positive.
-  double alt_m = 0.0;    ///< Height [m] (ellipsoidal; see docs/import.md for MSL inputs).
-};
-
-/// Earth-centred, earth-fixed position of g [m] (WGS-84).
-Vec3 ecef_from_geodetic(const Geodetic& g);
-
-/// The local tangent plane W: NED axes at `origin`, positions by the exact ECEF difference
-/// rotated into the origin's north-east-down axes.
-class LocalTangentPlane {
- public:
-  explicit LocalTangentPlane(const Geodetic& origin);
-  /// Position of g in W [m].
-  Vec3 ned_m(const Geodetic& g) const;
-  const Geodetic& origin() const { return origin_; }
-
- private:
-  Geodetic origin_;
-  Vec3 ecef0_;
-  Mat3 R_ned_ecef_;
-};
 
 /// At most this many bad lines are listed by an import (ImportStats::bad_lines); the rest are
 /// only counted.

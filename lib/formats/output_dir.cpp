@@ -1,4 +1,4 @@
-#include "io/output_dir.hpp"
+#include "formats/output_dir.hpp"
 
 #include <algorithm>
 #include <fstream>
@@ -6,7 +6,6 @@
 
 #include "core/error.hpp"
 #include "core/file_kind.hpp"
-#include "io/dataset_writer.hpp"
 
 namespace ffibvs::io {
 
@@ -72,6 +71,17 @@ void append_line(const fs::path& file, const std::string& line) {
 }
 
 }  // namespace
+
+void write_file_atomic(const fs::path& file, const std::string& text) {
+  const fs::path tmp = file.string() + ".partial";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw InputError(tmp.string() + ": cannot open for writing");
+    f << text;
+    if (!f.flush()) throw InputError(tmp.string() + ": write failed");
+  }
+  fs::rename(tmp, file);
+}
 
 std::string OutputDir::manifest_name(std::string_view verb) {
   std::string v(verb);

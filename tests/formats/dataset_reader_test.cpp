@@ -8,10 +8,10 @@
 #include <vector>
 #include <unistd.h>
 
-#include "io/csv_reader.hpp"
-#include "io/dataset_reader.hpp"
-#include "io/importers.hpp"
-#include "io/log_format.hpp"
+#include "formats/csv_reader.hpp"
+#include "formats/dataset_reader.hpp"
+#include "formats/importers.hpp"
+#include "formats/log_format.hpp"
 
 namespace ffibvs::io {
 namespace {

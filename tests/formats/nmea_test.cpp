@@ -9,9 +9,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "formats/csv_reader.hpp"
+#include "formats/importers.hpp"
 #include "input_error.hpp"
-#include "io/csv_reader.hpp"
-#include "io/importers.hpp"
 
 namespace ffibvs::io {
 namespace {

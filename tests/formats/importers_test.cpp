@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/csv_reader.hpp"
-#include "io/importers.hpp"
-#include "io/ulog.hpp"
+#include "formats/csv_reader.hpp"
+#include "formats/importers.hpp"
+#include "formats/ulog.hpp"
 #include "ulog_writer.hpp"
 
 namespace ffibvs::io {
@@ -27,21 +27,6 @@ double meridian_radius(double lat_deg) {
 double normal_radius(double lat_deg) {
   const double e2 = 6.69437999014e-3, s = std::sin(lat_deg * kDegRad);
   return 6378137.0 / std::sqrt(1 - e2 * s * s);
-}
-
-TEST(LocalTangentPlane, MatchesRadiiOfCurvature) {
-  const Geodetic o{48.1173, 11.5166667, 545.4};
-  const LocalTangentPlane ltp(o);
-  EXPECT_NEAR(ltp.ned_m(o).norm(), 0.0, 1e-9);
-  const double d = 1e-3;  // deg: ~111 m north, ~74 m east
-  const Vec3 n = ltp.ned_m({o.lat_deg + d, o.lon_deg, o.alt_m});
-  EXPECT_NEAR(n.x(), (meridian_radius(o.lat_deg + d / 2) + o.alt_m) * d * kDegRad, 2e-3);
-  EXPECT_NEAR(n.y(), 0.0, 1e-9);
-  EXPECT_NEAR(n.z(), n.x() * n.x() / (2 * 6371000.0), 2e-4);  // the plane leaves the curved surface
-  const Vec3 e = ltp.ned_m({o.lat_deg, o.lon_deg + d, o.alt_m});
-  EXPECT_NEAR(e.y(), (normal_radius(o.lat_deg) + o.alt_m) * std::cos(o.lat_deg * kDegRad) * d * kDegRad, 2e-3);
-  const Vec3 u = ltp.ned_m({o.lat_deg, o.lon_deg, o.alt_m + 10.0});
-  EXPECT_NEAR(u.z(), -10.0, 1e-9);
 }
 
 TEST(CheckNmea, FramingAndChecksum) {
@@ -360,7 +345,7 @@ fs::path write(const fs::path& dir, const std::string& name, const std::string& 
 }
 
 // What ulog2csv writes for the .ulg (every topic: no -m), as ulog::Table::csv() gives it
-// (tests/io/ulog_test.cpp holds that to pyulog's own output byte for byte).
+// (tests/formats/ulog_test.cpp holds that to pyulog's own output byte for byte).
 std::string ulog2csv(const fs::path& ulg, const fs::path& dir, const std::string& prefix) {
   const ulog::Log log = ulog::read_file(ulg);
   for (const auto& [key, table] : log.tables) std::ofstream(dir / (prefix + "_" + key + ".csv"), std::ios::binary) << table.csv();

@@ -1,5 +1,5 @@
 // The native ULog reader (lib/io/ulog.*) on logs written from the specification by
-// tests/io/ulog_writer.hpp. tests/data/ulog/spec_sample.ulg is sample_log() below, written to a
+// tests/formats/ulog_writer.hpp. tests/data/ulog/spec_sample.ulg is sample_log() below, written to a
 // file; tests/data/ulog/ulog2csv/ holds what pyulog's ulog2csv (v1.2.3, commit 3cf1779) wrote
 // for it (`python3 -m pyulog.ulog2csv spec_sample.ulg -o ulog2csv`): the reader must give the
 // same files byte for byte (docs/ulog.md).
@@ -15,7 +15,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "io/ulog.hpp"
+#include "formats/ulog.hpp"
 #include "ulog_writer.hpp"
 
 namespace ffibvs::io::ulog {
