@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "campaign/shard.hpp"
-#include "io/output_dir.hpp"
+#include "formats/output_dir.hpp"
 #include "sim/monte_carlo.hpp"
 #include "stack/landing_stack.hpp"
 #include "tune/tuning.hpp"

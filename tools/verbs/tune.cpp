@@ -12,7 +12,7 @@
 
 #include "campaign/heldout_shard.hpp"
 #include "core/error.hpp"
-#include "io/output_dir.hpp"
+#include "formats/output_dir.hpp"
 #include "tune/tuning.hpp"
 #include "verbs/verb.hpp"
 
