@@ -228,6 +228,7 @@ void read_terminal(const Config& c, stack::StackParams& s) {
   read(c, k(pre, "horizontal_gain_per_s"), t.horizontal_gain_per_s);
   read(c, k(pre, "horizontal_lead_s"), t.horizontal_lead_s);
   read(c, k(pre, "camera_only_horizontal_lead_s"), t.camera_only_horizontal_lead_s);
+  read(c, k(pre, "pad_hold_after_s"), t.pad_hold_after_s);
   read(c, k(pre, "max_horizontal_correction_mps"), t.max_horizontal_correction_mps);
   c.validated([&] { t.validate(pre); });
 }

@@ -47,6 +47,8 @@ void TerminalParams::validate(std::string_view prefix) const {
   check::positive(prefix, "horizontal_gain_per_s", horizontal_gain_per_s);
   check::closed(prefix, "horizontal_lead_s", horizontal_lead_s, 0.0, 2.0);
   check::closed(prefix, "camera_only_horizontal_lead_s", camera_only_horizontal_lead_s, 0.0, 2.0);
+  if (!(pad_hold_after_s > 0.0))
+    throw InvalidParameter(check::join_key(prefix, "pad_hold_after_s"), check::fmt(pad_hold_after_s), "(0, inf]");
   check::positive(prefix, "max_horizontal_correction_mps", max_horizontal_correction_mps);
 }
 

@@ -130,6 +130,21 @@ void LandingStack::observe_pose(const CameraFrame& f, const Mat3& R_W_C) {
   deck_.add(fix);
 }
 
+void extrapolate_measured_pad(mission::TerminalInput& in, const estimation::DeckEstimate& now,
+                              const estimation::DeckEstimate& measured) {
+  // The pad moves on at its last measured velocity; the UAV's position relative to its dead
+  // reckoning (U_dr - e_dr = p_pad - pad_from_uav, e_dr constant in a free prediction) is what
+  // its navigation measured.
+  const double dt = now.t_s - measured.t_s;
+  const Vec2 uav_NE = now.p_pad_NE_m - now.pad_from_uav_NE_m;
+  const double uav_d = now.d_pad_m - now.height_m;
+  in.pad_from_uav_NE_m = measured.p_pad_NE_m + dt * measured.v_pad_NE_mps - uav_NE;
+  in.height_m = measured.d_pad_m + dt * measured.vd_pad_mps - uav_d;
+  in.v_pad_NE_mps = measured.v_pad_NE_mps;
+  in.a_pad_NE_mps2 = Vec2::Zero();
+  in.vd_pad_mps = measured.vd_pad_mps;
+}
+
 mission::DeckOutlook LandingStack::outlook() const {
   mission::DeckOutlook o;
   o.valid = o.attitude_valid = true;
@@ -153,6 +168,10 @@ mission::DeckOutlook LandingStack::outlook() const {
 void LandingStack::step_deck(StackStep& out, double t_s) {
   out.deck_active = true;
   out.deck = deck_.step(t_s);
+  if (std::min(out.deck.ship.age_s, out.deck.camera.age_s) <= p_.terminal.pad_hold_after_s) {
+    deck_measured_ = out.deck;
+    have_deck_measured_ = true;
+  }
   out.pose_valid = pose_valid_;
   const estimation::DeckEstimate& d = out.deck;
   // The paper's fields carry the deck estimate's horizontal part (logs, scores, plots).
@@ -327,6 +346,8 @@ StackStep LandingStack::step(double t_s) {
         in.vd_pad_mps = out.deck.vd_pad_mps;
         in.camera_live = have_frame_ && t_s - t_pose_s_ <= p_.terminal.camera_timeout_s;
         in.pad_velocity_age_s = out.deck.ship.live ? out.deck.ship.age_s : std::numeric_limits<double>::infinity();
+        if (have_deck_measured_ && std::min(out.deck.ship.age_s, out.deck.camera.age_s) > p_.terminal.pad_hold_after_s)
+          extrapolate_measured_pad(in, out.deck, deck_measured_);
         in.outlook = outlook();
         out.terminal = terminal_.step(in);
         out.terminal_active = true;

@@ -116,6 +116,16 @@ struct StackStep {
   mission::TerminalOutput terminal{};
 };
 
+/// Ours (TerminalParams::pad_hold_after_s): the terminal phase's input while nothing has measured
+/// the pad for a while. The pad moves on from `measured` (the deck estimate at the last step whose
+/// pad position was measured) at that step's velocity, north-east and down, with no acceleration;
+/// the UAV's position is the one its navigation gives `now` (the dead reckoning, which the free
+/// prediction leaves untouched): pad_from_uav = p_m + (t - t_m) v_m - (p_now - pad_from_uav_now),
+/// height = d_m + (t - t_m) vd_m - (d_now - height_now). Sets in.pad_from_uav_NE_m, height_m,
+/// v_pad_NE_mps, a_pad_NE_mps2 (0) and vd_pad_mps; nothing else.
+void extrapolate_measured_pad(mission::TerminalInput& in, const estimation::DeckEstimate& now,
+                              const estimation::DeckEstimate& measured);
+
 /// The online pipeline. Pure: time is an argument, no I/O, no allocation per step.
 class LandingStack {
  public:
@@ -169,6 +179,10 @@ class LandingStack {
   estimation::DeckEstimator deck_;
   mission::TerminalPhase terminal_;
   bool in_terminal_ = false;
+  /// The deck estimate at the last step whose pad position was measured within
+  /// TerminalParams::pad_hold_after_s (the terminal phase's constant-velocity extrapolation).
+  estimation::DeckEstimate deck_measured_{};
+  bool have_deck_measured_ = false;
   bool pose_valid_ = false;
   pad::PadPoseTracker pose_tracker_;  ///< the camera's pad pose, warm-started frame to frame
   double t_pose_s_ = -std::numeric_limits<double>::infinity();  ///< exposure of the last valid pose

@@ -9,6 +9,7 @@
 //  - synth draws the same ship GPS/INS samples (errors, losses, delivery ticks) as the world;
 //  - datasets are written under .partial and renamed; an existing dataset is never overwritten;
 //  - validate() keys of the new parameters.
+#include <limits>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -154,6 +155,32 @@ TEST(WorldConfigs, OursConfigsAreTheirWorldWithTheOursStackAndLand) {
   const WorldOutcome o = run_world(io::read_stack_params(paper), wp, 9000);
   EXPECT_EQ(o.commits, 0);
   EXPECT_EQ(o.wave_offs, 0);
+}
+
+TEST(WorldConfigs, OursWithTheShipGpsLostFliesTheMeasuredPadWhenTheCameraGoesNearTheDeck) {
+  // configs/faults/ship_gps_lost_landing.toml under ours: camera-only from IBVS 1 on. On these
+  // seeds the camera's pose goes in the last half metre; the deck estimator's free prediction then
+  // ran away (the commanded velocity reached 14 m/s) and each landed off the pad at ~3 m/s until
+  // the terminal phase flew the pad's constant-velocity extrapolation instead
+  // (stack.terminal.pad_hold_after_s, docs/terminal-phase.md "When nothing measures the pad").
+  const io::Config c = io::Config::load(kSource / "configs" / "faults" / "ship_gps_lost_landing.toml",
+                                        {kSource / "configs" / "stacks" / "ours.toml"});
+  const stack::StackParams sp = io::read_stack_params(c);
+  const WorldParams wp = io::read_world_params(c);
+  EXPECT_EQ(sp.terminal.pad_hold_after_s, 0.25);
+  stack::StackParams no_hold = sp;
+  no_hold.terminal.pad_hold_after_s = std::numeric_limits<double>::infinity();
+  for (std::uint64_t seed : {20063u, 20221u, 20242u}) {
+    SCOPED_TRACE(seed);
+    const WorldOutcome o = run_world(sp, wp, seed);
+    EXPECT_TRUE(o.success);
+    EXPECT_EQ(o.termination, Termination::Touchdown);
+    EXPECT_LE(std::abs(o.td.vz_rel_mps), 1.0);
+    EXPECT_LE(o.td.error_m, 0.5);
+    const WorldOutcome free = run_world(no_hold, wp, seed);
+    EXPECT_FALSE(free.success);
+    EXPECT_GT(std::abs(free.td.vz_rel_mps), 1.5);
+  }
 }
 
 TEST(WorldConfigs, RecordedModelNeedsATrackFile) {

@@ -405,3 +405,45 @@ TEST(LandingStack, ANanCornerMakesItsLevelInvisibleForThatFrameAndNeverANanComma
   using S = mission::State;
   EXPECT_EQ(states, (std::vector<S>{S::Ibvs1, S::Ibvs1, S::Hold, S::Ibvs1, S::Ibvs1}));
 }
+
+// Ours (stack.terminal.pad_hold_after_s): the pad's constant-velocity extrapolation from its last
+// measured estimate, with the UAV's own motion from its navigation. Closed form: the pad measured
+// at t = 10 s at (3, -1, 2) m moving (5, 0.5, -0.4) m/s; 0.4 s later the filter's free prediction
+// has the pad elsewhere, but its UAV position (p - pad_from_uav) is the navigation's.
+TEST(ExtrapolateMeasuredPad, ConstantVelocityFromTheLastMeasuredEstimate) {
+  estimation::DeckEstimate m;
+  m.t_s = 10.0;
+  m.p_pad_NE_m = Vec2(3.0, -1.0);
+  m.v_pad_NE_mps = Vec2(5.0, 0.5);
+  m.a_pad_NE_mps2 = Vec2(1.0, -2.0);
+  m.d_pad_m = 2.0;
+  m.vd_pad_mps = -0.4;
+  estimation::DeckEstimate now = m;
+  now.t_s = 10.4;
+  now.p_pad_NE_m = Vec2(9.0, 4.0);        // runaway free prediction of the pad ...
+  now.pad_from_uav_NE_m = Vec2(4.0, 2.5);  // ... so the UAV (p - pad_from_uav) is at (5, 1.5)
+  now.v_pad_NE_mps = Vec2(-7.0, 9.0);
+  now.d_pad_m = 5.0;
+  now.height_m = 4.5;                      // the UAV at down 0.5
+  now.vd_pad_mps = 3.0;
+  mission::TerminalInput in;
+  in.camera_live = true;
+  in.pad_velocity_age_s = 0.7;
+  extrapolate_measured_pad(in, now, m);
+  // Pad at 10.4 s: (3 + 2, -1 + 0.2, 2 - 0.16); relative to the UAV at (5, 1.5, 0.5).
+  EXPECT_NEAR(in.pad_from_uav_NE_m.x(), 0.0, 1e-12);
+  EXPECT_NEAR(in.pad_from_uav_NE_m.y(), -2.3, 1e-12);
+  EXPECT_NEAR(in.height_m, 1.34, 1e-12);
+  EXPECT_EQ(in.v_pad_NE_mps, m.v_pad_NE_mps);
+  EXPECT_EQ(in.a_pad_NE_mps2, Vec2::Zero());
+  EXPECT_EQ(in.vd_pad_mps, -0.4);
+  EXPECT_TRUE(in.camera_live);            // the rest is left alone
+  EXPECT_EQ(in.pad_velocity_age_s, 0.7);
+  // At the measured step itself the extrapolation is the estimate.
+  mission::TerminalInput same;
+  m.pad_from_uav_NE_m = Vec2(0.3, -0.2);
+  m.height_m = 1.1;
+  extrapolate_measured_pad(same, m, m);
+  EXPECT_NEAR((same.pad_from_uav_NE_m - m.pad_from_uav_NE_m).norm(), 0.0, 1e-15);
+  EXPECT_NEAR(same.height_m, 1.1, 1e-15);
+}
