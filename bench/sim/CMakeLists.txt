@@ -15,3 +15,10 @@ target_compile_definitions(sim_landings PRIVATE FFIBVS_SOURCE_DIR="${PROJECT_SOU
 add_executable(landing_timeline EXCLUDE_FROM_ALL landing_timeline.cpp)
 add_dependencies(benchmarks landing_timeline)
 target_link_libraries(landing_timeline PRIVATE ffibvs_io ffibvs_sim ffibvs_warnings)
+
+# deck_study: the deck-motion study of issue 18 (forecast vs baselines, attitude, pad velocity,
+# NEES/NIS pooled over N landings, as JSON), run by scripts/deck_study.sh into reports/deck_motion/.
+find_package(nlohmann_json REQUIRED)
+add_executable(deck_study EXCLUDE_FROM_ALL deck_study.cpp)
+add_dependencies(benchmarks deck_study)
+target_link_libraries(deck_study PRIVATE ffibvs_replay ffibvs_io ffibvs_sim nlohmann_json::nlohmann_json ffibvs_warnings)

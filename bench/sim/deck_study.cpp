@@ -1,0 +1,353 @@
+// deck_study: the deck-motion study of issue 18 (reports/deck_motion/, scripts/deck_study.sh).
+// N closed-loop landings of one scenario (ours: estimator.model = "deck"), each recorded, turned
+// into a dataset (io::dataset_from_world) and replayed (replay::run_replay); the errors of the
+// deck estimate and its forecast against the simulator's truth, pooled over every scored tick of
+// every run (sums of squares and counts, never means of per-run RMSEs), as JSON on stdout.
+//
+//   deck_study --config FILE [--overlay FILE]... [--runs N] [--seed S] [--camera-only-replay] > study.json
+//
+// Seeds S, S+1, ..., S+N-1 (default 9000, 200 runs), one after the other: deterministic.
+// Sections (each a "mode" object):
+//   as_flown            the dataset as recorded (the replay reproduces the flight's estimates
+//                       bit for bit: `replay_mismatched_ticks` counts the ticks where it did not)
+//   camera_only_replay  (--camera-only-replay) the same datasets with ship_nav cleared: the UAV's
+//                       recorded flight stays, the estimator runs on camera + UAV navigation alone
+// Each mode holds:
+//   forecast[h = 1, 2, 3 s]  the heave-displacement forecast's RMSE beside persistence (h = 0) and
+//                            constant-velocity extrapolation (replay::DeckForecastScore, pooled by
+//                            its ticks), their ratio, the 95 % interval's coverage; the per-run
+//                            ratio's 10/50/90 % points
+//   attitude                 deck roll/pitch RMSE [deg] and 2-dof NEES over attitude-valid ticks:
+//                            all, INS live, camera-only (no ship GPS/INS live), camera-only with
+//                            the UAV below 5 m above the pad (true height)
+//   velocity                 pad horizontal velocity RMSE (north, east, and of the horizontal error
+//                            vector) [m/s] and 4-dof NEES of (p, v) north/east, by the state flown
+//                            (the recorded mission state; `Terminal` = StackStep::terminal_active),
+//                            over all valid ticks and over camera-only ticks
+//   nees                     pooled: horizontal (4 dof), pad down velocity (1), pad down position (1)
+//   nis                      per deck source (ship GPS/INS, camera, INS attitude, UAV GPS): updates,
+//                            mean NIS, mean dof (a step's dof is that of its summed updates), ratio
+// Progress on stderr. A measurement tool (bench/), not a test.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "formats/json_number.hpp"
+#include "io/config.hpp"
+#include "io/dataset_from_world.hpp"
+#include "io/scenario_io.hpp"
+#include "replay/replay.hpp"
+#include "sim/world.hpp"
+
+using namespace ffibvs;
+using nlohmann::json;
+
+namespace {
+
+[[noreturn]] void usage(const std::string& msg) {
+  std::fprintf(stderr,
+               "deck_study: %s\nusage: deck_study --config FILE [--overlay FILE]... [--runs N] [--seed S] "
+               "[--camera-only-replay] > study.json\n",
+               msg.c_str());
+  std::exit(2);
+}
+
+constexpr double kBelow_m = 5.0;  // "camera-only below 5 m" (issue 18): true UAV height above the pad
+constexpr std::size_t kH = replay::kDeckForecastHorizons_s.size();
+
+/// Sum of squares and count.
+struct Sq {
+  double se = 0.0;
+  long n = 0;
+  void add(double e) {
+    se += e * e;
+    ++n;
+  }
+  double rmse() const { return n > 0 ? std::sqrt(se / static_cast<double>(n)) : std::nan(""); }
+};
+
+/// Mean of a statistic (NEES, NIS) and of its dof.
+struct Mean {
+  double sum = 0.0, dof_sum = 0.0;
+  long n = 0;
+  void add(double v, double dof) {
+    sum += v;
+    dof_sum += dof;
+    ++n;
+  }
+  json to_json() const {
+    const double m = n > 0 ? sum / n : std::nan(""), d = n > 0 ? dof_sum / n : std::nan("");
+    return {{"n", n}, {"mean", io::json_number(m)}, {"dof", io::json_number(d)}, {"ratio_to_dof", io::json_number(m / d)}};
+  }
+};
+
+/// Roll/pitch errors and their 2-dof NEES over one class of ticks.
+struct AttAcc {
+  Sq roll, pitch;
+  Mean nees;
+  void add(const estimation::DeckEstimate& e, const io::TruthRow& t) {
+    const double er = wrap_pi(e.roll_rad - t.deck_attitude_rad.roll), ep = wrap_pi(e.pitch_rad - t.deck_attitude_rad.pitch);
+    roll.add(er);
+    pitch.add(ep);
+    if (e.var_attitude_rad2 > 0.0) nees.add((er * er + ep * ep) / e.var_attitude_rad2, 2.0);
+  }
+  json to_json() const {
+    return {{"ticks", roll.n},
+            {"roll_rmse_deg", io::json_number(rad2deg(roll.rmse()))},
+            {"pitch_rmse_deg", io::json_number(rad2deg(pitch.rmse()))},
+            {"nees", nees.to_json()}};
+  }
+};
+
+/// The 4-dof NEES of (p, v) north/east of a fused estimate (as replay's TruthAcc); NaN when a
+/// per-axis covariance is degenerate.
+double nees4(const estimation::PadEstimate& e, const Vec2& p, const Vec2& v) {
+  const Vec2 dp = e.p_NE_m - p, dv = e.v_NE_mps - v;
+  double nees = 0.0;
+  for (int a = 0; a < 2; ++a) {
+    Eigen::Matrix2d P;
+    P << e.P_p_m2(a, a), e.P_pv_m2s(a, a), e.P_pv_m2s(a, a), e.P_v_m2s2(a, a);
+    if (!(P.determinant() > 0.0)) return std::nan("");
+    const Eigen::Vector2d x(dp[a], dv[a]);
+    nees += x.dot(P.inverse() * x);
+  }
+  return nees;
+}
+
+/// Horizontal velocity errors of one class of ticks.
+struct VelAcc {
+  Sq n_, e_, h_;
+  Mean nees;
+  void add(const replay::ReplayStep& r) {
+    const Vec2 dv = r.step.estimate.fused.v_NE_mps - r.v_true_NE_mps;
+    n_.add(dv.x());
+    e_.add(dv.y());
+    h_.add(dv.norm());
+    const double x = nees4(r.step.estimate.fused, r.p_true_NE_m, r.v_true_NE_mps);
+    if (std::isfinite(x)) nees.add(x, 4.0);
+  }
+  json to_json() const {
+    return {{"ticks", h_.n},
+            {"rmse_N_mps", io::json_number(n_.rmse())},
+            {"rmse_E_mps", io::json_number(e_.rmse())},
+            {"rmse_horizontal_mps", io::json_number(h_.rmse())},
+            {"nees4", nees.to_json()}};
+  }
+};
+
+/// Everything pooled for one mode.
+struct ModeAcc {
+  // Forecast, pooled from the per-run DeckForecastScore by their ticks.
+  std::array<double, kH> se{}, se_pers{}, se_cv{}, sig_sum{};
+  std::array<long, kH> n{}, covered{};
+  std::array<std::vector<double>, kH> run_ratio;
+  AttAcc att_all, att_ins, att_cam, att_cam_low;
+  std::map<std::string, VelAcc> vel_all, vel_cam;
+  Mean nees_h, nees_vd, nees_d;
+  Sq vd;
+  std::map<std::string, Mean> nis;
+  // Cross-check: Scores' own pooled horizontal NEES and velocity RMSE, weighted by truth_ticks.
+  double scores_nees_sum = 0.0, scores_sv = 0.0;
+  long scores_truth_ticks = 0;
+  long runs = 0, deck_ticks = 0, camera_only_ticks = 0;
+
+  void add(const replay::ReplayResult& res, const io::Dataset& d, const sim::WorldRecord& rec) {
+    ++runs;
+    const replay::Scores& s = res.scores;
+    for (std::size_t i = 0; i < kH; ++i) {
+      const replay::DeckForecastScore& f = s.deck_forecast[i];
+      if (f.ticks == 0) continue;
+      se[i] += f.rmse_m * f.rmse_m * f.ticks;
+      se_pers[i] += f.persistence_rmse_m * f.persistence_rmse_m * f.ticks;
+      se_cv[i] += f.const_velocity_rmse_m * f.const_velocity_rmse_m * f.ticks;
+      sig_sum[i] += f.sigma_mean_m * f.ticks;
+      covered[i] += std::lround(f.coverage_95 * f.ticks);
+      n[i] += f.ticks;
+      run_ratio[i].push_back(f.rmse_m / f.const_velocity_rmse_m);
+    }
+    if (s.truth_ticks > 0 && std::isfinite(s.nees_mean)) {
+      scores_nees_sum += s.nees_mean * s.truth_ticks;
+      scores_sv += s.vel_rmse_NE_mps.squaredNorm() * s.truth_ticks;
+      scores_truth_ticks += s.truth_ticks;
+    }
+    if (res.steps.size() != d.truth.size() || rec.ticks.size() != d.truth.size())
+      throw std::runtime_error("deck_study: replayed ticks (" + std::to_string(res.steps.size()) + ") != truth rows (" +
+                               std::to_string(d.truth.size()) + ")");
+    for (std::size_t k = 0; k < res.steps.size(); ++k) {
+      const replay::ReplayStep& r = res.steps[k];
+      const stack::StackStep& st = r.step;
+      const io::TruthRow& t = d.truth[k];
+      if (std::abs(t.t_s - st.t_s) > 1e-9) throw std::runtime_error("deck_study: tick and truth times differ");
+      if (!st.deck_active) continue;
+      ++deck_ticks;
+      const estimation::DeckEstimate& e = st.deck;
+      const bool cam_only = !e.ship.live && !e.ins.live;
+      camera_only_ticks += cam_only;
+      const double h_true = t.p_W_pad_m.z() - t.p_W_uav_m.z();
+      if (e.attitude_valid) {
+        att_all.add(e, t);
+        if (e.ins.live) att_ins.add(e, t);
+        if (cam_only) att_cam.add(e, t);
+        if (cam_only && h_true < kBelow_m) att_cam_low.add(e, t);
+      }
+      const stack::StackStep& flown = rec.ticks[k].step;
+      const std::string state = flown.terminal_active ? "Terminal" : mission::to_string(flown.mission.state);
+      if (r.has_truth && st.estimate.valid) {
+        vel_all[state].add(r);
+        vel_all["all"].add(r);
+        if (cam_only) {
+          vel_cam[state].add(r);
+          vel_cam["all"].add(r);
+        }
+        const double x = nees4(st.estimate.fused, r.p_true_NE_m, r.v_true_NE_mps);
+        if (std::isfinite(x)) nees_h.add(x, 4.0);
+      }
+      if (e.valid) {
+        const double ev = e.vd_pad_mps - t.v_W_pad_mps.z();
+        vd.add(ev);
+        if (e.var_vd_m2s2 > 0.0) nees_vd.add(ev * ev / e.var_vd_m2s2, 1.0);
+        const double ed = e.d_pad_m - t.p_W_pad_m.z();
+        if (e.var_d_m2 > 0.0) nees_d.add(ed * ed / e.var_d_m2, 1.0);
+      }
+      const auto nis_add = [&](const char* name, const estimation::DeckSourceStatus& src) {
+        if (std::isfinite(src.nis) && src.nis_dof > 0) nis[name].add(src.nis, src.nis_dof);
+      };
+      nis_add("ship_gps", e.ship);
+      nis_add("camera", e.camera);
+      nis_add("ins", e.ins);
+      nis_add("uav_gps", e.uav);
+    }
+  }
+
+  static json quantiles(std::vector<double> v) {
+    v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+    if (v.empty()) return nullptr;
+    std::sort(v.begin(), v.end());
+    const auto q = [&](double p) { return v[static_cast<std::size_t>(std::lround(p * (v.size() - 1)))]; };
+    return {{"runs", v.size()}, {"p10", q(0.1)}, {"p50", q(0.5)}, {"p90", q(0.9)}};
+  }
+
+  json to_json() const {
+    json j;
+    j["runs"] = runs;
+    j["deck_ticks"] = deck_ticks;
+    j["camera_only_ticks"] = camera_only_ticks;
+    json fc = json::array();
+    for (std::size_t i = 0; i < kH; ++i) {
+      const double nn = static_cast<double>(n[i]);
+      const double r = n[i] ? std::sqrt(se[i] / nn) : std::nan(""), cv = n[i] ? std::sqrt(se_cv[i] / nn) : std::nan("");
+      fc.push_back({{"h_s", replay::kDeckForecastHorizons_s[i]},
+                    {"ticks", n[i]},
+                    {"rmse_m", io::json_number(r)},
+                    {"persistence_rmse_m", io::json_number(n[i] ? std::sqrt(se_pers[i] / nn) : std::nan(""))},
+                    {"const_velocity_rmse_m", io::json_number(cv)},
+                    {"ratio_to_const_velocity", io::json_number(r / cv)},
+                    {"coverage_95", io::json_number(n[i] ? covered[i] / nn : std::nan(""))},
+                    {"sigma_mean_m", io::json_number(n[i] ? sig_sum[i] / nn : std::nan(""))},
+                    {"per_run_ratio_to_const_velocity", quantiles(run_ratio[i])}});
+    }
+    j["forecast"] = fc;
+    j["attitude"] = {{"all", att_all.to_json()},
+                     {"ins_live", att_ins.to_json()},
+                     {"camera_only", att_cam.to_json()},
+                     {"camera_only_below_5m", att_cam_low.to_json()}};
+    json va, vc;
+    for (const auto& [k, v] : vel_all) va[k] = v.to_json();
+    for (const auto& [k, v] : vel_cam) vc[k] = v.to_json();
+    j["velocity"] = {{"all_valid_ticks", va}, {"camera_only_ticks", vc}};
+    j["nees"] = {{"horizontal_p_v_NE", nees_h.to_json()}, {"pad_vd", nees_vd.to_json()}, {"pad_d", nees_d.to_json()}};
+    j["pad_vd_rmse_mps"] = io::json_number(vd.rmse());
+    json ns;
+    for (const auto& [k, v] : nis) ns[k] = v.to_json();
+    j["nis"] = ns;
+    const double tt = static_cast<double>(scores_truth_ticks);
+    j["scores_crosscheck"] = {{"truth_ticks", scores_truth_ticks},
+                              {"nees_mean", io::json_number(scores_truth_ticks ? scores_nees_sum / tt : std::nan(""))},
+                              {"vel_rmse_horizontal_mps",
+                               io::json_number(scores_truth_ticks ? std::sqrt(scores_sv / tt) : std::nan(""))}};
+    return j;
+  }
+};
+
+bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config;
+  std::vector<std::filesystem::path> overlays;
+  std::uint64_t seed = 9000;
+  long runs = 200;
+  bool camera_only = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&]() -> const char* {
+      if (i + 1 >= argc) usage("missing value after " + a);
+      return argv[++i];
+    };
+    if (a == "--config") config = value();
+    else if (a == "--overlay") overlays.emplace_back(value());
+    else if (a == "--runs") runs = std::strtol(value(), nullptr, 10);
+    else if (a == "--seed") seed = std::strtoull(value(), nullptr, 10);
+    else if (a == "--camera-only-replay") camera_only = true;
+    else usage("unknown option " + a);
+  }
+  if (config.empty()) usage("--config is required");
+  if (runs < 1) usage("--runs must be >= 1");
+  try {
+    const io::ScenarioConfig sc = io::read_scenario_config(io::Config::load(config, overlays));
+    if (sc.stack.estimator_model != stack::EstimatorModel::Deck)
+      throw std::runtime_error("deck_study: " + config + ": estimator.model is not \"deck\"");
+    ModeAcc flown, cam;
+    long touchdowns = 0, successes = 0, mismatched = 0, commits = 0, wave_offs = 0;
+    for (long r = 0; r < runs; ++r) {
+      const std::uint64_t s = seed + static_cast<std::uint64_t>(r);
+      sim::WorldRecord rec;
+      const sim::WorldOutcome o = sim::run_world(sc.stack, sc.world, s, &rec);
+      touchdowns += o.touchdown;
+      successes += o.success;
+      commits += o.commits;
+      wave_offs += o.wave_offs;
+      io::Dataset d = io::dataset_from_world(rec, &o, "seed_" + std::to_string(s));
+      const replay::ReplayResult res = replay::run_replay(sc.stack, d);
+      for (std::size_t k = 0; k < res.steps.size() && k < rec.ticks.size(); ++k) {
+        const auto& a = res.steps[k].step.deck;
+        const auto& b = rec.ticks[k].step.deck;
+        if (!same(a.d_pad_m, b.d_pad_m) || !same(a.vd_pad_mps, b.vd_pad_mps) || !same(a.roll_rad, b.roll_rad) ||
+            !same(a.v_pad_NE_mps.x(), b.v_pad_NE_mps.x()))
+          ++mismatched;
+      }
+      flown.add(res, d, rec);
+      if (camera_only) {
+        d.ship_nav.clear();
+        d.has_ship_nav = false;
+        cam.add(replay::run_replay(sc.stack, d), d, rec);
+      }
+      if ((r + 1) % 10 == 0 || r + 1 == runs)
+        std::fprintf(stderr, "deck_study: %s: %ld/%ld runs (touchdowns %ld)\n", config.c_str(), r + 1, runs, touchdowns);
+    }
+    json j;
+    j["config"] = config;
+    json ov = json::array();
+    for (const auto& p : overlays) ov.push_back(p.string());
+    j["overlays"] = ov;
+    j["seeds"] = {{"first", seed}, {"last", seed + static_cast<std::uint64_t>(runs) - 1}, {"runs", runs}};
+    j["outcomes"] = {{"touchdowns", touchdowns}, {"successes", successes}, {"commits", commits}, {"wave_offs", wave_offs}};
+    j["replay_mismatched_ticks"] = mismatched;
+    j["below_m"] = kBelow_m;
+    j["as_flown"] = flown.to_json();
+    if (camera_only) j["camera_only_replay"] = cam.to_json();
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "deck_study: error: %s\n", e.what());
+    return 1;
+  }
+}
