@@ -22,7 +22,8 @@
 //                            the UAV below 5 m above the pad (true height)
 //   velocity                 pad horizontal velocity RMSE (north, east, and of the horizontal error
 //                            vector) [m/s] and 4-dof NEES of (p, v) north/east, by the state flown
-//                            (the recorded mission state; `Terminal` = StackStep::terminal_active),
+//                            (the recorded mission state; `Terminal` = StackStep::terminal_active,
+//                            `Landing_no_live_estimate` = Landing with no live source),
 //                            over all valid ticks and over camera-only ticks
 //   nees                     pooled: horizontal (4 dof), pad down velocity (1), pad down position (1)
 //   nis                      per deck source (ship GPS/INS, camera, INS attitude, UAV GPS): updates,
@@ -198,7 +199,12 @@ struct ModeAcc {
         if (cam_only && h_true < kBelow_m) att_cam_low.add(e, t);
       }
       const stack::StackStep& flown = rec.ticks[k].step;
-      const std::string state = flown.terminal_active ? "Terminal" : mission::to_string(flown.mission.state);
+      // The state flown; Landing splits into the terminal phase (ours) and the ticks where it did
+      // not run because no source was live (the stack then holds on the last live velocity).
+      const std::string state = flown.terminal_active ? "Terminal"
+                                : flown.mission.state == mission::State::Landing && !flown.estimate_live
+                                    ? "Landing_no_live_estimate"
+                                    : mission::to_string(flown.mission.state);
       if (r.has_truth && st.estimate.valid) {
         vel_all[state].add(r);
         vel_all["all"].add(r);
