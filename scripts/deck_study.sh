@@ -2,7 +2,8 @@
 # The deck-motion study of issue 18 (reports/deck_motion/): ours on the three shipped worlds,
 # RUNS landings each (seeds 9000.., never used in tuning), as flown and replayed camera-only, and
 # the closed-loop ship-GPS-lost fault with ours' stack. Writes reports/deck_motion/<scenario>.json
-# and README.md (scripts/plots/deck_study_table.py; reports/deck_motion/notes.md is appended).
+# and README.md (scripts/plots/deck_study_table.py; reports/deck_motion/notes.md is appended), and
+# cone.{csv,png}: the first ours_ss4 landing's heave forecast cone (scripts/plots/deck_study_cone.py).
 # bench/sim/deck_study.cpp says what each number is. ~1 minute on one core at 200 runs.
 #
 #   bash scripts/deck_study.sh [RUNS]
@@ -17,6 +18,7 @@ mkdir -p "$OUT"
 CMDS=()
 for c in ours_ss4 ours_ss4_waves ours_ss5_8mps; do
   cmd="$BIN --config configs/$c.toml --runs $RUNS --seed $SEED --camera-only-replay"
+  [ "$c" = ours_ss4 ] && cmd="$cmd --cone-csv $OUT/cone.csv"   # the figure: the first landing's forecast cone
   echo "== $cmd" >&2
   $cmd > "$OUT/$c.json"
   CMDS+=("$cmd > $OUT/$c.json")
@@ -25,6 +27,8 @@ cmd="$BIN --config configs/faults/ship_gps_lost_landing.toml --overlay configs/s
 echo "== $cmd" >&2
 $cmd > "$OUT/ship_gps_lost_landing_ours.json"
 CMDS+=("$cmd > $OUT/ship_gps_lost_landing_ours.json")
+/usr/bin/python3 scripts/plots/deck_study_cone.py "$OUT/cone.csv" "$OUT/cone.png" \
+  "ours_ss4 (paper_ss4's world, model A), seed $SEED: true pad heave and its forecasts, 95 % bands"
 /usr/bin/python3 scripts/plots/deck_study_table.py "$OUT" "$(date -u +%Y-%m-%d)" "bash scripts/deck_study.sh $RUNS" \
   "${CMDS[@]}" > "$OUT/README.md"
 echo "report: $OUT/README.md" >&2

@@ -4,7 +4,8 @@
 // deck estimate and its forecast against the simulator's truth, pooled over every scored tick of
 // every run (sums of squares and counts, never means of per-run RMSEs), as JSON on stdout.
 //
-//   deck_study --config FILE [--overlay FILE]... [--runs N] [--seed S] [--camera-only-replay] > study.json
+//   deck_study --config FILE [--overlay FILE]... [--runs N] [--seed S] [--camera-only-replay]
+//              [--cone-csv FILE] > study.json
 //
 // Seeds S, S+1, ..., S+N-1 (default 9000, 200 runs), one after the other: deterministic.
 // Sections (each a "mode" object):
@@ -16,7 +17,8 @@
 //   forecast[h = 1, 2, 3 s]  the heave-displacement forecast's RMSE beside persistence (h = 0) and
 //                            constant-velocity extrapolation (replay::DeckForecastScore, pooled by
 //                            its ticks), their ratio, the 95 % interval's coverage; the per-run
-//                            ratio's 10/50/90 % points
+//                            ratio's 10/50/90 % points; by_age_since_valid: the same recomputed
+//                            from the steps, by the time since that run's forecast became valid
 //   attitude                 deck roll/pitch RMSE [deg] and 2-dof NEES over attitude-valid ticks:
 //                            all, INS live, camera-only (no ship GPS/INS live), camera-only with
 //                            the UAV below 5 m above the pad (true height)
@@ -28,7 +30,8 @@
 //   nees                     pooled: horizontal (4 dof), pad down velocity (1), pad down position (1)
 //   nis                      per deck source (ship GPS/INS, camera, INS attitude, UAV GPS): updates,
 //                            mean NIS, mean dof (a step's dof is that of its summed updates), ratio
-// Progress on stderr. A measurement tool (bench/), not a test.
+// ship_gps_velocity_samples: the ship GPS/INS velocity samples themselves against the truth at
+// their time (the sensor's own error, beside the estimate's). Progress on stderr. A measurement tool (bench/), not a test.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -55,7 +58,7 @@ namespace {
 [[noreturn]] void usage(const std::string& msg) {
   std::fprintf(stderr,
                "deck_study: %s\nusage: deck_study --config FILE [--overlay FILE]... [--runs N] [--seed S] "
-               "[--camera-only-replay] > study.json\n",
+               "[--camera-only-replay] [--cone-csv FILE] > study.json\n",
                msg.c_str());
   std::exit(2);
 }
@@ -149,6 +152,15 @@ struct ModeAcc {
   std::array<double, kH> se{}, se_pers{}, se_cv{}, sig_sum{};
   std::array<long, kH> n{}, covered{};
   std::array<std::vector<double>, kH> run_ratio;
+  /// The forecast recomputed from the steps (as replay's score_deck), split by the time since the
+  /// run's forecast at that horizon first became valid: [0, 10), [10, 20), [20, inf) s.
+  static constexpr std::array<double, 3> kAgeEdges_s{0.0, 10.0, 20.0};
+  struct AgeBin {
+    Sq err;
+    long covered = 0;
+    double sig_sum = 0.0;
+  };
+  std::array<std::array<AgeBin, kAgeEdges_s.size()>, kH> by_age{};
   AttAcc att_all, att_ins, att_cam, att_cam_low;
   std::map<std::string, VelAcc> vel_all, vel_cam;
   Mean nees_h, nees_vd, nees_d;
@@ -181,6 +193,31 @@ struct ModeAcc {
     if (res.steps.size() != d.truth.size() || rec.ticks.size() != d.truth.size())
       throw std::runtime_error("deck_study: replayed ticks (" + std::to_string(res.steps.size()) + ") != truth rows (" +
                                std::to_string(d.truth.size()) + ")");
+    // Forecast by age: the truth at t + h is the truth row at that time (the rows are the ticks).
+    for (std::size_t i = 0; i < kH; ++i) {
+      const double h = replay::kDeckForecastHorizons_s[i];
+      double t_first = std::nan("");
+      std::size_t j = 0;
+      for (std::size_t k = 0; k < res.steps.size(); ++k) {
+        const replay::ReplayStep& r = res.steps[k];
+        const estimation::DeckForecast& fc = r.deck_forecast[i];
+        if (!r.step.deck_active || !fc.valid) continue;
+        if (std::isnan(t_first)) t_first = r.step.t_s;
+        const double t_later = r.step.t_s + h;
+        if (j < k) j = k;
+        while (j + 1 < d.truth.size() && d.truth[j].t_s < t_later - 1e-6) ++j;
+        if (std::abs(d.truth[j].t_s - t_later) > 1e-6) continue;
+        const double disp = d.truth[j].p_W_pad_m.z() - d.truth[k].p_W_pad_m.z();
+        const double err = (fc.d_pad_m - r.step.deck.d_pad_m) - disp;
+        const double sigma = std::sqrt(std::max(0.0, fc.sigma_d_m * fc.sigma_d_m - r.step.deck.var_d_m2));
+        const double age = r.step.t_s - t_first;
+        std::size_t b = kAgeEdges_s.size() - 1;
+        while (b > 0 && age < kAgeEdges_s[b]) --b;
+        by_age[i][b].err.add(err);
+        by_age[i][b].covered += std::abs(err) <= 1.96 * sigma;
+        by_age[i][b].sig_sum += sigma;
+      }
+    }
     for (std::size_t k = 0; k < res.steps.size(); ++k) {
       const replay::ReplayStep& r = res.steps[k];
       const stack::StackStep& st = r.step;
@@ -240,6 +277,21 @@ struct ModeAcc {
     return {{"runs", v.size()}, {"p10", q(0.1)}, {"p50", q(0.5)}, {"p90", q(0.9)}};
   }
 
+  json age_json(std::size_t i) const {
+    json a = json::array();
+    for (std::size_t b = 0; b < kAgeEdges_s.size(); ++b) {
+      const AgeBin& x = by_age[i][b];
+      const double nn = static_cast<double>(x.err.n);
+      a.push_back({{"from_s", kAgeEdges_s[b]},
+                   {"to_s", b + 1 < kAgeEdges_s.size() ? json(kAgeEdges_s[b + 1]) : json(nullptr)},
+                   {"ticks", x.err.n},
+                   {"rmse_m", io::json_number(x.err.rmse())},
+                   {"coverage_95", io::json_number(x.err.n ? x.covered / nn : std::nan(""))},
+                   {"sigma_mean_m", io::json_number(x.err.n ? x.sig_sum / nn : std::nan(""))}});
+    }
+    return a;
+  }
+
   json to_json() const {
     json j;
     j["runs"] = runs;
@@ -257,7 +309,8 @@ struct ModeAcc {
                     {"ratio_to_const_velocity", io::json_number(r / cv)},
                     {"coverage_95", io::json_number(n[i] ? covered[i] / nn : std::nan(""))},
                     {"sigma_mean_m", io::json_number(n[i] ? sig_sum[i] / nn : std::nan(""))},
-                    {"per_run_ratio_to_const_velocity", quantiles(run_ratio[i])}});
+                    {"per_run_ratio_to_const_velocity", quantiles(run_ratio[i])},
+                    {"by_age_since_valid", age_json(i)}});
     }
     j["forecast"] = fc;
     j["attitude"] = {{"all", att_all.to_json()},
@@ -282,6 +335,34 @@ struct ModeAcc {
   }
 };
 
+/// The first run's forecast cone (--cone-csv): per tick t_s, the true pad down displacement from
+/// the first tick [m, W down], and per horizon h the forecast made at t for t + h on the same
+/// reference (true d(t) + forecast displacement) with its displacement sigma [m]; NaN when the
+/// forecast is not valid. For scripts/plots/deck_study_cone.py.
+void write_cone(const std::string& path, const replay::ReplayResult& res, const io::Dataset& d) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("deck_study: cannot write " + path);
+  std::fprintf(f, "t_s,d_true_m");
+  for (double h : replay::kDeckForecastHorizons_s) std::fprintf(f, ",fc%.0f_d_m,fc%.0f_sigma_m", h, h);
+  std::fprintf(f, "\n");
+  const double d0 = d.truth.empty() ? 0.0 : d.truth.front().p_W_pad_m.z();
+  for (std::size_t k = 0; k < res.steps.size() && k < d.truth.size(); ++k) {
+    const replay::ReplayStep& r = res.steps[k];
+    const double dt = d.truth[k].p_W_pad_m.z() - d0;
+    std::fprintf(f, "%.2f,%.4f", r.step.t_s, dt);
+    for (std::size_t i = 0; i < kH; ++i) {
+      const estimation::DeckForecast& fc = r.deck_forecast[i];
+      if (r.step.deck_active && fc.valid)
+        std::fprintf(f, ",%.4f,%.4f", dt + fc.d_pad_m - r.step.deck.d_pad_m,
+                     std::sqrt(std::max(0.0, fc.sigma_d_m * fc.sigma_d_m - r.step.deck.var_d_m2)));
+      else
+        std::fprintf(f, ",nan,nan");
+    }
+    std::fprintf(f, "\n");
+  }
+  std::fclose(f);
+}
+
 bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
 }  // namespace
@@ -292,6 +373,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 9000;
   long runs = 200;
   bool camera_only = false;
+  std::string cone_csv;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&]() -> const char* {
@@ -303,6 +385,7 @@ int main(int argc, char** argv) {
     else if (a == "--runs") runs = std::strtol(value(), nullptr, 10);
     else if (a == "--seed") seed = std::strtoull(value(), nullptr, 10);
     else if (a == "--camera-only-replay") camera_only = true;
+    else if (a == "--cone-csv") cone_csv = value();
     else usage("unknown option " + a);
   }
   if (config.empty()) usage("--config is required");
@@ -312,6 +395,8 @@ int main(int argc, char** argv) {
     if (sc.stack.estimator_model != stack::EstimatorModel::Deck)
       throw std::runtime_error("deck_study: " + config + ": estimator.model is not \"deck\"");
     ModeAcc flown, cam;
+    Sq raw_vn, raw_ve, raw_vh;  // the ship GPS/INS velocity samples themselves against truth
+    long raw_unmatched = 0;
     long touchdowns = 0, successes = 0, mismatched = 0, commits = 0, wave_offs = 0;
     for (long r = 0; r < runs; ++r) {
       const std::uint64_t s = seed + static_cast<std::uint64_t>(r);
@@ -330,7 +415,20 @@ int main(int argc, char** argv) {
             !same(a.v_pad_NE_mps.x(), b.v_pad_NE_mps.x()))
           ++mismatched;
       }
+      if (r == 0 && !cone_csv.empty()) write_cone(cone_csv, res, d);
       flown.add(res, d, rec);
+      for (std::size_t i = 0, j = 0; i < d.ship_nav.size(); ++i) {
+        const stack::ShipNavSample& m = d.ship_nav[i].m;
+        while (j + 1 < d.truth.size() && d.truth[j].t_s < m.t_s - 1e-6) ++j;
+        if (d.truth.empty() || std::abs(d.truth[j].t_s - m.t_s) > 1e-6) {
+          ++raw_unmatched;
+          continue;
+        }
+        const Vec2 dv = m.v_W_mps.head<2>() - d.truth[j].v_W_pad_mps.head<2>();
+        raw_vn.add(dv.x());
+        raw_ve.add(dv.y());
+        raw_vh.add(dv.norm());
+      }
       if (camera_only) {
         d.ship_nav.clear();
         d.has_ship_nav = false;
@@ -348,6 +446,11 @@ int main(int argc, char** argv) {
     j["outcomes"] = {{"touchdowns", touchdowns}, {"successes", successes}, {"commits", commits}, {"wave_offs", wave_offs}};
     j["replay_mismatched_ticks"] = mismatched;
     j["below_m"] = kBelow_m;
+    j["ship_gps_velocity_samples"] = {{"samples", raw_vh.n},
+                                      {"unmatched_to_truth", raw_unmatched},
+                                      {"rmse_N_mps", io::json_number(raw_vn.rmse())},
+                                      {"rmse_E_mps", io::json_number(raw_ve.rmse())},
+                                      {"rmse_horizontal_mps", io::json_number(raw_vh.rmse())}};
     j["as_flown"] = flown.to_json();
     if (camera_only) j["camera_only_replay"] = cam.to_json();
     std::printf("%s\n", j.dump(2).c_str());

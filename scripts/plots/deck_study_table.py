@@ -57,6 +57,9 @@ def main():
       "(`io::dataset_from_world`) and replayed (`replay::run_replay`); every figure pools the squared "
       "errors and counts of every scored tick of every run (not a mean of per-run RMSEs). "
       "A benchmark-style study, not a timed test. Nothing was tuned for it.\n")
+    w("![forecast cone](cone.png)\n")
+    w("*The first ours_ss4 landing (seed 9000): the pad's true heave (black) and the forecasts made 1, 2, 3 s "
+      "before, drawn at the time they forecast, with their 95 % bands (cone.csv, `--cone-csv`).*\n")
     w("Commands:\n")
     w("```")
     for c in cmds:
@@ -168,6 +171,19 @@ def main():
               f"{f(fc['const_velocity_rmse_m'])} | {f(fc['ratio_to_const_velocity'])} | {qs} | "
               f"{f(100 * fc['coverage_95'] if fc['coverage_95'] is not None else None, 1)} % | {f(fc['sigma_mean_m'])} |")
     w("")
+    w("### The forecast by the time since it first became valid in the run\n")
+    w("Recomputed from the replayed steps (the same rule as replay's score; the totals equal the table above). "
+      "The interval's empirical calibration (docs/deck-motion.md) starts from few past errors.\n")
+    w("| scenario | mode | h [s] | age [s] | ticks | RMSE [m] | coverage 95 % | mean σ [m] |")
+    w("|---|---|---|---|---|---|---|---|")
+    for name, label, mode, key in _modes(J):
+        for fc in J[name][key]["forecast"]:
+            for a in fc.get("by_age_since_valid", []):
+                age = f"{a['from_s']:.0f}–{a['to_s']:.0f}" if a["to_s"] is not None else f"≥ {a['from_s']:.0f}"
+                cov = None if a["coverage_95"] is None else 100 * a["coverage_95"]
+                w(f"| {label} | {mode} | {fc['h_s']:.0f} | {age} | {a['ticks']} | {f(a['rmse_m'])} | {f(cov, 1)} % | "
+                  f"{f(a['sigma_mean_m'])} |")
+    w("")
     w("## Deck roll and pitch\n")
     w("| scenario | mode | ticks class | ticks | roll RMSE [°] | pitch RMSE [°] | NEES (2 dof) |")
     w("|---|---|---|---|---|---|---|")
@@ -182,6 +198,15 @@ def main():
     w("`Terminal`: the terminal phase ran (Landing, ours); `Landing_no_live_estimate`: Landing ticks where no "
       "source was live and the stack held on the last live velocity. Camera-only ticks: no ship GPS/INS "
       "sample within its timeout.\n")
+    w("The ship GPS/INS velocity samples themselves against the truth at their time (the sensor's own "
+      "error; white, `world.ship_nav.sigma_vel_mps`):\n")
+    w("| scenario | samples | RMSE horiz. [m/s] | RMSE N [m/s] | RMSE E [m/s] |")
+    w("|---|---|---|---|---|")
+    for name, label, _ in WORLDS + [(FAULT, "paper_ss4, ship GPS lost", "")]:
+        if name in J and "ship_gps_velocity_samples" in J[name]:
+            r = J[name]["ship_gps_velocity_samples"]
+            w(f"| {label} | {r['samples']} | {f(r['rmse_horizontal_mps'])} | {f(r['rmse_N_mps'])} | {f(r['rmse_E_mps'])} |")
+    w("")
     w("| scenario | mode | ticks | state | n | RMSE horiz. [m/s] | RMSE N [m/s] | RMSE E [m/s] | NEES (4 dof) |")
     w("|---|---|---|---|---|---|---|---|---|")
     for name, label, mode, key in _modes(J):
