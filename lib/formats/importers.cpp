@@ -1192,15 +1192,6 @@ std::vector<stack::Received<stack::CameraFrame>> import_detections(const fs::pat
 // Dataset files
 
 namespace {
-template <std::size_t N>
-std::string header(const std::array<std::string_view, N>& cols) {
-  std::string h;
-  for (std::size_t i = 0; i < N; ++i) {
-    if (i) h += ',';
-    h += cols[i];
-  }
-  return h + '\n';
-}
 void put(std::string& s, double v) {
   char buf[40];
   const int n = std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -1213,7 +1204,7 @@ void putc(std::string& s, double v) {
 }  // namespace
 
 std::string ship_nav_csv(const std::vector<stack::Received<stack::ShipNavSample>>& v, std::string_view source) {
-  std::string s = header(logfmt::kShipNavColumns);
+  std::string s = logfmt::csv_header(logfmt::kShipNavColumns);
   for (const auto& x : v) {
     put(s, x.m.t_s);
     putc(s, x.t_rx_s);
@@ -1230,7 +1221,7 @@ std::string ship_nav_csv(const std::vector<stack::Received<stack::ShipNavSample>
 }
 
 std::string uav_nav_csv(const std::vector<stack::Received<stack::UavNavSample>>& v) {
-  std::string s = header(logfmt::kUavNavColumns);
+  std::string s = logfmt::csv_header(logfmt::kUavNavColumns);
   for (const auto& x : v) {
     put(s, x.m.t_s);
     putc(s, x.t_rx_s);
@@ -1245,7 +1236,7 @@ std::string uav_nav_csv(const std::vector<stack::Received<stack::UavNavSample>>&
 }
 
 std::string detections_csv(const std::vector<stack::Received<stack::CameraFrame>>& v) {
-  std::string s = header(logfmt::kDetectionsColumns);
+  std::string s = logfmt::csv_header(logfmt::kDetectionsColumns);
   for (const auto& x : v) {
     std::string t;
     put(t, x.m.t_s);

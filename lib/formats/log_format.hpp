@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstddef>
+#include <string>
 #include <string_view>
 
 namespace ffibvs::io::logfmt {
@@ -84,5 +85,17 @@ inline constexpr std::array<std::string_view, 51> kReplayColumns{
 /// Replay scores (per log; with several logs an array) and the batch table (one row per log).
 inline constexpr std::string_view kScoresFile = "scores.json";
 inline constexpr std::string_view kBatchFile = "batch.csv";
+
+/// The header line of a CSV file of these columns, the one spelling every writer uses: the names
+/// joined by ',' and a newline.
+template <std::size_t N>
+std::string csv_header(const std::array<std::string_view, N>& cols) {
+  std::string h;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (i) h += ',';
+    h += cols[i];
+  }
+  return h + '\n';
+}
 
 }  // namespace ffibvs::io::logfmt

@@ -15,16 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-template <std::size_t N>
-std::string header(const std::array<std::string_view, N>& cols) {
-  std::string h;
-  for (std::size_t i = 0; i < N; ++i) {
-    if (i) h += ',';
-    h += cols[i];
-  }
-  return h + '\n';
-}
-
 // Appends printf-formatted text to s (numbers with enough digits to round-trip doubles).
 template <class... A>
 void add(std::string& s, const char* fmt, A... a) {
@@ -103,8 +93,8 @@ void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
   write_text(tmp / logfmt::kUavNavFile, uav_nav_csv(received(rec.uav_nav)));
   write_text(tmp / logfmt::kDetectionsFile, detections_csv(received(rec.camera)));
   {
-    std::string s = header(logfmt::kCommandsColumns);
-    std::string t = header(logfmt::kTruthColumns);
+    std::string s = logfmt::csv_header(logfmt::kCommandsColumns);
+    std::string t = logfmt::csv_header(logfmt::kTruthColumns);
     for (const auto& r : rec.ticks) {
       const auto& st = r.step;
       const auto& e = st.estimate;
@@ -127,7 +117,7 @@ void write_world_dataset(const fs::path& dir, const sim::WorldRecord& rec,
     write_text(tmp / logfmt::kTruthFile, t);
   }
   {
-    std::string s = header(logfmt::kEventsColumns);
+    std::string s = logfmt::csv_header(logfmt::kEventsColumns);
     for (const auto& tr : rec.transitions)
       s += num(tr.t_s) + ',' + mission::to_string(tr.state) + ',' + mission::to_string(tr.reason) + '\n';
     write_text(tmp / logfmt::kEventsFile, s);
@@ -159,8 +149,8 @@ void write_synth_dataset(const fs::path& dir, const sim::SynthRecord& rec, const
                          const SynthMeta& synth) {
   const fs::path tmp = begin_dataset(dir);
   write_text(tmp / logfmt::kShipNavFile, ship_nav_csv(received(rec.ship_nav), "sim"));
-  std::string t = header(logfmt::kTruthColumns);
-  std::string k = header(logfmt::kShipTrackColumns);
+  std::string t = logfmt::csv_header(logfmt::kTruthColumns);
+  std::string k = logfmt::csv_header(logfmt::kShipTrackColumns);
   for (const sim::SynthTruth& r : rec.truth) {
     truth_row(t, r.t_s, r.deck, nullptr, r.ship);
     const sim::ShipState& s = r.ship;

@@ -121,13 +121,14 @@ struct TerminalParams {
   /// the estimate is camera-only) [s] in [0, 2].
   double camera_only_horizontal_lead_s = 0.0;
   double max_horizontal_correction_mps = 4.0;  ///< norm limit of the position correction [m/s] > 0
-  /// When neither the camera nor the ship GPS/INS has measured the pad's position for longer
-  /// than this, the stack gives the terminal phase the pad's constant-velocity extrapolation from
-  /// its last measured estimate (position, height, velocity; acceleration 0) instead of the deck
-  /// estimator's free prediction, whose derivative chains run away within a second (the camera
-  /// lost in the last half metre: the commanded velocity reached 14 m/s). The UAV's own motion
-  /// still comes from its navigation (dead reckoning). +inf: never [s] > 0.
-  double pad_hold_after_s = 0.25;
+  /// When no step has applied a measurement of the pad's position (a camera fix or a ship GPS/INS
+  /// sample) for longer than this, the stack gives the terminal phase the pad's constant-velocity
+  /// extrapolation from the estimate of the last step that did (position, height, velocity;
+  /// acceleration 0) instead of the deck estimator's free prediction, whose derivative chains run
+  /// away within a second (the camera lost in the last half metre: the commanded velocity reached
+  /// 14 m/s). Counted in step time, so a source's latency does not matter, only its gaps. The
+  /// UAV's own motion still comes from its navigation (dead reckoning). +inf: never [s] > 0.
+  double pad_hold_after_s = 0.15;
 
   void validate(std::string_view prefix) const;
 };

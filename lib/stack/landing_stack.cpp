@@ -168,7 +168,7 @@ mission::DeckOutlook LandingStack::outlook() const {
 void LandingStack::step_deck(StackStep& out, double t_s) {
   out.deck_active = true;
   out.deck = deck_.step(t_s);
-  if (std::min(out.deck.ship.age_s, out.deck.camera.age_s) <= p_.terminal.pad_hold_after_s) {
+  if (out.deck.ship.updated || out.deck.camera.updated) {  // a measurement of the pad's position applied
     deck_measured_ = out.deck;
     have_deck_measured_ = true;
   }
@@ -346,7 +346,7 @@ StackStep LandingStack::step(double t_s) {
         in.vd_pad_mps = out.deck.vd_pad_mps;
         in.camera_live = have_frame_ && t_s - t_pose_s_ <= p_.terminal.camera_timeout_s;
         in.pad_velocity_age_s = out.deck.ship.live ? out.deck.ship.age_s : std::numeric_limits<double>::infinity();
-        if (have_deck_measured_ && std::min(out.deck.ship.age_s, out.deck.camera.age_s) > p_.terminal.pad_hold_after_s)
+        if (have_deck_measured_ && t_s - deck_measured_.t_s > p_.terminal.pad_hold_after_s)
           extrapolate_measured_pad(in, out.deck, deck_measured_);
         in.outlook = outlook();
         out.terminal = terminal_.step(in);

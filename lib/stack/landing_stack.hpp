@@ -179,8 +179,9 @@ class LandingStack {
   estimation::DeckEstimator deck_;
   mission::TerminalPhase terminal_;
   bool in_terminal_ = false;
-  /// The deck estimate at the last step whose pad position was measured within
-  /// TerminalParams::pad_hold_after_s (the terminal phase's constant-velocity extrapolation).
+  /// The deck estimate at the last step that applied a measurement of the pad's position (a
+  /// camera fix or a ship GPS/INS sample): the terminal phase's constant-velocity extrapolation
+  /// starts there once TerminalParams::pad_hold_after_s has passed without one.
   estimation::DeckEstimate deck_measured_{};
   bool have_deck_measured_ = false;
   bool pose_valid_ = false;

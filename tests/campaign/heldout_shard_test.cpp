@@ -14,6 +14,7 @@
 #include <fstream>
 #include <random>
 
+#include "../formats/input_error.hpp"
 #include "core/error.hpp"
 #include "io/config.hpp"
 
@@ -21,15 +22,7 @@ namespace ffibvs::campaign {
 namespace {
 namespace fs = std::filesystem;
 
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::input_error;
 
 #define EXPECT_HAS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << "in: " << (text)
 

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <random>
 
+#include "../formats/input_error.hpp"
 #include "core/error.hpp"
 #include "io/config.hpp"
 #include "io/monte_carlo_io.hpp"
@@ -22,16 +23,7 @@ namespace ffibvs::campaign {
 namespace {
 namespace fs = std::filesystem;
 
-// The message of the InputError f() throws ("" when it throws none).
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::input_error;
 
 #define EXPECT_HAS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << "in: " << (text)
 

@@ -167,7 +167,7 @@ TEST(WorldConfigs, OursWithTheShipGpsLostFliesTheMeasuredPadWhenTheCameraGoesNea
                                         {kSource / "configs" / "stacks" / "ours.toml"});
   const stack::StackParams sp = io::read_stack_params(c);
   const WorldParams wp = io::read_world_params(c);
-  EXPECT_EQ(sp.terminal.pad_hold_after_s, 0.25);
+  EXPECT_EQ(sp.terminal.pad_hold_after_s, 0.15);
   stack::StackParams no_hold = sp;
   no_hold.terminal.pad_hold_after_s = std::numeric_limits<double>::infinity();
   for (std::uint64_t seed : {20063u, 20221u, 20242u}) {
