@@ -8,25 +8,18 @@ forecasts made h = 1, 2, 3 s earlier, each drawn at the time it forecasts with i
 CONE.csv: written by `deck_study --cone-csv` (bench/sim/deck_study.cpp, write_cone). Heave is
 drawn up positive (minus the W-down displacement).
 """
-import csv
 import math
+import os
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-matplotlib.use("Agg")
+import ffplot  # noqa: E402  (sets the Agg backend before pyplot)
 import matplotlib.pyplot as plt  # noqa: E402
 
 
 def main():
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    src, out = sys.argv[1], sys.argv[2]
-    title = sys.argv[3] if len(sys.argv) > 3 else src
-    with open(src, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        sys.exit(f"{src}: no rows")
+    src, out, title, rows = ffplot.csv_figure_args(__doc__)
     t = [float(r["t_s"]) for r in rows]
     fig, ax = plt.subplots(figsize=(10, 4))
     ax.plot(t, [-float(r["d_true_m"]) for r in rows], "k-", lw=1.2, label="true heave")

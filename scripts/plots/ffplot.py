@@ -71,6 +71,22 @@ class Table:
             raise KeyError("%s: no column '%s' (columns: %s)" % (self.path, name, ", ".join(self.columns)))
 
 
+def csv_figure_args(doc):
+    """The arguments of a one-CSV figure script, `SCRIPT CSV PNG [TITLE]`, and the CSV's rows as
+    dicts: (src, out, title, rows). Exits with `doc` (the script's usage) when arguments are
+    missing and names the file when it has no rows."""
+    import sys
+    if len(sys.argv) < 3:
+        sys.exit(doc)
+    src, out = sys.argv[1], sys.argv[2]
+    title = sys.argv[3] if len(sys.argv) > 3 else src
+    with open(src, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        sys.exit(f"{src}: no rows")
+    return src, out, title, rows
+
+
 def load_json(path):
     with open(path) as f:
         return json.load(f)

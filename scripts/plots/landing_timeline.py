@@ -7,25 +7,18 @@ forecasts), the deck's roll, and the terminal phase's commits and wave-offs.
 
 TIMELINE.csv: written by bench/sim/landing_timeline (its header comment lists the columns).
 """
-import csv
 import math
+import os
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-matplotlib.use("Agg")
+import ffplot  # noqa: E402  (sets the Agg backend before pyplot)
 import matplotlib.pyplot as plt  # noqa: E402
 
 
 def main():
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    src, out = sys.argv[1], sys.argv[2]
-    title = sys.argv[3] if len(sys.argv) > 3 else src
-    with open(src, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        sys.exit(f"{src}: no rows")
+    src, out, title, rows = ffplot.csv_figure_args(__doc__)
     col = lambda k: [float(r[k]) for r in rows]  # noqa: E731
     t = col("t_s")
     term = [int(r["terminal_state"]) for r in rows]
