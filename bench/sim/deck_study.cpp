@@ -110,21 +110,6 @@ struct AttAcc {
   }
 };
 
-/// The 4-dof NEES of (p, v) north/east of a fused estimate (as replay's TruthAcc); NaN when a
-/// per-axis covariance is degenerate.
-double nees4(const estimation::PadEstimate& e, const Vec2& p, const Vec2& v) {
-  const Vec2 dp = e.p_NE_m - p, dv = e.v_NE_mps - v;
-  double nees = 0.0;
-  for (int a = 0; a < 2; ++a) {
-    Eigen::Matrix2d P;
-    P << e.P_p_m2(a, a), e.P_pv_m2s(a, a), e.P_pv_m2s(a, a), e.P_v_m2s2(a, a);
-    if (!(P.determinant() > 0.0)) return std::nan("");
-    const Eigen::Vector2d x(dp[a], dv[a]);
-    nees += x.dot(P.inverse() * x);
-  }
-  return nees;
-}
-
 /// Horizontal velocity errors of one class of ticks.
 struct VelAcc {
   Sq n_, e_, h_;
@@ -134,7 +119,7 @@ struct VelAcc {
     n_.add(dv.x());
     e_.add(dv.y());
     h_.add(dv.norm());
-    const double x = nees4(r.step.estimate.fused, r.p_true_NE_m, r.v_true_NE_mps);
+    const double x = replay::pad_nees(r.step.estimate.fused, r.p_true_NE_m, r.v_true_NE_mps);
     if (std::isfinite(x)) nees.add(x, 4.0);
   }
   json to_json() const {
@@ -249,7 +234,7 @@ struct ModeAcc {
           vel_cam[state].add(r);
           vel_cam["all"].add(r);
         }
-        const double x = nees4(st.estimate.fused, r.p_true_NE_m, r.v_true_NE_mps);
+        const double x = replay::pad_nees(st.estimate.fused, r.p_true_NE_m, r.v_true_NE_mps);
         if (std::isfinite(x)) nees_h.add(x, 4.0);
       }
       if (e.valid) {

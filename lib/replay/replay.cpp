@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "core/error.hpp"
@@ -9,6 +10,19 @@
 #include "stack/feed.hpp"
 
 namespace ffibvs::replay {
+
+double pad_nees(const estimation::PadEstimate& e, const Vec2& p_true_NE_m, const Vec2& v_true_NE_mps) {
+  const Vec2 dp = e.p_NE_m - p_true_NE_m, dv = e.v_NE_mps - v_true_NE_mps;
+  double nees = 0.0;
+  for (int a = 0; a < 2; ++a) {
+    Eigen::Matrix2d P;
+    P << e.P_p_m2(a, a), e.P_pv_m2s(a, a), e.P_pv_m2s(a, a), e.P_v_m2s2(a, a);
+    if (!(P.determinant() > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+    const Eigen::Vector2d x(dp[a], dv[a]);
+    nees += x.dot(P.inverse() * x);
+  }
+  return nees;
+}
 
 namespace {
 
@@ -252,15 +266,8 @@ struct TruthAcc {
     sp += dp.cwiseAbs2();
     sv += dv.cwiseAbs2();
     ++n;
-    double nees = 0.0;
-    for (int a = 0; a < 2; ++a) {
-      Eigen::Matrix2d P;
-      P << e.P_p_m2(a, a), e.P_pv_m2s(a, a), e.P_pv_m2s(a, a), e.P_v_m2s2(a, a);
-      const Eigen::Vector2d x(dp[a], dv[a]);
-      const double det = P.determinant();
-      if (!(det > 0.0)) return;  // a degenerate covariance: no NEES at this tick
-      nees += x.dot(P.inverse() * x);
-    }
+    const double nees = pad_nees(e, p, v);
+    if (std::isnan(nees)) return;  // a degenerate covariance: no NEES at this tick
     nees_sum += nees;
     ++nees_n;
     nees_in += nees >= band[0] && nees <= band[1];

@@ -174,6 +174,11 @@ struct ReplayResult {
 ReplayResult run_replay(const stack::StackParams& params, const Dataset& d,
                         const ReplayOptions& options = {});
 
+/// The NEES of a fused pad estimate against the true pad position and velocity: the sum over
+/// north and east of each axis' (position, velocity) error through that axis' 2 x 2 covariance,
+/// 4 dof (Scores::nees_mean averages it). NaN when an axis' covariance is not positive definite.
+double pad_nees(const estimation::PadEstimate& e, const Vec2& p_true_NE_m, const Vec2& v_true_NE_mps);
+
 /// Scores of replayed steps (run_replay calls it; exposed to score hand-made steps): every
 /// number of Scores from `steps` alone, plus the logged touchdown of `d`, d's name and mode, and
 /// d.truth for the deck scores (the truth at t + h of a forecast).

@@ -535,5 +535,22 @@ TEST(RunReplay, OursSs4DatasetFilesReproduceTheSimulatedDeckEstimate) {
   EXPECT_GT(o.scores.deck_roll_rmse_deg, r.scores.deck_roll_rmse_deg);
 }
 
+// The fused pad estimate's NEES (scores' nees_mean), closed form: per axis (dp, dv) through
+// [[P_p, P_pv], [P_pv, P_v]]; a degenerate axis gives NaN.
+TEST(PadNees, ClosedFormAndDegenerateCovariance) {
+  estimation::PadEstimate e;
+  e.p_NE_m = Vec2(2.0, 0.0);
+  e.v_NE_mps = Vec2(0.0, 1.0);
+  e.P_p_m2 = Eigen::Matrix2d::Identity() * 4.0;
+  e.P_v_m2s2 = Eigen::Matrix2d::Identity();
+  e.P_pv_m2s = Eigen::Matrix2d::Zero();
+  EXPECT_DOUBLE_EQ(replay::pad_nees(e, Vec2::Zero(), Vec2::Zero()), 2.0);  // 2^2/4 + 1^2/1
+  // Correlated axis: north with P_pv = 1 (det 4*1 - 1 = 3): x = (2, 0) -> x^T P^-1 x = 4 * 1/3.
+  e.P_pv_m2s(0, 0) = 1.0;
+  EXPECT_NEAR(replay::pad_nees(e, Vec2::Zero(), Vec2::Zero()), 4.0 / 3.0 + 1.0, 1e-12);
+  e.P_v_m2s2(1, 1) = 0.0;  // east velocity variance 0: not positive definite
+  EXPECT_TRUE(std::isnan(replay::pad_nees(e, Vec2::Zero(), Vec2::Zero())));
+}
+
 }  // namespace
 }  // namespace ffibvs::replay
