@@ -19,12 +19,13 @@ target_link_libraries(landing_timeline PRIVATE ffibvs_io ffibvs_sim ffibvs_warni
 # deck_study: the deck-motion study of issue 18 (forecast vs baselines, attitude, pad velocity,
 # NEES/NIS pooled over N landings, as JSON), run by scripts/deck_study.sh into reports/deck_motion/.
 find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
 add_executable(deck_study EXCLUDE_FROM_ALL deck_study.cpp)
 add_dependencies(benchmarks deck_study)
-target_link_libraries(deck_study PRIVATE ffibvs_replay ffibvs_io ffibvs_sim nlohmann_json::nlohmann_json ffibvs_warnings)
+target_link_libraries(deck_study PRIVATE ffibvs_replay ffibvs_io ffibvs_sim nlohmann_json::nlohmann_json CLI11::CLI11 ffibvs_warnings)
 
 # deck_filter_limit: the deck estimator's camera-only pad velocity with perfect inputs (true UAV
 # motion, white camera fixes of the true relative position): the filter's own limit.
 add_executable(deck_filter_limit EXCLUDE_FROM_ALL deck_filter_limit.cpp)
 add_dependencies(benchmarks deck_filter_limit)
-target_link_libraries(deck_filter_limit PRIVATE ffibvs_io ffibvs_sim ffibvs_warnings)
+target_link_libraries(deck_filter_limit PRIVATE ffibvs_io ffibvs_sim CLI11::CLI11 ffibvs_warnings)

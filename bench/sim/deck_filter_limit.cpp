@@ -11,6 +11,7 @@
 //   deck_filter_limit --config FILE [--overlay FILE]... [--seed S] [--sigma-m SIGMA] [--noise-seed N]
 //
 // Defaults: seed 9000, SIGMA 0.01 m, noise seed 1. Deterministic. A measurement tool (bench/).
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,41 +27,21 @@
 
 using namespace ffibvs;
 
-namespace {
-
-[[noreturn]] void usage(const std::string& msg) {
-  std::fprintf(stderr,
-               "deck_filter_limit: %s\nusage: deck_filter_limit --config FILE [--overlay FILE]... [--seed S] "
-               "[--sigma-m SIGMA] [--noise-seed N]\n",
-               msg.c_str());
-  std::exit(2);
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   std::string config;
   std::vector<std::filesystem::path> overlays;
   std::uint64_t seed = 9000, noise_seed = 1;
   double sigma_m = 0.01;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&]() -> const char* {
-      if (i + 1 >= argc) usage("missing value after " + a);
-      return argv[++i];
-    };
-    if (a == "--config") config = value();
-    else if (a == "--overlay") overlays.emplace_back(value());
-    else if (a == "--seed") seed = std::strtoull(value(), nullptr, 10);
-    else if (a == "--noise-seed") noise_seed = std::strtoull(value(), nullptr, 10);
-    else if (a == "--sigma-m") sigma_m = std::atof(value());
-    else usage("unknown option " + a);
-  }
-  if (config.empty()) usage("--config is required");
-  if (!(sigma_m > 0.0)) usage("--sigma-m must be > 0");
+  CLI::App app{"deck_filter_limit: the deck estimator's camera-only pad velocity with perfect inputs (see the file comment)"};
+  app.add_option("--config", config, "scenario config (ours)")->required();
+  app.add_option("--overlay", overlays, "config laid over --config (repeatable)");
+  app.add_option("--seed", seed, "seed of the landing flown");
+  app.add_option("--sigma-m", sigma_m, "camera fix noise per axis [m]")->check(CLI::Range(1e-6, 10.0));
+  app.add_option("--noise-seed", noise_seed, "seed of the fixes' noise");
+  CLI11_PARSE(app, argc, argv);
   try {
     const io::ScenarioConfig sc =
-        io::read_scenario_config(overlays.empty() ? io::Config::load(config) : io::Config::load(config, overlays));
+        io::read_scenario_config(io::Config::load(config, overlays));
     sim::WorldRecord rec;
     sim::run_world(sc.stack, sc.world, seed, &rec);
     estimation::DeckEstimator est(sc.stack.deck.estimator);

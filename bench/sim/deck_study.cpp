@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "formats/json_number.hpp"
@@ -54,14 +55,6 @@ using namespace ffibvs;
 using nlohmann::json;
 
 namespace {
-
-[[noreturn]] void usage(const std::string& msg) {
-  std::fprintf(stderr,
-               "deck_study: %s\nusage: deck_study --config FILE [--overlay FILE]... [--runs N] [--seed S] "
-               "[--camera-only-replay] [--cone-csv FILE] > study.json\n",
-               msg.c_str());
-  std::exit(2);
-}
 
 constexpr double kBelow_m = 5.0;  // "camera-only below 5 m" (issue 18): true UAV height above the pad
 constexpr std::size_t kH = replay::kDeckForecastHorizons_s.size();
@@ -359,22 +352,14 @@ int main(int argc, char** argv) {
   long runs = 200;
   bool camera_only = false;
   std::string cone_csv;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&]() -> const char* {
-      if (i + 1 >= argc) usage("missing value after " + a);
-      return argv[++i];
-    };
-    if (a == "--config") config = value();
-    else if (a == "--overlay") overlays.emplace_back(value());
-    else if (a == "--runs") runs = std::strtol(value(), nullptr, 10);
-    else if (a == "--seed") seed = std::strtoull(value(), nullptr, 10);
-    else if (a == "--camera-only-replay") camera_only = true;
-    else if (a == "--cone-csv") cone_csv = value();
-    else usage("unknown option " + a);
-  }
-  if (config.empty()) usage("--config is required");
-  if (runs < 1) usage("--runs must be >= 1");
+  CLI::App app{"deck_study: the deck-motion study of issue 18 as JSON on stdout (see the file comment)"};
+  app.add_option("--config", config, "scenario config (ours: estimator.model = \"deck\")")->required();
+  app.add_option("--overlay", overlays, "config laid over --config (repeatable)");
+  app.add_option("--runs", runs, "landings, seeds --seed ..")->check(CLI::Range(1L, 100000000L));
+  app.add_option("--seed", seed, "seed of the first landing");
+  app.add_flag("--camera-only-replay", camera_only, "also replay each landing with ship_nav cleared");
+  app.add_option("--cone-csv", cone_csv, "write the first landing's forecast cone as CSV");
+  CLI11_PARSE(app, argc, argv);
   try {
     const io::ScenarioConfig sc = io::read_scenario_config(io::Config::load(config, overlays));
     if (sc.stack.estimator_model != stack::EstimatorModel::Deck)
